@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Creates .venv and installs genrob with its test extras. Installs the system libraries that headless
+# MuJoCo rendering needs (EGL, with OSMesa as the fallback) when they are missing and we may use apt.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=${PY:-python3}
+
+need_apt=()
+ldconfig -p 2>/dev/null | grep -q 'libEGL.so.1' || need_apt+=(libegl1 libgl1 libgles2)
+ldconfig -p 2>/dev/null | grep -q 'libOSMesa' || need_apt+=(libosmesa6)
+if ((${#need_apt[@]})) && command -v apt-get >/dev/null && [[ $(id -u) == 0 ]]; then
+    echo "setup: installing system packages for headless rendering: ${need_apt[*]}"
+    apt-get update -qq >/dev/null && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_apt[@]}" >/dev/null \
+        || echo "setup: warning: could not install ${need_apt[*]}; rendering may be unavailable" >&2
+fi
+
+[[ -x .venv/bin/python ]] || "$PY" -m venv .venv
+.venv/bin/pip install -q --disable-pip-version-check -e ".[test]"
+echo "setup: done (.venv ready)"

@@ -1,0 +1,5 @@
+import sys
+
+from genrob.cli import main
+
+sys.exit(main())

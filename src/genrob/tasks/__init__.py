@@ -1,0 +1,1 @@
+"""Tasks: Gymnasium environments with observation, staged dense reward and success rules."""
