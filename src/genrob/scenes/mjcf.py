@@ -1,0 +1,235 @@
+"""MJCF text for the scene pieces: the disembodied hand and a cabinet.
+
+Only strings are produced here; :mod:`genrob.sim.scene` compiles them. Keeping the builder free of MuJoCo makes
+the geometry easy to test and lets other tasks (doors, chairs) reuse the hand and the room.
+
+Collision filtering (MuJoCo collides two geoms when ``contype1 & conaffinity2`` or ``contype2 & conaffinity1``):
+furniture and floor use ``contype=1 conaffinity=0`` and never collide with each other (drawers are guided by
+their slide joints and limits, so they cannot jam); hand geoms use ``contype=2 conaffinity=1`` so the hand hits
+furniture and floor but not itself.
+"""
+
+from __future__ import annotations
+
+from xml.sax.saxutils import quoteattr
+
+import numpy as np
+
+from genrob.scenes.cabinet import PANEL, CabinetSpec
+
+# ---- the hand (Panda hand dimensions: franka_description, hand and finger links) --------------------------------
+#: Distance from the hand base to the tool centre point between the fingertip pads (Franka Panda docs).
+TCP_OFFSET = 0.1034
+#: Height of the finger joints above the hand base (franka_description hand.urdf, finger joint origin z).
+FINGER_BASE = 0.0584
+FINGER_MAX = 0.04
+HAND_JOINTS = ("hand_x", "hand_y", "hand_z", "hand_rx", "hand_ry", "hand_rz")
+FINGER_JOINTS = ("finger_left", "finger_right")
+#: Hand frame at zero virtual-joint angles: approach (z) along world -x, finger axis (y) along world +z.
+#: MJCF ``xyaxes`` gives the body's x and y axes in its parent frame.
+HAND_MOUNT_XYAXES = "0 -1 0 0 0 1"
+FURNITURE = 'contype="1" conaffinity="0"'
+HANDCOL = 'contype="2" conaffinity="1" condim="4" friction="1.5 0.02 0.001" solref="0.005 1"'
+
+
+def hand_xml(slide_range: tuple[tuple[float, float], ...] = ((-1.5, 2.5), (-2.0, 2.0), (0.0, 2.0))) -> str:
+    """The floating hand: 3 slides + 3 hinges on one body at the world origin, then the Panda-sized hand.
+
+    ``gravcomp`` cancels gravity on the hand so a zero velocity command holds still (the paper's hand is a
+    free-floating agent, not a body that sags).
+    """
+    (xl, xh), (yl, yh), (zl, zh) = slide_range
+    lim = np.pi
+    return f"""
+    <body name="hand_root" gravcomp="1">
+      <joint name="hand_x" type="slide" axis="1 0 0" range="{xl} {xh}" armature="0.1" damping="0"/>
+      <joint name="hand_y" type="slide" axis="0 1 0" range="{yl} {yh}" armature="0.1"/>
+      <joint name="hand_z" type="slide" axis="0 0 1" range="{zl} {zh}" armature="0.1"/>
+      <joint name="hand_rx" type="hinge" axis="1 0 0" range="{-lim} {lim}" armature="0.02"/>
+      <joint name="hand_ry" type="hinge" axis="0 1 0" range="{-lim} {lim}" armature="0.02"/>
+      <joint name="hand_rz" type="hinge" axis="0 0 1" range="{-lim} {lim}" armature="0.02"/>
+      <inertial pos="0 0 0" mass="0.05" diaginertia="1e-4 1e-4 1e-4"/>
+      <body name="hand" xyaxes="{HAND_MOUNT_XYAXES}" gravcomp="1">
+        <inertial pos="0 0 0.03" mass="0.73" diaginertia="0.0025 0.0005 0.0025"/>
+        <geom name="palm" type="box" size="0.026 0.1 0.025" pos="0 0 0.033" rgba="0.92 0.92 0.94 1" {HANDCOL}/>
+        <geom name="flange" type="cylinder" size="0.04 0.006" pos="0 0 0.002" rgba="0.3 0.3 0.32 1" {HANDCOL}/>
+        <site name="tcp" pos="0 0 {TCP_OFFSET}" size="0.004" rgba="1 0 0 0.6" group="3"/>
+        <site name="grip_mid" pos="0 0 {FINGER_BASE + 0.01}" size="0.004" group="3"/>
+        <body name="left_finger" pos="0 0 {FINGER_BASE}" gravcomp="1">
+          <joint name="finger_left" type="slide" axis="0 1 0" range="0 {FINGER_MAX}" armature="0.08"/>
+          <inertial pos="0 0.01 0.03" mass="0.015" diaginertia="2e-6 2e-6 1e-6"/>
+          <geom name="left_finger_geom" type="box" size="0.01 0.006 0.0275" pos="0 0.006 0.0275"
+                rgba="0.25 0.25 0.27 1" {HANDCOL}/>
+          <site name="left_tip" pos="0 0 {TCP_OFFSET - FINGER_BASE}" size="0.003" group="3"/>
+        </body>
+        <body name="right_finger" pos="0 0 {FINGER_BASE}" gravcomp="1">
+          <joint name="finger_right" type="slide" axis="0 -1 0" range="0 {FINGER_MAX}" armature="0.08"/>
+          <inertial pos="0 -0.01 0.03" mass="0.015" diaginertia="2e-6 2e-6 1e-6"/>
+          <geom name="right_finger_geom" type="box" size="0.01 0.006 0.0275" pos="0 -0.006 0.0275"
+                rgba="0.25 0.25 0.27 1" {HANDCOL}/>
+          <site name="right_tip" pos="0 0 {TCP_OFFSET - FINGER_BASE}" size="0.003" group="3"/>
+        </body>
+      </body>
+    </body>"""
+
+
+def hand_actuators_xml(kp_lin: float = 1000, kv_lin: float = 100, kp_rot: float = 100, kv_rot: float = 10,
+                       kp_finger: float = 1500, kv_finger: float = 20) -> str:
+    """Position servos on all 8 hand joints. The env turns velocity commands into moving targets."""
+    rows = []
+    for j in HAND_JOINTS[:3]:
+        rows.append(f'<position name="act_{j}" joint="{j}" kp="{kp_lin}" kv="{kv_lin}" forcerange="-100 100" '
+                    f'ctrlrange="-2 3"/>')
+    for j in HAND_JOINTS[3:]:
+        rows.append(f'<position name="act_{j}" joint="{j}" kp="{kp_rot}" kv="{kv_rot}" forcerange="-20 20" '
+                    f'ctrlrange="-3.5 3.5"/>')
+    for j in FINGER_JOINTS:
+        rows.append(f'<position name="act_{j}" joint="{j}" kp="{kp_finger}" kv="{kv_finger}" forcerange="-70 70" '
+                    f'ctrlrange="0 {FINGER_MAX}"/>')
+    return "\n      ".join(rows)
+
+
+# ---- the cabinet ---------------------------------------------------------------------------------------------
+def _box(name: str, centre, half, rgba: str, extra: str = FURNITURE) -> str:
+    c = " ".join(f"{v:.5f}" for v in centre)
+    h = " ".join(f"{max(v, 1e-4):.5f}" for v in half)
+    return f'<geom name={quoteattr(name)} type="box" pos="{c}" size="{h}" rgba="{rgba}" {extra}/>'
+
+
+def _rgba(rgb, lighten: float = 0.0) -> str:
+    r, g, b = (min(1.0, c + lighten) for c in rgb)
+    return f"{r:.3f} {g:.3f} {b:.3f} 1"
+
+
+def cabinet_xml(spec: CabinetSpec, prefix: str = "") -> str:
+    """The cabinet as a fixed body named ``{prefix}cabinet`` with one slide-jointed body per drawer.
+
+    Joint ``{prefix}drawer{i}_slide`` has range [0, travel] along the cabinet's +x. Each drawer body's origin is the
+    centre of its front face, so the link pose in the observation is where a person would point.
+    Per-episode friction and damping are set by the task on the compiled model.
+    """
+    body = _rgba(spec.rgb)
+    w, h, d, p0 = spec.width, spec.height, spec.depth, spec.plinth
+    rows, cols = spec.grid_shape
+    cw, ch = spec.compartment_size()
+    t = PANEL
+    zc = p0 + h / 2
+    geoms = [
+        _box(f"{prefix}top", (-d / 2, 0, p0 + h - t / 2), (d / 2, w / 2, t / 2), body),
+        _box(f"{prefix}bottom", (-d / 2, 0, p0 + t / 2), (d / 2, w / 2, t / 2), body),
+        _box(f"{prefix}left", (-d / 2, w / 2 - t / 2, zc), (d / 2, t / 2, h / 2 - t), body),
+        _box(f"{prefix}right", (-d / 2, -w / 2 + t / 2, zc), (d / 2, t / 2, h / 2 - t), body),
+        _box(f"{prefix}back", (-d + t / 2, 0, zc), (t / 2, w / 2 - t, h / 2 - t), body),
+    ]
+    if p0 > 0:
+        geoms.append(_box(f"{prefix}plinth", (-d / 2, 0, p0 / 2), (d / 2 - 0.02, w / 2 - 0.02, p0 / 2), _rgba(spec.rgb, -0.2)))
+    for r in range(1, rows):
+        z = p0 + h - t - r * (ch + t) + t / 2
+        geoms.append(_box(f"{prefix}shelf{r}", (-d / 2, 0, z), (d / 2, w / 2 - t, t / 2), body))
+    for c in range(1, cols):
+        y = w / 2 - t - c * (cw + t) + t / 2
+        geoms.append(_box(f"{prefix}divider{c}", (-d / 2, y, zc), (d / 2, t / 2, h / 2 - t), body))
+
+    drawers = [_drawer_xml(spec, i, prefix) for i in range(spec.n_drawers)]
+    return (f'<body name="{prefix}cabinet">\n        ' + "\n        ".join(geoms) + "\n" + "\n".join(drawers)
+            + "\n    </body>")
+
+
+def _drawer_xml(spec: CabinetSpec, i: int, prefix: str) -> str:
+    x0, y0, z0 = spec.drawer_front_centres()[i]
+    dd, dw, dh = spec.drawer_size()
+    t = PANEL
+    col = _rgba(spec.rgb, 0.12)
+    inner = _rgba(spec.rgb, 0.05)
+    n = f"{prefix}drawer{i}"
+    g = [
+        _box(f"{n}_front", (-t / 2, 0, 0), (t / 2, dw / 2, dh / 2), col),
+        _box(f"{n}_floor", (-dd / 2, 0, -dh / 2 + t / 2), (dd / 2 - t / 2, dw / 2 - t, t / 2), inner),
+        _box(f"{n}_wall_l", (-dd / 2, dw / 2 - t / 2, -t), (dd / 2 - t / 2, t / 2, dh / 2 - 2 * t), inner),
+        _box(f"{n}_wall_r", (-dd / 2, -dw / 2 + t / 2, -t), (dd / 2 - t / 2, t / 2, dh / 2 - 2 * t), inner),
+        _box(f"{n}_wall_b", (-dd + t / 2, 0, -t), (t / 2, dw / 2 - t, dh / 2 - 2 * t), inner),
+    ]
+    g += _handle_geoms(spec, i, n)
+    travel = spec.travel()
+    return f"""      <body name="{n}" pos="{x0:.5f} {y0:.5f} {z0:.5f}">
+        <joint name="{n}_slide" type="slide" axis="1 0 0" range="0 {travel:.5f}" damping="10" frictionloss="0.1"
+               armature="0.05" limited="true"/>
+        <site name="{n}_handle" pos="{_handle_local(spec, i)}" size="0.005" group="3"/>
+        {chr(10).join('        ' + x for x in g).lstrip()}
+      </body>"""
+
+
+def _handle_local(spec: CabinetSpec, i: int) -> str:
+    cx, cy, cz = np.subtract(spec.handle_centre(i), spec.drawer_front_centres()[i])
+    return f"{cx:.5f} {cy:.5f} {cz:.5f}"
+
+
+def _handle_geoms(spec: CabinetSpec, i: int, n: str) -> list[str]:
+    """Handle geoms in the drawer frame. Metal grey, slightly grippy (friction 1.0)."""
+    h = spec.handle
+    c = np.subtract(spec.handle_centre(i), spec.drawer_front_centres()[i])
+    rgba = "0.75 0.75 0.78 1"
+    grip = FURNITURE + ' friction="1.0 0.02 0.001"'
+    if h.kind == "bar":
+        r = h.thickness / 2
+        post_half = (h.standoff - r) / 2
+        out = [f'<geom name="{n}_handle_bar" type="capsule" fromto="{c[0]:.5f} {c[1] - h.length / 2:.5f} {c[2]:.5f} '
+               f'{c[0]:.5f} {c[1] + h.length / 2:.5f} {c[2]:.5f}" size="{r:.5f}" rgba="{rgba}" {grip}/>']
+        for k, s in enumerate((-1, 1)):
+            out.append(_box(f"{n}_handle_post{k}", (post_half, c[1] + s * (h.length / 2 - r), c[2]),
+                            (post_half, r * 0.8, r * 0.8), rgba, grip))
+        return out
+    if h.kind == "knob":
+        stem_len = h.standoff - h.thickness / 2
+        return [
+            f'<geom name="{n}_handle_stem" type="cylinder" fromto="0 {c[1]:.5f} {c[2]:.5f} {stem_len:.5f} {c[1]:.5f} '
+            f'{c[2]:.5f}" size="0.006" rgba="{rgba}" {grip}/>',
+            f'<geom name="{n}_handle_head" type="cylinder" fromto="{c[0] - h.thickness / 2:.5f} {c[1]:.5f} {c[2]:.5f} '
+            f'{c[0] + h.thickness / 2:.5f} {c[1]:.5f} {c[2]:.5f}" size="{h.length / 2:.5f}" rgba="{rgba}" {grip}/>',
+        ]
+    return [_box(f"{n}_handle_lip", tuple(c), (h.standoff / 2, h.length / 2, h.thickness / 2), rgba, grip)]
+
+
+def look_at(eye, target) -> str:
+    """MJCF ``xyaxes`` for a camera at ``eye`` looking at ``target`` with z up (camera looks along its -z)."""
+    fwd = np.subtract(target, eye, dtype=float)
+    fwd /= np.linalg.norm(fwd)
+    right = np.cross(fwd, (0.0, 0.0, 1.0))
+    right /= np.linalg.norm(right)
+    up = np.cross(right, fwd)
+    return " ".join(f"{v:.4f}" for v in (*right, *up))
+
+
+# ---- the room ------------------------------------------------------------------------------------------------
+def scene_xml(worldbody: str, actuators: str, timestep: float, extra_worldbody_xml: str = "",
+              model_name: str = "genrob_scene") -> str:
+    """A complete MJCF document: floor, light, cameras and the given bodies and actuators.
+
+    Shadows and MSAA are off (``shadowsize=0 offsamples=0``): rendering is ~25x faster headless, which makes
+    videos cheap (DESIGN §2).
+    """
+    return f"""<mujoco model={quoteattr(model_name)}>
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="{timestep}" integrator="implicitfast" cone="elliptic" impratio="2"/>
+  <visual>
+    <quality shadowsize="0" offsamples="0"/>
+    <global offwidth="1280" offheight="960"/>
+    <headlight ambient="0.45 0.45 0.45" diffuse="0.5 0.5 0.5" specular="0.1 0.1 0.1"/>
+  </visual>
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.82 0.82 0.8" rgb2="0.72 0.72 0.7" width="256" height="256"/>
+    <material name="floor" texture="grid" texrepeat="8 8" reflectance="0"/>
+  </asset>
+  <worldbody>
+    <light name="sun" pos="1.5 1.0 3.0" dir="-0.4 -0.3 -1" directional="true" diffuse="0.5 0.5 0.5"/>
+    <geom name="floor" type="plane" size="6 6 0.1" material="floor" {FURNITURE}/>
+    <camera name="front" pos="1.45 0.95 1.15" xyaxes="{look_at((1.45, 0.95, 1.15), (0.05, 0.0, 0.4))}" fovy="45"/>
+    <camera name="side" pos="0.45 1.5 0.75" xyaxes="{look_at((0.45, 1.5, 0.75), (0.15, 0.0, 0.45))}" fovy="50"/>
+    {worldbody}
+    {extra_worldbody_xml}
+  </worldbody>
+  <actuator>
+      {actuators}
+  </actuator>
+</mujoco>
+"""

@@ -1,0 +1,351 @@
+"""``genrob/OpenDrawer-v0``: the disembodied hand opens the target drawer of a procedural cabinet.
+
+The task of the paper's §III-B / §IV-A, with ManiSkill's structure: load the scene, initialise an episode,
+``evaluate()`` the state once per step into an info dict, and compute observation and reward from it.
+
+Observation (53 floats, world frame, quaternions (w, x, y, z)); slices in :data:`OBS_LAYOUT`:
+
+====== ================ ===============================================================================
+index  name             meaning
+====== ================ ===============================================================================
+0-6    ``cab``          cabinet base pose: position (3) + quaternion (4)                        (s_cab)
+7-13   ``link``         target drawer link pose now (origin: centre of its front face)           (s_link)
+14-20  ``link_full``    the same link's pose when fully open                                     (s_link)
+21-27  ``handle``       handle grasp-centre pose now (orientation = the drawer's)                (s_hdl)
+28-34  ``handle_full``  handle pose when fully open                                              (s_hdl)
+35     ``full_length``  the drawer's travel (m)                                                  (s_size)
+36     ``open_length``  how far it is open now (m)                                               (s_size)
+37-44  ``ee_qpos``      hand joints: x, y, z slides (m), x, y, z hinges (rad), left, right finger (m)   (s_ee)
+45-52  ``ee_qvel``      their velocities                                                         (s_ee)
+====== ================ ===============================================================================
+
+Action (8 floats in [-1, 1]): 6 virtual-joint velocity commands scaled by :data:`MAX_VEL` and 2 finger position
+targets mapped to [0, 0.04] m. Velocity commands move the targets of stiff position servos (an anti-windup band
+keeps a blocked hand from building up force), which is how velocity control of a simulated arm is usually done.
+
+Success: the target joint at >= 90 % of its range and the link static (<= 0.1 m/s); the episode then ends
+(``terminated``) unless ``terminate_on_success=False``. Truncation at 200 steps (10 s at 20 Hz).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from genrob.geometry import box_signed_distance, quat_from_yaw, rot_x, rot_y, rot_z
+from genrob.scenes.cabinet import CabinetSpec
+from genrob.scenes.catalog import cabinet_ids, get_cabinet
+from genrob.scenes.mjcf import FINGER_MAX, TCP_OFFSET
+from genrob.sim.scene import CabinetScene, build_cabinet_scene
+from genrob.tasks.cabinet_reward import (
+    CLOSE_DIST,
+    STATIC_ANG,
+    STATIC_LIN,
+    CabinetRewardInput,
+    dense_reward,
+    normalized_reward,
+    stage_of,
+)
+
+OBS_LAYOUT: dict[str, slice] = {
+    "cab": slice(0, 7),
+    "link": slice(7, 14),
+    "link_full": slice(14, 21),
+    "handle": slice(21, 28),
+    "handle_full": slice(28, 35),
+    "full_length": slice(35, 36),
+    "open_length": slice(36, 37),
+    "ee_qpos": slice(37, 45),
+    "ee_qvel": slice(45, 53),
+}
+OBS_DIM = 53
+ACT_DIM = 8
+#: Velocity scale of the 6 virtual joints at |action| = 1: m/s for the slides, rad/s for the hinges.
+MAX_VEL = np.array([0.4, 0.4, 0.4, 1.2, 1.2, 1.2])
+#: How far a servo target may lead its joint (m, rad): bounds the force a blocked hand builds up.
+TARGET_BAND = np.array([0.05, 0.05, 0.05, 0.3, 0.3, 0.3])
+OPEN_FRACTION = 0.9
+REWARD_MODES = ("dense", "normalized_dense", "sparse")
+#: Hand frame at zero hinge angles (columns: hand x, y, z in world): approach along -x, fingers along +z.
+HAND_MOUNT = np.array([[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+
+
+def hand_rotation(angles: np.ndarray) -> np.ndarray:
+    """World rotation of the hand for hinge angles (rx, ry, rz): the hinges act in series x, y, z."""
+    return rot_x(angles[0]) @ rot_y(angles[1]) @ rot_z(angles[2]) @ HAND_MOUNT
+
+
+class OpenDrawerEnv(gym.Env):
+    """Open the target drawer with the floating hand. See the module docstring for spaces and rules."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
+
+    def __init__(
+        self,
+        split: str = "train",
+        cabinets: list[str] | None = None,
+        physics_hz: float = 500.0,
+        control_hz: float = 20.0,
+        max_episode_steps: int = 200,
+        reward_mode: str = "dense",
+        terminate_on_success: bool = True,
+        randomize: bool = True,
+        clip_actions: bool = False,
+        render_mode: str | None = None,
+        width: int = 320,
+        height: int = 240,
+        camera: str = "front",
+        extra_worldbody_xml: str = "",
+        specs: list[CabinetSpec] | None = None,
+    ):
+        """
+        Args:
+            split: 'train' (15 cabinets), 'test' (10 held-out cabinets) or 'all'.
+            cabinets: explicit cabinet ids (overrides ``split``).
+            physics_hz, control_hz: simulation and control rates; physics must be a multiple of control.
+            reward_mode: 'dense' (ManiSkill's staged reward), 'normalized_dense' (mapped to [0, 1]) or 'sparse'.
+            terminate_on_success: end the episode at success (episode length = steps to success).
+            randomize: randomise cabinet pose, hand start and joint friction/damping per episode.
+            clip_actions: clip actions outside [-1, 1] instead of rejecting them.
+            extra_worldbody_xml: MJCF fragments added to the world (visual-only bodies for videos).
+            specs: explicit cabinet specs (e.g. freshly sampled ones) instead of named ids.
+        """
+        if reward_mode not in REWARD_MODES:
+            raise ValueError(f"unknown reward_mode {reward_mode!r}; expected one of {REWARD_MODES}")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"unknown render_mode {render_mode!r}; only 'rgb_array' is supported")
+        ratio = physics_hz / control_hz
+        if control_hz <= 0 or abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
+            raise ValueError(f"physics_hz={physics_hz} must be a positive multiple of control_hz={control_hz}")
+        if max_episode_steps < 1:
+            raise ValueError(f"max_episode_steps={max_episode_steps} must be >= 1")
+        if specs is not None:
+            self._specs = {f"seed-{s.seed}": s for s in specs}
+        else:
+            ids = list(cabinets) if cabinets is not None else cabinet_ids(split)
+            self._specs = {cid: get_cabinet(cid) for cid in ids}
+        if not self._specs:
+            raise ValueError("no cabinets selected")
+        self.split = split
+        self.physics_hz, self.control_hz = float(physics_hz), float(control_hz)
+        self.n_substeps = int(round(ratio))
+        self.dt = 1.0 / control_hz
+        self.max_episode_steps = int(max_episode_steps)
+        self.reward_mode = reward_mode
+        self.terminate_on_success = terminate_on_success
+        self.randomize = randomize
+        self.clip_actions = clip_actions
+        self.render_mode = render_mode
+        self.width, self.height, self.camera = width, height, camera
+        self._extra_xml = extra_worldbody_xml
+        self._scenes: dict[str, CabinetScene] = {}
+        self._renderers: dict[str, Any] = {}
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS_DIM,), np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (ACT_DIM,), np.float32)
+        self._obs_buf = np.zeros(OBS_DIM)
+        self.scene: CabinetScene | None = None
+        self.cabinet_id: str | None = None
+        self.drawer = 0
+        self._t = 0
+
+    # ---- episode ----------------------------------------------------------------------------------------
+    @property
+    def cabinet_ids(self) -> list[str]:
+        return list(self._specs)
+
+    def _scene(self, cid: str) -> CabinetScene:
+        if cid not in self._scenes:
+            self._scenes[cid] = build_cabinet_scene(self._specs[cid], self.physics_hz, self._extra_xml)
+        return self._scenes[cid]
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        options = dict(options or {})
+        rng = self.np_random
+        cid = options.pop("cabinet_id", None)
+        if cid is None:
+            cid = self.cabinet_ids[int(rng.integers(len(self._specs)))]
+        elif cid not in self._specs:
+            raise ValueError(f"cabinet_id {cid!r} is not in this env's cabinets {self.cabinet_ids}")
+        sc = self._scene(cid)
+        drawer = options.pop("drawer", None)
+        if drawer is None:
+            drawer = int(rng.integers(len(sc.drawers)))
+        elif not (0 <= int(drawer) < len(sc.drawers)):
+            raise ValueError(f"drawer {drawer!r} out of range: cabinet {cid} has {len(sc.drawers)} drawers")
+        if options:
+            raise ValueError(f"unknown reset options {sorted(options)}")
+        self.scene, self.cabinet_id, self.drawer, self._t = sc, cid, int(drawer), 0
+        m, d = sc.model, sc.data
+        sc.reset()
+
+        # Cabinet pose, joint friction and damping (ManiSkill: friction 0.05-0.15, damping 5-20).
+        if self.randomize:
+            xy = rng.uniform(-0.1, 0.1, 2)
+            yaw = rng.uniform(-0.15, 0.15)
+            for dr in sc.drawers:
+                m.dof_damping[dr.dof] = rng.uniform(5.0, 20.0)
+                m.dof_frictionloss[dr.dof] = rng.uniform(0.05, 0.15)
+        else:
+            xy, yaw = np.zeros(2), 0.0
+            for dr in sc.drawers:
+                m.dof_damping[dr.dof], m.dof_frictionloss[dr.dof] = 10.0, 0.1
+        m.body_pos[sc.cabinet_body] = [xy[0], xy[1], 0.0]
+        m.body_quat[sc.cabinet_body] = quat_from_yaw(yaw)
+
+        # Hand start: in front of the target handle, pointing at the cabinet, a little perturbed.
+        spec = sc.spec
+        hc = np.array(spec.handle_centre(self.drawer))
+        if self.randomize:
+            local = hc + np.array([rng.uniform(0.3, 0.45), rng.uniform(-0.15, 0.15), rng.uniform(-0.12, 0.12)])
+            angles = rng.uniform(-0.15, 0.15, 3)
+            fingers = rng.uniform(0.0, FINGER_MAX, 2)
+        else:
+            local, angles, fingers = hc + np.array([0.35, 0.0, 0.0]), np.zeros(3), np.full(2, FINGER_MAX)
+        local[2] = max(local[2], 0.12)
+        cab_r = rot_z(yaw)
+        tcp = np.array([xy[0], xy[1], 0.0]) + cab_r @ local
+        angles[2] += yaw  # face the cabinet
+        r_hand = hand_rotation(angles)
+        base = tcp - r_hand @ np.array([0.0, 0.0, TCP_OFFSET])
+        h = sc.hand
+        d.qpos[h.qpos] = np.concatenate([base, angles, fingers])
+        d.ctrl[h.ctrl] = d.qpos[h.qpos]
+        sc.forward()
+        info = self.evaluate()
+        return self._observation(), info
+
+    def step(self, action):
+        if self.scene is None:
+            raise RuntimeError("call reset() before step()")
+        a = self._check_action(action)
+        sc = self.scene
+        m, d, h = sc.model, sc.data, sc.hand
+        q = d.qpos[h.qpos[:6]]
+        target = d.ctrl[h.ctrl[:6]] + a[:6] * MAX_VEL * self.dt
+        target = np.clip(target, q - TARGET_BAND, q + TARGET_BAND)
+        target = np.clip(target, h.jnt_range[:6, 0], h.jnt_range[:6, 1])
+        d.ctrl[h.ctrl[:6]] = target
+        d.ctrl[h.ctrl[6:]] = (a[6:] + 1.0) * 0.5 * FINGER_MAX
+        sc.step(self.n_substeps)
+        if not np.isfinite(d.qpos).all():
+            raise FloatingPointError(f"simulation diverged on cabinet {self.cabinet_id} at step {self._t}")
+        self._t += 1
+        info = self.evaluate()
+        reward = self._reward(info)
+        terminated = bool(info["success"]) and self.terminate_on_success
+        truncated = self._t >= self.max_episode_steps
+        return self._observation(), reward, terminated, truncated, info
+
+    def _check_action(self, action) -> np.ndarray:
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != (ACT_DIM,):
+            raise ValueError(f"action must have shape ({ACT_DIM},), got {a.shape}")
+        if not np.isfinite(a).all():
+            raise ValueError(f"action contains NaN or inf: {a.tolist()}")
+        if np.abs(a).max() > 1.0 + 1e-6:
+            if not self.clip_actions:
+                raise ValueError(f"action outside [-1, 1]: {a.tolist()} (pass clip_actions=True to clip)")
+            a = np.clip(a, -1.0, 1.0)
+        return a
+
+    # ---- state ------------------------------------------------------------------------------------------
+    def handle_frame(self) -> tuple[np.ndarray, np.ndarray]:
+        """(position, rotation matrix) of the target handle's grasp centre; x = the drawer's opening axis."""
+        sc = self.scene
+        dr = sc.drawers[self.drawer]
+        return sc.data.site_xpos[dr.handle_site].copy(), sc.data.site_xmat[dr.handle_site].reshape(3, 3).copy()
+
+    def tcp_pose(self) -> np.ndarray:
+        """World pose of the hand's TCP as (x, y, z, qw, qx, qy, qz)."""
+        sc = self.scene
+        return np.concatenate([sc.data.site_xpos[sc.hand.tcp_site], sc.site_quat(sc.hand.tcp_site)])
+
+    def set_mocap_pose(self, body: str, pos, quat) -> None:
+        """Move a visual mocap body added through ``extra_worldbody_xml`` (for videos)."""
+        mid = self.scene.mocap_id(body)
+        self.scene.data.mocap_pos[mid], self.scene.data.mocap_quat[mid] = pos, quat
+
+    def grasp_rotations(self, r_handle: np.ndarray) -> list[np.ndarray]:
+        """World rotations a hand may hold this handle with: approach into the front, fingers across the handle."""
+        x, y, z = r_handle[:, 0], r_handle[:, 1], r_handle[:, 2]
+        approach = -x
+        finger_axes = [z, -z] + ([y, -y] if self.scene.spec.handle.kind == "knob" else [])
+        return [np.column_stack([np.cross(f, approach), f, approach]) for f in finger_axes]
+
+    def evaluate(self) -> dict[str, Any]:
+        """Measure the state once: the info dict that reward, success and observation all read."""
+        sc = self.scene
+        d, h = sc.data, sc.hand
+        dr = sc.drawers[self.drawer]
+        lo, hi = dr.range
+        q = float(d.qpos[dr.qpos]) - lo
+        qdot = float(d.qvel[dr.qvel])
+        q_target = OPEN_FRACTION * (hi - lo)
+        hpos, hrot = self.handle_frame()
+        half = np.array(sc.spec.handle_half_extents())
+        tips = (d.site_xpos[h.left_tip], d.site_xpos[h.right_tip])
+        finger_dists = tuple(max(box_signed_distance(hrot.T @ (p - hpos), half), 0.0) for p in tips)
+        mid_dist = box_signed_distance(hrot.T @ (d.site_xpos[h.grip_mid] - hpos), half)
+        tcp = d.site_xpos[h.tcp_site]
+        tcp_rot = d.site_xmat[h.tcp_site].reshape(3, 3)
+        cos = max((np.sum(tcp_rot * g) - 1.0) / 2.0 for g in self.grasp_rotations(hrot))
+        angle_err = float(np.arccos(np.clip(cos, -1.0, 1.0)))
+        lin_speed, ang_speed = abs(qdot), 0.0  # a drawer is prismatic on a fixed cabinet
+        rin = CabinetRewardInput(angle_err=angle_err, finger_dists=finger_dists, mid_dist=mid_dist, q=q, qdot=qdot,
+                                 q_target=q_target, link_lin_speed=lin_speed, link_ang_speed=ang_speed)
+        open_enough = q >= q_target
+        static = lin_speed <= STATIC_LIN and ang_speed <= STATIC_ANG
+        return {
+            "success": bool(open_enough and static),
+            "open_enough": bool(open_enough),
+            "open_fraction": q / (hi - lo),
+            "is_close": bool(max(finger_dists) <= CLOSE_DIST and mid_dist > 0),
+            "handle_distance": max(box_signed_distance(hrot.T @ (tcp - hpos), half), 0.0),
+            "angle_err": angle_err,
+            "tcp_pose": self.tcp_pose(),
+            "stage": stage_of(rin),
+            "reward_input": rin,
+            "cabinet_id": self.cabinet_id,
+            "drawer": self.drawer,
+            "elapsed_steps": self._t,
+        }
+
+    def _reward(self, info: dict[str, Any]) -> float:
+        if self.reward_mode == "sparse":
+            return float(info["success"])
+        fn = dense_reward if self.reward_mode == "dense" else normalized_reward
+        return fn(info["reward_input"])[0]
+
+    def _observation(self) -> np.ndarray:
+        sc = self.scene
+        d, h = sc.data, sc.hand
+        dr = sc.drawers[self.drawer]
+        o = self._obs_buf
+        o[0:3], o[3:7] = d.xpos[sc.cabinet_body], d.xquat[sc.cabinet_body]
+        lo, hi = dr.range
+        qd = float(d.qpos[dr.qpos])
+        axis = d.xmat[dr.body].reshape(3, 3)[:, 0]
+        remaining = (hi - qd) * axis
+        o[7:10], o[10:14] = d.xpos[dr.body], d.xquat[dr.body]
+        o[14:17], o[17:21] = o[7:10] + remaining, o[10:14]
+        o[21:24], o[24:28] = d.site_xpos[dr.handle_site], o[10:14]
+        o[28:31], o[31:35] = o[21:24] + remaining, o[10:14]
+        o[35], o[36] = hi - lo, qd - lo
+        o[37:45], o[45:53] = d.qpos[h.qpos], d.qvel[h.qvel]
+        return o.astype(np.float32)
+
+    # ---- rendering --------------------------------------------------------------------------------------
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        from genrob.sim.render import render_frame
+
+        return render_frame(self, self.camera)
+
+    def close(self):
+        for r in self._renderers.values():
+            r.close()
+        self._renderers.clear()
