@@ -1,0 +1,142 @@
+"""Soft Actor-Critic (Haarnoja et al. 2018), readable top to bottom.
+
+One ``update`` is: critic step on the clipped double-Q soft target, then (every ``actor_update_interval``
+updates) an actor step and a temperature step, then Polyak averaging of the target critic. Metrics come back as
+tensors so the loop can log them without a host sync per update.
+
+Adapters are injected into ``actor`` and ``critic`` *before* this class builds the target copy and the
+optimizers (see ``genrob.rl.agent.build_agent``); the optimizers see only parameters with ``requires_grad``.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from genrob.nn.networks import Actor, TwinCritic
+
+
+@dataclass
+class SACConfig:
+    """Learning hyper-parameters of SAC."""
+
+    gamma: float = 0.99
+    """Discount factor."""
+    tau: float = 0.005
+    """Polyak factor of the target critic (fraction of the online weights mixed in per update)."""
+    batch_size: int = 256
+    """Transitions per gradient step."""
+    actor_lr: float = 3e-4
+    """Adam learning rate of the actor."""
+    critic_lr: float = 3e-4
+    """Adam learning rate of the critics."""
+    alpha_lr: float = 3e-4
+    """Adam learning rate of the log-temperature."""
+    init_alpha: float = 1.0
+    """Initial entropy temperature (fine-tuning starts from the base's learned value instead unless overridden)."""
+    autotune_alpha: bool = True
+    """Tune the temperature so the policy entropy tracks ``target_entropy``."""
+    target_entropy: float | None = None
+    """Entropy target; None means -|A| (the SAC paper's heuristic)."""
+    actor_update_interval: int = 1
+    """Update actor and temperature once every this many critic updates (TD3-style delay; 1 = every update)."""
+    fused_adam: bool = True
+    """Use PyTorch's fused Adam kernel (one kernel per step for all parameters)."""
+
+
+class SACAgent(nn.Module):
+    """Actor, twin critic, target critic and temperature, with their optimizers."""
+
+    def __init__(self, actor: Actor, critic: TwinCritic, cfg: SACConfig, log_alpha: float | None = None):
+        super().__init__()
+        self.cfg = cfg
+        self.actor, self.critic = actor, critic
+        # The target mirrors the critic *including* any injected adapters: it is copied after injection.
+        self.critic_target = copy.deepcopy(critic)
+        self.critic_target.requires_grad_(False)
+        init = torch.tensor(float(log_alpha if log_alpha is not None else torch.log(torch.tensor(cfg.init_alpha))))
+        self.log_alpha = nn.Parameter(init, requires_grad=cfg.autotune_alpha)
+        self.target_entropy = float(cfg.target_entropy if cfg.target_entropy is not None else -actor.act_dim)
+        self.n_updates = 0
+
+        # Polyak averaging only needs the parameters that can move (a frozen base stays equal to its copy).
+        pairs = [
+            (t, s)
+            for (_, t), (_, s) in zip(self.critic_target.named_parameters(), critic.named_parameters(), strict=True)
+            if s.requires_grad
+        ]
+        self._target_params = [t for t, _ in pairs]
+        self._online_params = [s for _, s in pairs]
+
+        def adam(params, lr):
+            params = [p for p in params if p.requires_grad]
+            if not params:
+                return None
+            return torch.optim.Adam(params, lr=lr, fused=cfg.fused_adam or None, foreach=None if cfg.fused_adam else True)
+
+        self.actor_opt = adam(actor.parameters(), cfg.actor_lr)
+        self.critic_opt = adam(critic.parameters(), cfg.critic_lr)
+        self.alpha_opt = adam([self.log_alpha], cfg.alpha_lr)
+
+    @property
+    def alpha(self) -> torch.Tensor:
+        return self.log_alpha.detach().exp()
+
+    def critic_loss(self, obs, act, rew, next_obs, term) -> torch.Tensor:
+        """Mean over both critics of the squared error to the soft clipped double-Q target."""
+        with torch.no_grad():
+            next_act, next_logp = self.actor.sample(next_obs)
+            q_next = self.critic_target(next_obs, next_act).min(0).values - self.alpha * next_logp
+            target = rew + self.cfg.gamma * (1.0 - term) * q_next
+        q = self.critic(obs, act)
+        return F.mse_loss(q, target.expand_as(q)) * 2  # sum over the two critics, as in the SAC paper
+
+    def actor_loss(self, obs) -> tuple[torch.Tensor, torch.Tensor]:
+        act, logp = self.actor.sample(obs)
+        q = self.critic(obs, act).min(0).values
+        return (self.alpha * logp - q).mean(), logp.detach()
+
+    def update(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+        """One SAC gradient step on ``batch`` (keys obs, act, rew, next_obs, term). Returns detached metrics."""
+        obs, act = batch["obs"], batch["act"]
+        metrics: dict[str, torch.Tensor] = {}
+        if self.critic_opt is not None:
+            qf_loss = self.critic_loss(obs, act, batch["rew"], batch["next_obs"], batch["term"])
+            self.critic_opt.zero_grad(set_to_none=True)
+            qf_loss.backward()
+            self.critic_opt.step()
+            metrics["losses/qf_loss"] = qf_loss.detach()
+
+        self.n_updates += 1
+        if self.actor_opt is not None and self.n_updates % self.cfg.actor_update_interval == 0:
+            # The critic must not collect gradients from the actor loss: freeze it for this step.
+            trainable = [p for p in self.critic.parameters() if p.requires_grad]
+            for p in trainable:
+                p.requires_grad_(False)
+            pi_loss, logp = self.actor_loss(obs)
+            self.actor_opt.zero_grad(set_to_none=True)
+            pi_loss.backward()
+            self.actor_opt.step()
+            for p in trainable:
+                p.requires_grad_(True)
+            metrics["losses/actor_loss"] = pi_loss.detach()
+            metrics["losses/entropy"] = -logp.mean()
+            if self.alpha_opt is not None:
+                alpha_loss = -(self.log_alpha * (logp + self.target_entropy)).mean()
+                self.alpha_opt.zero_grad(set_to_none=True)
+                alpha_loss.backward()
+                self.alpha_opt.step()
+                metrics["losses/alpha_loss"] = alpha_loss.detach()
+        metrics["losses/alpha"] = self.alpha
+
+        if self._target_params:
+            with torch.no_grad():
+                torch._foreach_lerp_(self._target_params, self._online_params, self.cfg.tau)
+        return metrics
+
+    def optimizers(self) -> dict[str, torch.optim.Optimizer]:
+        return {k: v for k, v in (("actor", self.actor_opt), ("critic", self.critic_opt), ("alpha", self.alpha_opt)) if v is not None}

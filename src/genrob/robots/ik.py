@@ -1,0 +1,237 @@
+"""`solve_nearby`: IK that stays near the current configuration (paper eq. 7), with one feasibility definition.
+
+Feasibility (the one definition every backend is judged by; ``feasibility`` below computes it):
+    a solution ``q`` for start ``q0`` and target pose ``x*`` is feasible iff
+    1. ``q`` is finite,
+    2. position error ``||p(q) - p*||_2 <= pos_tol`` (metres, Euclidean; not Klampt's per-component residual),
+    3. rotation error ``angle(R(q)^T R*) <= rot_tol`` (radians, the geodesic angle),
+    4. ``lower - eps <= q <= upper + eps`` (joint limits), and
+    5. ``|q - q0| <= max_dev + eps`` per joint (the deviation box), with ``eps = 1e-9``.
+
+Backends:
+    ``dls`` (default): batched damped least squares (Levenberg-Marquardt damping) in NumPy. Each iteration solves
+        ``dq = J^T (J J^T + lambda^2 I)^-1 e`` over the joints that are not pinned against the box, clips into
+        the box, and keeps the step only if the residual fell (otherwise it raises lambda). Rows stop when
+        feasible, when they stall (residual not 1 % lower than five iterations earlier: an infeasible target
+        then costs a few iterations instead of the whole budget) or at ``max_iters``. Optional random restarts
+        inside the box retry the rows that failed.
+    ``klampt``: Klampt's Newton-Raphson solver (the paper's), one target at a time; the reference.
+
+Whatever happens, the result has finite errors and a success flag per row: never None.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from genrob.robots.robot import Robot
+from genrob.robots.transforms import check_poses, quat_to_matrix, rotation_angle, rotation_log
+
+EPS = 1e-9
+BACKENDS = ("dls", "klampt")
+
+
+@dataclass
+class IKResult:
+    q: np.ndarray  # (B, n) solution (best effort when not feasible), always inside limits and box
+    success: np.ndarray  # (B,) bool: feasible by the definition above
+    pos_err: np.ndarray  # (B,) metres
+    rot_err: np.ndarray  # (B,) radians
+    iterations: np.ndarray  # (B,) int
+    backend: str = "dls"
+
+    def __len__(self) -> int:
+        return self.q.shape[0]
+
+
+def _tolerances(tol) -> tuple[float, float]:
+    pos_tol, rot_tol = (tol, tol) if np.isscalar(tol) else tuple(tol)
+    pos_tol, rot_tol = float(pos_tol), float(rot_tol)
+    if not (pos_tol > 0 and rot_tol > 0):
+        raise ValueError(f"tol must be positive (pos_tol, rot_tol); got {tol!r}")
+    return pos_tol, rot_tol
+
+
+def _prepare(robot: Robot, q, target_pose, max_dev):
+    targets = check_poses(target_pose)
+    q0 = np.asarray(q, dtype=float)
+    if q0.ndim == 1:
+        q0 = q0[None]
+    if q0.ndim != 2 or q0.shape[1] != robot.dof:
+        raise ValueError(f"q must have shape ({robot.dof},) or (B, {robot.dof}) for robot {robot.name!r}; "
+                         f"got {np.shape(q)}")
+    if not np.all(np.isfinite(q0)):
+        raise ValueError("q contains NaN or inf")
+    b = max(q0.shape[0], targets.shape[0])
+    if q0.shape[0] not in (1, b) or targets.shape[0] not in (1, b):
+        raise ValueError(f"batch sizes differ: q has {q0.shape[0]} rows, target_pose {targets.shape[0]}")
+    q0 = np.broadcast_to(q0, (b, robot.dof)).copy()
+    targets = np.broadcast_to(targets, (b, 7)).copy()
+    targets[:, 3:] /= np.linalg.norm(targets[:, 3:], axis=1, keepdims=True)
+    out = ~robot.within_limits(q0, eps=1e-6)
+    if np.any(out):
+        raise ValueError(f"start configuration outside the joint limits in rows {np.flatnonzero(out)[:5].tolist()}")
+    q0 = np.clip(q0, robot.lower, robot.upper)
+    dev = np.broadcast_to(np.asarray(max_dev, dtype=float), (b, robot.dof)) if np.ndim(max_dev) < 2 else \
+        np.asarray(max_dev, dtype=float)
+    if dev.shape != (b, robot.dof):
+        raise ValueError(f"max_dev must be a scalar, ({robot.dof},) or ({b}, {robot.dof}); got {np.shape(max_dev)}")
+    if np.any(np.isnan(dev)) or np.any(dev < 0):
+        raise ValueError("max_dev must be >= 0 (inf allowed)")
+    lo = np.maximum(robot.lower, q0 - dev)
+    hi = np.minimum(robot.upper, q0 + dev)
+    return q0, targets, dev, lo, hi
+
+
+def feasibility(robot: Robot, q0, q, target_pose, max_dev, tol) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The feasibility definition of this module: returns (success (B,), pos_err (B,), rot_err (B,))."""
+    pos_tol, rot_tol = _tolerances(tol)
+    targets = check_poses(target_pose)
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    q0 = np.broadcast_to(np.atleast_2d(np.asarray(q0, dtype=float)), q.shape)
+    finite = np.all(np.isfinite(q), axis=1)
+    qs = np.where(finite[:, None], q, q0)
+    rot, pos = robot.kin.fk(qs)
+    pos_err = np.linalg.norm(targets[:, :3] - pos, axis=1)
+    rot_err = rotation_angle(quat_to_matrix(targets[:, 3:7]) @ rot.transpose(0, 2, 1))
+    dev = np.broadcast_to(np.asarray(max_dev, dtype=float), q.shape)
+    ok = (
+        finite
+        & (pos_err <= pos_tol)
+        & (rot_err <= rot_tol)
+        & robot.within_limits(qs, eps=EPS)
+        & np.all(np.abs(qs - q0) <= dev + EPS, axis=1)
+    )
+    return ok, pos_err, rot_err
+
+
+def solve_nearby(
+    robot: Robot,
+    q,
+    target_pose,
+    max_dev=0.1,
+    tol=1e-3,
+    max_iters: int = 100,
+    backend: str = "dls",
+    restarts: int = 0,
+    seed: int = 0,
+) -> IKResult:
+    """Solve IK for the TCP of ``robot`` from ``q`` (n,)|(B, n) to ``target_pose`` (7,)|(B, 7) within the box.
+
+    Args:
+        max_dev: per-joint deviation allowed from ``q`` (scalar, (n,) or (B, n); ``inf`` = limits only).
+        tol: ``pos_tol`` (m) = ``rot_tol`` (rad), or a pair ``(pos_tol, rot_tol)``.
+        max_iters: iteration budget per attempt.
+        backend: ``dls`` (batched, default) or ``klampt`` (reference; needs the test extra).
+        restarts: extra attempts from random starts inside the box for rows that failed (``dls``: batched;
+            ``klampt``: Klampt's own ``sampleInitial`` is not used, the same random starts are).
+        seed: seeds the restart starts, so results are deterministic.
+    """
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown IK backend {backend!r}; choose one of {', '.join(BACKENDS)}")
+    if int(max_iters) < 1:
+        raise ValueError("max_iters must be >= 1")
+    pos_tol, rot_tol = _tolerances(tol)
+    q0, targets, dev, lo, hi = _prepare(robot, q, target_pose, max_dev)
+    rot_t = quat_to_matrix(targets[:, 3:7])
+    if backend == "klampt":
+        q_sol, iters = _klampt_solve(robot, q0, targets, lo, hi, pos_tol, rot_tol, max_iters)
+    else:
+        q_sol, iters = _dls(robot, q0, targets[:, :3], rot_t, lo, hi, pos_tol, rot_tol, int(max_iters))
+    ok, pos_err, rot_err = feasibility(robot, q0, q_sol, targets, dev, (pos_tol, rot_tol))
+    rng = np.random.default_rng(seed)
+    for _ in range(int(restarts)):
+        todo = np.flatnonzero(~ok)
+        if todo.size == 0:
+            break
+        start = rng.uniform(lo[todo], hi[todo])
+        start = np.where(np.isfinite(start), start, q0[todo])
+        if backend == "klampt":
+            q_r, it_r = _klampt_solve(robot, start, targets[todo], lo[todo], hi[todo], pos_tol, rot_tol, max_iters)
+        else:
+            q_r, it_r = _dls(robot, start, targets[todo, :3], rot_t[todo], lo[todo], hi[todo], pos_tol, rot_tol,
+                             int(max_iters))
+        ok_r, pe_r, re_r = feasibility(robot, q0[todo], q_r, targets[todo], dev[todo], (pos_tol, rot_tol))
+        iters[todo] += it_r
+        better = ok_r | (pe_r + re_r < pos_err[todo] + rot_err[todo])
+        idx = todo[better]
+        q_sol[idx], ok[idx], pos_err[idx], rot_err[idx] = q_r[better], ok_r[better], pe_r[better], re_r[better]
+    return IKResult(q_sol, ok, pos_err, rot_err, iters, backend)
+
+
+# ---------------------------------------------------------------------------------------------- DLS backend
+LAMBDA0, LAMBDA_MIN, LAMBDA_MAX = 1e-2, 1e-5, 1e2
+STALL_WINDOW, STALL_GAIN = 5, 0.01
+
+
+def _residual(robot: Robot, q, p_t, r_t):
+    rot, pos, jac = robot.kin.fk_jacobian(q)
+    e = np.empty((q.shape[0], 6))
+    e[:, :3] = p_t - pos
+    e[:, 3:] = rotation_log(r_t @ rot.transpose(0, 2, 1))
+    return e, jac
+
+
+def _dls(robot, q0, p_t, r_t, lo, hi, pos_tol, rot_tol, max_iters):
+    b, n = q0.shape
+    q_out = np.clip(q0, lo, hi)
+    iters = np.zeros(b, dtype=int)
+    active = np.arange(b)
+    q = q_out.copy()
+    e, jac = _residual(robot, q, p_t, r_t)
+    norm = np.linalg.norm(e, axis=1)
+    lam = np.full(b, LAMBDA0)
+    history = [norm]
+    eye6 = np.eye(6)
+    for it in range(1, max_iters + 1):
+        done = (np.linalg.norm(e[:, :3], axis=1) <= pos_tol) & (np.linalg.norm(e[:, 3:], axis=1) <= rot_tol)
+        if it > STALL_WINDOW:
+            done |= norm > (1.0 - STALL_GAIN) * history[-STALL_WINDOW - 1]
+        if np.any(done):
+            q_out[active[done]] = q[done]
+            iters[active[done]] = it - 1
+            keep = ~done
+            active, q, e, jac, norm, lam = active[keep], q[keep], e[keep], jac[keep], norm[keep], lam[keep]
+            history = [h[keep] for h in history[-STALL_WINDOW - 1:]]
+            p_t, r_t, lo, hi = p_t[keep], r_t[keep], lo[keep], hi[keep]
+        if active.size == 0:
+            return q_out, iters
+        # Joints pinned at a box face whose descent direction points outward take no part in this step.
+        grad = np.einsum("bij,bi->bj", jac, e)
+        pinned = ((q <= lo + 1e-12) & (grad < 0)) | ((q >= hi - 1e-12) & (grad > 0))
+        jm = jac * (~pinned)[:, None, :]
+        a = jm @ jm.transpose(0, 2, 1) + (lam * lam)[:, None, None] * eye6
+        y = np.linalg.solve(a, e[..., None])[..., 0]
+        dq = np.einsum("bij,bi->bj", jm, y)
+        q_new = np.clip(q + dq, lo, hi)
+        e_new, jac_new = _residual(robot, q_new, p_t, r_t)
+        norm_new = np.linalg.norm(e_new, axis=1)
+        better = norm_new < norm
+        q = np.where(better[:, None], q_new, q)
+        e = np.where(better[:, None], e_new, e)
+        jac = np.where(better[:, None, None], jac_new, jac)
+        norm = np.where(better, norm_new, norm)
+        lam = np.clip(np.where(better, lam * 0.5, lam * 4.0), LAMBDA_MIN, LAMBDA_MAX)
+        history.append(norm)
+    q_out[active] = q
+    iters[active] = max_iters
+    return q_out, iters
+
+
+# ---------------------------------------------------------------------------------------------- Klampt backend
+_KLAMPT_MODELS: dict[int, object] = {}
+
+
+def _klampt_solve(robot, q0, targets, lo, hi, pos_tol, rot_tol, max_iters):
+    from genrob.robots.klampt_backend import KlamptModel, solve_klampt
+
+    model = _KLAMPT_MODELS.get(id(robot))
+    if model is None or model.robot is not robot:
+        model = KlamptModel(robot)
+        _KLAMPT_MODELS[id(robot)] = model
+    # Klampt's tol bounds the largest residual component (DESIGN §2); a Euclidean error within our tolerances
+    # is guaranteed by asking for tol / sqrt(3) on the tighter of the two.
+    k_tol = min(pos_tol, rot_tol) / np.sqrt(3.0)
+    return solve_klampt(model, q0, targets, lo, hi, k_tol, max_iters)

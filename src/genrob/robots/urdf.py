@@ -1,0 +1,245 @@
+"""A small URDF reader: links, joints and primitive shapes, and the serial chain from the root to one link.
+
+Why not a URDF library: genrob needs only the kinematic tree, limits and primitive geometry, and it must give a
+precise error for every way a user's file can be wrong (the issue asks for that), which is easier to guarantee in
+a reader we own than through a dependency's exceptions. Meshes, inertias, transmissions and Gazebo tags are
+ignored.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from genrob.robots.transforms import make_transform
+
+MOVABLE = ("revolute", "continuous", "prismatic")
+SUPPORTED = MOVABLE + ("fixed",)
+
+
+class URDFError(ValueError):
+    """A URDF that genrob cannot use; the message names the file and the problem."""
+
+
+@dataclass
+class Shape:
+    """A primitive collision shape in its link's frame: ``kind`` is box (size = full extents), cylinder
+    (size = radius, length; axis = local z) or sphere (size = radius)."""
+
+    kind: str
+    size: tuple[float, ...]
+    origin: np.ndarray  # 4x4 in the link frame
+
+
+@dataclass
+class Joint:
+    name: str
+    type: str
+    parent: str
+    child: str
+    origin: np.ndarray  # 4x4, child joint frame in the parent link frame
+    axis: np.ndarray  # unit 3-vector in the joint frame
+    lower: float = -math.inf
+    upper: float = math.inf
+    velocity: float = math.inf
+    mimic: str | None = None
+
+
+@dataclass
+class URDFModel:
+    name: str
+    source: str  # file path or "<string>", used in error messages
+    links: dict[str, list[Shape]] = field(default_factory=dict)
+    joints: dict[str, Joint] = field(default_factory=dict)
+
+    @property
+    def parent_joint(self) -> dict[str, Joint]:
+        return {j.child: j for j in self.joints.values()}
+
+    @property
+    def root(self) -> str:
+        children = {j.child for j in self.joints.values()}
+        roots = [name for name in self.links if name not in children]
+        if len(roots) != 1:
+            raise URDFError(f"{self.source}: expected exactly one root link, found {len(roots)}: {roots}")
+        return roots[0]
+
+    def leaves(self) -> list[str]:
+        parents = {j.parent for j in self.joints.values()}
+        return [name for name in self.links if name not in parents]
+
+    def chain_to(self, ee_link: str) -> list[Joint]:
+        """Joints from the root down to ``ee_link``, in order. Raises if the link is missing."""
+        if ee_link not in self.links:
+            raise URDFError(
+                f"{self.source}: end-effector link {ee_link!r} not found; links are: {', '.join(self.links)}"
+            )
+        by_child = self.parent_joint
+        chain: list[Joint] = []
+        link = ee_link
+        while link in by_child:
+            joint = by_child[link]
+            chain.append(joint)
+            link = joint.parent
+        return chain[::-1]
+
+    def default_ee_link(self) -> str:
+        """The only leaf reached through movable joints; raises when the tree branches (ambiguous)."""
+        leaves = self.leaves()
+        moving = [leaf for leaf in leaves if any(j.type in MOVABLE for j in self.chain_to(leaf))]
+        candidates = moving or leaves
+        if len(candidates) != 1:
+            raise URDFError(
+                f"{self.source}: not a serial chain: the tree branches into {len(candidates)} end links "
+                f"({', '.join(candidates)}); pass ee_link= to choose the chain"
+            )
+        return candidates[0]
+
+
+def _floats(text: str | None, n: int, default: tuple[float, ...] | None, where: str) -> tuple[float, ...]:
+    if text is None:
+        if default is None:
+            raise URDFError(f"{where}: missing")
+        return default
+    try:
+        vals = tuple(float(v) for v in text.split())
+    except ValueError:
+        raise URDFError(f"{where}: expected {n} numbers, got {text!r}") from None
+    if len(vals) != n or not all(math.isfinite(v) for v in vals):
+        raise URDFError(f"{where}: expected {n} finite numbers, got {text!r}")
+    return vals
+
+
+def _origin(elem: ET.Element | None, where: str) -> np.ndarray:
+    if elem is None:
+        return np.eye(4)
+    xyz = _floats(elem.get("xyz"), 3, (0.0, 0.0, 0.0), f"{where} <origin xyz>")
+    rpy = _floats(elem.get("rpy"), 3, (0.0, 0.0, 0.0), f"{where} <origin rpy>")
+    return make_transform(xyz, rpy)
+
+
+def _shapes(link: ET.Element, where: str) -> list[Shape]:
+    shapes = []
+    for col in link.findall("collision"):
+        geom = col.find("geometry")
+        if geom is None or len(geom) == 0:
+            continue
+        g = geom[0]
+        origin = _origin(col.find("origin"), where)
+        if g.tag == "box":
+            shapes.append(Shape("box", _floats(g.get("size"), 3, None, f"{where} <box size>"), origin))
+        elif g.tag == "cylinder":
+            r = _floats(g.get("radius"), 1, None, f"{where} <cylinder radius>")
+            length = _floats(g.get("length"), 1, None, f"{where} <cylinder length>")
+            shapes.append(Shape("cylinder", r + length, origin))
+        elif g.tag == "sphere":
+            shapes.append(Shape("sphere", _floats(g.get("radius"), 1, None, f"{where} <sphere radius>"), origin))
+        # meshes and other tags: no primitive to draw, ignored on purpose
+    return shapes
+
+
+def parse_urdf(source: str | Path) -> URDFModel:
+    """Parse a URDF file path or an XML string. Raises :class:`URDFError` naming the problem."""
+    text, label = _read(source)
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as err:
+        raise URDFError(f"{label}: malformed XML: {err}") from None
+    if root.tag != "robot":
+        raise URDFError(f"{label}: top element is <{root.tag}>, expected <robot>")
+    model = URDFModel(name=root.get("name", "robot"), source=label)
+    for link in root.findall("link"):
+        name = link.get("name")
+        if not name:
+            raise URDFError(f"{label}: a <link> has no name")
+        if name in model.links:
+            raise URDFError(f"{label}: link {name!r} is defined twice")
+        model.links[name] = _shapes(link, f"{label}: link {name!r}")
+    if not model.links:
+        raise URDFError(f"{label}: no <link> elements")
+    seen_children: dict[str, str] = {}
+    for elem in root.findall("joint"):
+        joint = _joint(elem, label)
+        if joint.name in model.joints:
+            raise URDFError(f"{label}: joint {joint.name!r} is defined twice")
+        for end in (joint.parent, joint.child):
+            if end not in model.links:
+                raise URDFError(f"{label}: joint {joint.name!r} refers to unknown link {end!r}")
+        if joint.child in seen_children:
+            raise URDFError(
+                f"{label}: not a tree: link {joint.child!r} is the child of both {seen_children[joint.child]!r} "
+                f"and {joint.name!r}"
+            )
+        seen_children[joint.child] = joint.name
+        model.joints[joint.name] = joint
+    _ = model.root  # exactly one root (also catches cycles: a cycle leaves no root or a disconnected part)
+    _check_connected(model)
+    return model
+
+
+def _read(source: str | Path) -> tuple[str, str]:
+    if isinstance(source, Path) or (isinstance(source, str) and not source.lstrip().startswith("<")):
+        path = Path(source)
+        if not path.is_file():
+            raise FileNotFoundError(f"URDF file not found: {path}")
+        return path.read_text(), str(path)
+    return source, "<urdf string>"
+
+
+def _joint(elem: ET.Element, label: str) -> Joint:
+    name = elem.get("name")
+    if not name:
+        raise URDFError(f"{label}: a <joint> has no name")
+    where = f"{label}: joint {name!r}"
+    jtype = elem.get("type")
+    if jtype not in SUPPORTED:
+        raise URDFError(f"{where}: type {jtype!r} is not supported (supported: {', '.join(SUPPORTED)})")
+    parent, child = elem.find("parent"), elem.find("child")
+    if parent is None or child is None or not parent.get("link") or not child.get("link"):
+        raise URDFError(f"{where}: needs <parent link=...> and <child link=...>")
+    axis = np.array(_floats(elem.find("axis").get("xyz") if elem.find("axis") is not None else None, 3,
+                            (1.0, 0.0, 0.0), f"{where} <axis xyz>"))
+    if jtype in MOVABLE:
+        norm = np.linalg.norm(axis)
+        if norm < 1e-9:
+            raise URDFError(f"{where}: zero-length axis")
+        axis = axis / norm
+    lower, upper, velocity = -math.inf, math.inf, math.inf
+    lim = elem.find("limit")
+    if jtype in ("revolute", "prismatic"):
+        if lim is None or lim.get("lower") is None or lim.get("upper") is None:
+            raise URDFError(f"{where}: a {jtype} joint needs <limit lower=... upper=...>")
+        lower = _floats(lim.get("lower"), 1, None, f"{where} <limit lower>")[0]
+        upper = _floats(lim.get("upper"), 1, None, f"{where} <limit upper>")[0]
+        if lower > upper:
+            raise URDFError(f"{where}: lower limit {lower} > upper limit {upper}")
+    if lim is not None and lim.get("velocity") is not None:
+        velocity = _floats(lim.get("velocity"), 1, None, f"{where} <limit velocity>")[0]
+        if velocity <= 0:
+            raise URDFError(f"{where}: velocity limit must be positive, got {velocity}")
+    mimic = elem.find("mimic")
+    return Joint(
+        name=name, type=jtype, parent=parent.get("link"), child=child.get("link"),
+        origin=_origin(elem.find("origin"), where), axis=axis, lower=lower, upper=upper, velocity=velocity,
+        mimic=mimic.get("joint") if mimic is not None else None,
+    )
+
+
+def _check_connected(model: URDFModel) -> None:
+    children: dict[str, list[str]] = {}
+    for j in model.joints.values():
+        children.setdefault(j.parent, []).append(j.child)
+    seen, stack = set(), [model.root]
+    while stack:
+        link = stack.pop()
+        if link in seen:
+            raise URDFError(f"{model.source}: kinematic loop through link {link!r}")
+        seen.add(link)
+        stack.extend(children.get(link, []))
+    missing = [name for name in model.links if name not in seen]
+    if missing:
+        raise URDFError(f"{model.source}: links not connected to the root {model.root!r}: {missing}")
