@@ -28,6 +28,11 @@ class HandIds:
     grip_mid: int
     hand_body: int
     geoms: np.ndarray  # geom ids belonging to the hand
+    # The same addresses as slices (the hand is built first, so they are contiguous): indexing with a slice
+    # returns a view and costs a fraction of fancy indexing in the per-step hot path.
+    qpos_s: slice
+    qvel_s: slice
+    ctrl_s: slice
 
 
 def hand_ids(model: mujoco.MjModel) -> HandIds:
@@ -35,10 +40,16 @@ def hand_ids(model: mujoco.MjModel) -> HandIds:
     jids = [model.joint(n).id for n in names]
     hand_root = model.body("hand_root").id
     geoms = [g for g in range(model.ngeom) if _is_descendant(model, model.geom_bodyid[g], hand_root)]
+    qpos = np.array([model.jnt_qposadr[j] for j in jids])
+    qvel = np.array([model.jnt_dofadr[j] for j in jids])
+    ctrl = np.array([model.actuator(f"act_{n}").id for n in names])
+    for name, idx in (("qpos", qpos), ("qvel", qvel), ("ctrl", ctrl)):
+        if not np.array_equal(idx, np.arange(idx[0], idx[0] + 8)):
+            raise ValueError(f"hand {name} addresses are not contiguous: {idx.tolist()}")
     return HandIds(
-        qpos=np.array([model.jnt_qposadr[j] for j in jids]),
-        qvel=np.array([model.jnt_dofadr[j] for j in jids]),
-        ctrl=np.array([model.actuator(f"act_{n}").id for n in names]),
+        qpos=qpos,
+        qvel=qvel,
+        ctrl=ctrl,
         jnt_range=np.array([model.jnt_range[j] for j in jids]),
         tcp_site=model.site("tcp").id,
         left_tip=model.site("left_tip").id,
@@ -46,6 +57,9 @@ def hand_ids(model: mujoco.MjModel) -> HandIds:
         grip_mid=model.site("grip_mid").id,
         hand_body=model.body("hand").id,
         geoms=np.array(geoms),
+        qpos_s=slice(int(qpos[0]), int(qpos[0]) + 8),
+        qvel_s=slice(int(qvel[0]), int(qvel[0]) + 8),
+        ctrl_s=slice(int(ctrl[0]), int(ctrl[0]) + 8),
     )
 
 
@@ -79,6 +93,14 @@ class CabinetScene:
     drawers: list[DrawerIds]
     xml: str
 
+    def __post_init__(self) -> None:
+        # NumPy views of MjData's arrays, taken once: every ``data.xpos``-style attribute access builds a new view
+        # through pybind (~1 µs), which adds up to a large share of a control step in the task's hot path.
+        d = self.data
+        self.qpos, self.qvel, self.ctrl = d.qpos, d.qvel, d.ctrl
+        self.xpos, self.xquat, self.xmat = d.xpos, d.xquat, d.xmat
+        self.site_xpos, self.site_xmat = d.site_xpos, d.site_xmat
+
     def reset(self) -> None:
         mujoco.mj_resetData(self.model, self.data)
 
@@ -91,7 +113,7 @@ class CabinetScene:
     def site_quat(self, site: int) -> np.ndarray:
         """World orientation of a site as a quaternion (w, x, y, z)."""
         q = np.empty(4)
-        mujoco.mju_mat2Quat(q, self.data.site_xmat[site])
+        mujoco.mju_mat2Quat(q, self.site_xmat[site])
         return q
 
     def mocap_id(self, body: str) -> int:

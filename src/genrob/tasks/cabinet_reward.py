@@ -28,7 +28,7 @@ def clip_norm(x: float, lo: float, hi: float) -> float:
     return (min(max(x, lo), hi) - lo) / (hi - lo)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class CabinetRewardInput:
     """Everything the reward reads, measured once per step by the task's ``evaluate()``."""
 
@@ -54,12 +54,16 @@ def stage_of(x: CabinetRewardInput) -> int:
     return STAGE_STATIC if static else STAGE_OPEN
 
 
-def dense_reward(x: CabinetRewardInput) -> tuple[float, int]:
-    """(reward, stage) for one step. Reward is always within [DENSE_MIN, DENSE_MAX]."""
-    mean_d = min(float(np.mean(x.finger_dists)), 1.0)
+def dense_reward(x: CabinetRewardInput, stage: int | None = None) -> tuple[float, int]:
+    """(reward, stage) for one step. Reward is always within [DENSE_MIN, DENSE_MAX].
+
+    ``stage`` may be passed when the caller already computed ``stage_of(x)``.
+    """
+    mean_d = min(sum(x.finger_dists) / len(x.finger_dists), 1.0)
     r = -3.0 * x.angle_err / np.pi - 2.0 * mean_d + (clip_norm(x.mid_dist, -0.01, 0.004) - 1.0) - 2.0
     stage_reward = -7.0
-    stage = stage_of(x)
+    if stage is None:
+        stage = stage_of(x)
     if stage >= STAGE_CLOSE:
         stage_reward += 0.5
         r += 0.5 * clip_norm(x.q, 0.0, x.q_target)
@@ -73,7 +77,7 @@ def dense_reward(x: CabinetRewardInput) -> tuple[float, int]:
     return float(r + stage_reward), stage
 
 
-def normalized_reward(x: CabinetRewardInput) -> tuple[float, int]:
+def normalized_reward(x: CabinetRewardInput, stage: int | None = None) -> tuple[float, int]:
     """The dense reward mapped affinely to [0, 1] (1 = open, static and held, as in ManiSkill3's normalised mode)."""
-    r, stage = dense_reward(x)
+    r, stage = dense_reward(x, stage)
     return (r - DENSE_MIN) / (DENSE_MAX - DENSE_MIN), stage

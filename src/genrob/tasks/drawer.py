@@ -29,12 +29,13 @@ Success: the target joint at >= 90 % of its range and the link static (<= 0.1 m/
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
-from genrob.geometry import box_signed_distance, quat_from_yaw, rot_x, rot_y, rot_z
+from genrob.geometry import quat_from_yaw, rot_x, rot_y, rot_z
 from genrob.scenes.cabinet import CabinetSpec
 from genrob.scenes.catalog import cabinet_ids, get_cabinet
 from genrob.scenes.mjcf import FINGER_MAX, TCP_OFFSET
@@ -141,10 +142,12 @@ class OpenDrawerEnv(gym.Env):
         self.width, self.height, self.camera = width, height, camera
         self._extra_xml = extra_worldbody_xml
         self._scenes: dict[str, CabinetScene] = {}
+        self._grasp_cache: dict[str, np.ndarray] = {}
+        self._obs_buf = np.zeros(OBS_DIM, dtype=np.float32)
+        self._handle_half_t = (0.0, 0.0, 0.0)
         self._renderers: dict[str, Any] = {}
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS_DIM,), np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (ACT_DIM,), np.float32)
-        self._obs_buf = np.zeros(OBS_DIM)
         self.scene: CabinetScene | None = None
         self.cabinet_id: str | None = None
         self.drawer = 0
@@ -178,6 +181,11 @@ class OpenDrawerEnv(gym.Env):
         if options:
             raise ValueError(f"unknown reset options {sorted(options)}")
         self.scene, self.cabinet_id, self.drawer, self._t = sc, cid, int(drawer), 0
+        self._handle_half_t = tuple(sc.spec.handle_half_extents())
+        self._vel_step = MAX_VEL * self.dt
+        self._range_lo, self._range_hi = sc.hand.jnt_range[:6, 0].copy(), sc.hand.jnt_range[:6, 1].copy()
+        # Points whose distance to the handle the reward needs: fingertips, grip midpoint, TCP.
+        self._probe_sites = np.array([sc.hand.left_tip, sc.hand.right_tip, sc.hand.grip_mid, sc.hand.tcp_site])
         m, d = sc.model, sc.data
         sc.reset()
 
@@ -214,6 +222,8 @@ class OpenDrawerEnv(gym.Env):
         d.qpos[h.qpos] = np.concatenate([base, angles, fingers])
         d.ctrl[h.ctrl] = d.qpos[h.qpos]
         sc.forward()
+        hrot = sc.site_xmat[sc.drawers[self.drawer].handle_site].reshape(3, 3)
+        self._grasps_world9 = np.stack([hrot @ g for g in self._grasps_local()]).reshape(-1, 9)
         info = self.evaluate()
         return self._observation(), info
 
@@ -222,15 +232,16 @@ class OpenDrawerEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         a = self._check_action(action)
         sc = self.scene
-        m, d, h = sc.model, sc.data, sc.hand
-        q = d.qpos[h.qpos[:6]]
-        target = d.ctrl[h.ctrl[:6]] + a[:6] * MAX_VEL * self.dt
-        target = np.clip(target, q - TARGET_BAND, q + TARGET_BAND)
-        target = np.clip(target, h.jnt_range[:6, 0], h.jnt_range[:6, 1])
-        d.ctrl[h.ctrl[:6]] = target
-        d.ctrl[h.ctrl[6:]] = (a[6:] + 1.0) * 0.5 * FINGER_MAX
+        h = sc.hand
+        q = sc.qpos[h.qpos_s][:6]
+        ctrl = sc.ctrl[h.ctrl_s]  # a view: writes go to the model's controls
+        # Move the servo targets by v * dt, within a band around the joints and within the joint ranges.
+        target = ctrl[:6] + a[:6] * self._vel_step
+        target = np.minimum(np.maximum(target, q - TARGET_BAND), q + TARGET_BAND)
+        ctrl[:6] = np.minimum(np.maximum(target, self._range_lo), self._range_hi)
+        ctrl[6:] = (a[6:] + 1.0) * (0.5 * FINGER_MAX)
         sc.step(self.n_substeps)
-        if not np.isfinite(d.qpos).all():
+        if not math.isfinite(sc.qpos[h.qpos_s].sum()):
             raise FloatingPointError(f"simulation diverged on cabinet {self.cabinet_id} at step {self._t}")
         self._t += 1
         info = self.evaluate()
@@ -243,9 +254,10 @@ class OpenDrawerEnv(gym.Env):
         a = np.asarray(action, dtype=np.float64)
         if a.shape != (ACT_DIM,):
             raise ValueError(f"action must have shape ({ACT_DIM},), got {a.shape}")
-        if not np.isfinite(a).all():
+        peak = float(np.abs(a).max())  # NaN propagates through max, so this one number also catches NaN/inf
+        if not math.isfinite(peak):
             raise ValueError(f"action contains NaN or inf: {a.tolist()}")
-        if np.abs(a).max() > 1.0 + 1e-6:
+        if peak > 1.0 + 1e-6:
             if not self.clip_actions:
                 raise ValueError(f"action outside [-1, 1]: {a.tolist()} (pass clip_actions=True to clip)")
             a = np.clip(a, -1.0, 1.0)
@@ -261,7 +273,7 @@ class OpenDrawerEnv(gym.Env):
     def tcp_pose(self) -> np.ndarray:
         """World pose of the hand's TCP as (x, y, z, qw, qx, qy, qz)."""
         sc = self.scene
-        return np.concatenate([sc.data.site_xpos[sc.hand.tcp_site], sc.site_quat(sc.hand.tcp_site)])
+        return np.concatenate([sc.site_xpos[sc.hand.tcp_site], sc.site_quat(sc.hand.tcp_site)])
 
     def set_mocap_pose(self, body: str, pos, quat) -> None:
         """Move a visual mocap body added through ``extra_worldbody_xml`` (for videos)."""
@@ -270,29 +282,45 @@ class OpenDrawerEnv(gym.Env):
 
     def grasp_rotations(self, r_handle: np.ndarray) -> list[np.ndarray]:
         """World rotations a hand may hold this handle with: approach into the front, fingers across the handle."""
-        x, y, z = r_handle[:, 0], r_handle[:, 1], r_handle[:, 2]
-        approach = -x
-        finger_axes = [z, -z] + ([y, -y] if self.scene.spec.handle.kind == "knob" else [])
-        return [np.column_stack([np.cross(f, approach), f, approach]) for f in finger_axes]
+        return [r_handle @ g for g in self._grasps_local()]
+
+    def _grasps_local(self) -> np.ndarray:
+        """Grasp rotations in the handle frame (k, 3, 3): approach along -x, finger axis along +-z (+-y for knobs)."""
+        kind = self.scene.spec.handle.kind
+        if kind not in self._grasp_cache:
+            x, y, z = np.eye(3)
+            approach = -x
+            fingers = [z, -z] + ([y, -y] if kind == "knob" else [])
+            self._grasp_cache[kind] = np.stack([np.column_stack([np.cross(f, approach), f, approach]) for f in fingers])
+        return self._grasp_cache[kind]
 
     def evaluate(self) -> dict[str, Any]:
         """Measure the state once: the info dict that reward, success and observation all read."""
         sc = self.scene
-        d, h = sc.data, sc.hand
+        h = sc.hand
         dr = sc.drawers[self.drawer]
         lo, hi = dr.range
-        q = float(d.qpos[dr.qpos]) - lo
-        qdot = float(d.qvel[dr.qvel])
+        q = float(sc.qpos[dr.qpos]) - lo
+        qdot = float(sc.qvel[dr.qvel])
         q_target = OPEN_FRACTION * (hi - lo)
-        hpos, hrot = self.handle_frame()
-        half = np.array(sc.spec.handle_half_extents())
-        tips = (d.site_xpos[h.left_tip], d.site_xpos[h.right_tip])
-        finger_dists = tuple(max(box_signed_distance(hrot.T @ (p - hpos), half), 0.0) for p in tips)
-        mid_dist = box_signed_distance(hrot.T @ (d.site_xpos[h.grip_mid] - hpos), half)
-        tcp = d.site_xpos[h.tcp_site]
-        tcp_rot = d.site_xmat[h.tcp_site].reshape(3, 3)
-        cos = max((np.sum(tcp_rot * g) - 1.0) / 2.0 for g in self.grasp_rotations(hrot))
-        angle_err = float(np.arccos(np.clip(cos, -1.0, 1.0)))
+        hpos = sc.site_xpos[dr.handle_site]
+        hrot = sc.site_xmat[dr.handle_site].reshape(3, 3)
+        # Signed distances of fingertips, grip midpoint and TCP to the handle box, in one vectorised pass.
+        # Signed distances of fingertips, grip midpoint and TCP to the handle box (one matmul, then plain floats:
+        # for four points Python scalars beat a chain of tiny NumPy calls several times over).
+        hx, hy, hz = self._handle_half_t
+        sdf = []
+        for x, y, z in ((sc.site_xpos[self._probe_sites] - hpos) @ hrot).tolist():
+            qx, qy, qz = abs(x) - hx, abs(y) - hy, abs(z) - hz
+            outside = math.sqrt(max(qx, 0.0) ** 2 + max(qy, 0.0) ** 2 + max(qz, 0.0) ** 2)
+            sdf.append(outside + min(max(qx, qy, qz), 0.0))
+        finger_dists = (max(sdf[0], 0.0), max(sdf[1], 0.0))
+        mid_dist = sdf[2]
+        tcp_rot = sc.site_xmat[h.tcp_site].reshape(3, 3)
+        # cos of the angle to each grasp frame G_k: (trace(R_tcp^T G_k) - 1) / 2, all k in one product. A drawer
+        # keeps its orientation, so the grasps' world frames are fixed for the episode (computed at reset).
+        cos = (float((self._grasps_world9 @ tcp_rot.reshape(9)).max()) - 1.0) / 2.0
+        angle_err = math.acos(min(max(cos, -1.0), 1.0))
         lin_speed, ang_speed = abs(qdot), 0.0  # a drawer is prismatic on a fixed cabinet
         rin = CabinetRewardInput(angle_err=angle_err, finger_dists=finger_dists, mid_dist=mid_dist, q=q, qdot=qdot,
                                  q_target=q_target, link_lin_speed=lin_speed, link_ang_speed=ang_speed)
@@ -303,10 +331,10 @@ class OpenDrawerEnv(gym.Env):
             "open_enough": bool(open_enough),
             "open_fraction": q / (hi - lo),
             "is_close": bool(max(finger_dists) <= CLOSE_DIST and mid_dist > 0),
-            "handle_distance": max(box_signed_distance(hrot.T @ (tcp - hpos), half), 0.0),
+            "handle_distance": max(sdf[3], 0.0),
             "angle_err": angle_err,
-            "tcp_pose": self.tcp_pose(),
             "stage": stage_of(rin),
+            "tcp_pose": self.tcp_pose(),
             "reward_input": rin,
             "cabinet_id": self.cabinet_id,
             "drawer": self.drawer,
@@ -317,25 +345,22 @@ class OpenDrawerEnv(gym.Env):
         if self.reward_mode == "sparse":
             return float(info["success"])
         fn = dense_reward if self.reward_mode == "dense" else normalized_reward
-        return fn(info["reward_input"])[0]
+        return fn(info["reward_input"], info["stage"])[0]
 
     def _observation(self) -> np.ndarray:
         sc = self.scene
-        d, h = sc.data, sc.hand
+        h = sc.hand
         dr = sc.drawers[self.drawer]
-        o = self._obs_buf
-        o[0:3], o[3:7] = d.xpos[sc.cabinet_body], d.xquat[sc.cabinet_body]
         lo, hi = dr.range
-        qd = float(d.qpos[dr.qpos])
-        axis = d.xmat[dr.body].reshape(3, 3)[:, 0]
-        remaining = (hi - qd) * axis
-        o[7:10], o[10:14] = d.xpos[dr.body], d.xquat[dr.body]
-        o[14:17], o[17:21] = o[7:10] + remaining, o[10:14]
-        o[21:24], o[24:28] = d.site_xpos[dr.handle_site], o[10:14]
-        o[28:31], o[31:35] = o[21:24] + remaining, o[10:14]
-        o[35], o[36] = hi - lo, qd - lo
-        o[37:45], o[45:53] = d.qpos[h.qpos], d.qvel[h.qvel]
-        return o.astype(np.float32)
+        qd = float(sc.qpos[dr.qpos])
+        link_pos, link_quat = sc.xpos[dr.body], sc.xquat[dr.body]
+        hpos = sc.site_xpos[dr.handle_site]
+        remaining = (hi - qd) * sc.xmat[dr.body][0::3]  # the drawer's x axis (first column of its rotation)
+        cab = sc.cabinet_body
+        return np.concatenate((
+            sc.xpos[cab], sc.xquat[cab], link_pos, link_quat, link_pos + remaining, link_quat,
+            hpos, link_quat, hpos + remaining, link_quat, (hi - lo, qd - lo), sc.qpos[h.qpos], sc.qvel[h.qvel],
+        )).astype(np.float32)
 
     # ---- rendering --------------------------------------------------------------------------------------
     def render(self):
