@@ -217,6 +217,7 @@ def scene_xml(worldbody: str, actuators: str, timestep: float, extra_worldbody_x
     <headlight ambient="0.45 0.45 0.45" diffuse="0.5 0.5 0.5" specular="0.1 0.1 0.1"/>
   </visual>
   <asset>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.62 0.72 0.86" rgb2="0.95 0.96 0.98" width="64" height="64"/>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.82 0.82 0.8" rgb2="0.72 0.72 0.7" width="256" height="256"/>
     <material name="floor" texture="grid" texrepeat="8 8" reflectance="0"/>
   </asset>
@@ -224,7 +225,7 @@ def scene_xml(worldbody: str, actuators: str, timestep: float, extra_worldbody_x
     <light name="sun" pos="1.5 1.0 3.0" dir="-0.4 -0.3 -1" directional="true" diffuse="0.5 0.5 0.5"/>
     <geom name="floor" type="plane" size="6 6 0.1" material="floor" {FURNITURE}/>
     <camera name="front" pos="1.45 0.95 1.15" xyaxes="{look_at((1.45, 0.95, 1.15), (0.05, 0.0, 0.4))}" fovy="45"/>
-    <camera name="side" pos="0.45 1.5 0.75" xyaxes="{look_at((0.45, 1.5, 0.75), (0.15, 0.0, 0.45))}" fovy="50"/>
+    <camera name="side" pos="0.5 1.1 0.8" xyaxes="{look_at((0.5, 1.1, 0.8), (0.15, 0.0, 0.4))}" fovy="50"/>
     {worldbody}
     {extra_worldbody_xml}
   </worldbody>
