@@ -1,0 +1,284 @@
+"""The follower: a whole-body robot shadows the disembodied hand and turns its IK feasibility into reward.
+
+Paper §III-C: after every hand step the robot solves IK "nearby" from its current configuration to the hand's
+new TCP pose (eq. 7); ``R_ik = +1`` when feasible, ``-1`` otherwise (eq. 8); the reward is
+``w_ms * R_ms + w_ik * R_ik`` (eq. 9); robot success = task success and a feasible trajectory.
+
+``RobotFollower`` wraps one hand env (any env whose ``info`` carries ``tcp_pose``), ``VecRobotFollower`` a
+Gymnasium vector env, with one batched IK call across all envs per step. Both share ``FollowerCore``.
+
+Keys added to ``info`` (vector envs: arrays):
+    ik_feasible (bool), r_ik (+1/-1), r_ms (the hand task's reward), ik_pos_err (m), ik_rot_err (rad),
+    ik_iterations, robot_q (dof,), infeasible_steps (int, this episode), trajectory_feasible (bool),
+    task_success (the hand task's own success) and success (robot success: task_success and
+    trajectory_feasible).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import gymnasium as gym
+import numpy as np
+
+from genrob.embodiment.placement import place_base
+from genrob.embodiment.visual import robot_mjcf, update_mocap
+from genrob.robots.ik import solve_nearby
+from genrob.robots.registry import make_robot
+from genrob.robots.robot import Robot
+
+#: Mixed into reset seeds so placement randomness is independent of the hand env's own stream.
+PLACEMENT_SALT = 0x6E6E
+
+
+@dataclass
+class FollowerConfig:
+    """How the robot follows the hand. Defaults: strict success as in the paper, box from velocity limits."""
+
+    w_ms: float = 1.0
+    """weight of the hand task's reward R_ms (eq. 9)"""
+    w_ik: float = 1.0
+    """weight of the feasibility reward R_ik = +-1 (eq. 9)"""
+    max_dev: float | str = "velocity"
+    """per-joint deviation box per step: a number (the paper's k_maxdev, same for every joint) or 'velocity'
+    (each joint's velocity limit x the control period; joints without a limit get 0.1)"""
+    tol: float | tuple[float, float] = 1e-3
+    """IK tolerance k_errtol: position (m) = rotation (rad), or (pos_tol, rot_tol)"""
+    max_iters: int = 100
+    """IK iteration budget k_maxiter"""
+    backend: str = "dls"
+    """IK backend: 'dls' (batched) or 'klampt' (reference)"""
+    on_infeasible: str = "best"
+    """what the robot does when IK fails: 'best' (move to the best-effort solution, inside limits and box) or
+    'hold' (stay where it is)"""
+    max_infeasible_steps: int = 0
+    """infeasible steps an episode may have and still count as robot success (0 = strict, as in the paper)"""
+    placement_candidates: int = 64
+    """base placements tried at reset"""
+    unreachable_start: str = "raise"
+    """when no base placement reaches the hand's start pose: 'raise' (PlacementError) or 'nearest' (use the
+    closest placement and count the start as an infeasible step, so strict robot success is impossible)"""
+
+    def __post_init__(self):
+        if self.on_infeasible not in ("best", "hold"):
+            raise ValueError(f"on_infeasible must be 'best' or 'hold', got {self.on_infeasible!r}")
+        if isinstance(self.max_dev, str) and self.max_dev != "velocity":
+            raise ValueError(f"max_dev must be a number or 'velocity', got {self.max_dev!r}")
+        if self.unreachable_start not in ("raise", "nearest"):
+            raise ValueError(f"unreachable_start must be 'raise' or 'nearest', got {self.unreachable_start!r}")
+        if self.max_infeasible_steps < 0:
+            raise ValueError("max_infeasible_steps must be >= 0")
+
+
+def _resolve_robot(robot: str | Robot) -> Robot:
+    return make_robot(robot) if isinstance(robot, str) else robot
+
+
+def _control_dt(env) -> float:
+    dt = getattr(env.unwrapped, "dt", None) if hasattr(env, "unwrapped") else None
+    if dt is None:
+        fps = (getattr(env, "metadata", None) or {}).get("render_fps", 20)
+        dt = 1.0 / float(fps)
+    return float(dt)
+
+
+class FollowerCore:
+    """Batched follower state for N envs: robot configurations, infeasible-step counters, placement RNGs."""
+
+    def __init__(self, robot: Robot, config: FollowerConfig, num_envs: int, dt: float):
+        self.robot, self.cfg, self.n = robot, config, num_envs
+        if config.max_dev == "velocity":
+            vel = np.where(np.isfinite(robot.velocity), robot.velocity * dt, 0.1)
+            self.max_dev = vel
+        else:
+            self.max_dev = np.full(robot.dof, float(config.max_dev))
+        self.q = np.repeat(robot.home[None], num_envs, axis=0)
+        self.infeasible = np.zeros(num_envs, dtype=int)
+        self.rngs: list[np.random.Generator | None] = [None] * num_envs
+
+    def seed(self, i: int, seed: int | None) -> None:
+        if seed is not None:
+            self.rngs[i] = np.random.default_rng([int(seed), PLACEMENT_SALT])
+        elif self.rngs[i] is None:
+            self.rngs[i] = np.random.default_rng()
+
+    def reset_env(self, i: int, tcp_pose: np.ndarray) -> bool:
+        """Place robot ``i`` for a new episode; returns whether the start pose was reached."""
+        self.q[i], reached = place_base(self.robot, tcp_pose, self.rngs[i], tol=self.cfg.tol,
+                                        candidates=self.cfg.placement_candidates,
+                                        fallback=self.cfg.unreachable_start == "nearest")
+        self.infeasible[i] = 0 if reached else 1
+        return reached
+
+    def follow(self, tcp_poses: np.ndarray, rows: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """Solve IK nearby for ``rows`` (default all) toward ``tcp_poses`` (len(rows), 7); update q."""
+        rows = np.arange(self.n) if rows is None else rows
+        res = solve_nearby(self.robot, self.q[rows], tcp_poses, self.max_dev, self.cfg.tol, self.cfg.max_iters,
+                           backend=self.cfg.backend)
+        move = res.success if self.cfg.on_infeasible == "hold" else np.ones(len(rows), dtype=bool)
+        self.q[rows[move]] = res.q[move]
+        self.infeasible[rows] += ~res.success
+        return {"ik_feasible": res.success, "r_ik": np.where(res.success, 1.0, -1.0), "ik_pos_err": res.pos_err,
+                "ik_rot_err": res.rot_err, "ik_iterations": res.iterations}
+
+    def trajectory_feasible(self, rows) -> np.ndarray:
+        return self.infeasible[rows] <= self.cfg.max_infeasible_steps
+
+
+class RobotFollower(gym.Wrapper):
+    """Wrap one hand env: the robot follows its TCP; reward and success become the robot's (see module doc)."""
+
+    def __init__(self, env: gym.Env, robot: str | Robot, config: FollowerConfig | None = None,
+                 visualize: bool = False):
+        """``visualize``: the env was built with ``robot_mjcf(robot)`` in its world (``make_follower_env`` does
+        that) and ``render()`` should draw the robot."""
+        super().__init__(env)
+        self.robot = _resolve_robot(robot)
+        self.config = config or FollowerConfig()
+        self.core = FollowerCore(self.robot, self.config, 1, _control_dt(env))
+        self.visualize = visualize
+
+    @property
+    def robot_q(self) -> np.ndarray:
+        return self.core.q[0].copy()
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        obs, info = self.env.reset(seed=seed, options=options)
+        self.core.seed(0, seed)
+        reached = self.core.reset_env(0, _tcp(info))
+        info = dict(info)
+        traj = bool(self.core.trajectory_feasible([0])[0])
+        task_success = bool(info.get("success", False))
+        info.update(ik_feasible=reached, r_ik=1.0 if reached else -1.0, robot_q=self.robot_q,
+                    infeasible_steps=int(self.core.infeasible[0]), trajectory_feasible=traj,
+                    task_success=task_success, success=task_success and traj)
+        return obs, info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        out = self.core.follow(_tcp(info)[None])
+        info = dict(info)
+        task_success = bool(info.get("success", False))
+        feasible_traj = bool(self.core.trajectory_feasible([0])[0])
+        r_ik = float(out["r_ik"][0])
+        info.update(
+            ik_feasible=bool(out["ik_feasible"][0]), r_ik=r_ik, r_ms=float(reward),
+            ik_pos_err=float(out["ik_pos_err"][0]), ik_rot_err=float(out["ik_rot_err"][0]),
+            ik_iterations=int(out["ik_iterations"][0]), robot_q=self.robot_q,
+            infeasible_steps=int(self.core.infeasible[0]), trajectory_feasible=feasible_traj,
+            task_success=task_success, success=task_success and feasible_traj,
+        )
+        total = self.config.w_ms * float(reward) + self.config.w_ik * r_ik
+        return obs, total, terminated, truncated, info
+
+    def render(self):
+        if self.visualize:
+            update_mocap(self.env.unwrapped, self.robot, self.core.q[0])
+        return self.env.render()
+
+
+class VecRobotFollower(gym.vector.VectorWrapper):
+    """Wrap a Gymnasium vector env of hand tasks; one batched IK call per step across all sub-envs.
+
+    Supports the default autoreset mode (NEXT_STEP): a sub-env that ended is reset by the *next* ``step``; for it
+    that step is a reset step (reward 0 from the vector env), where the follower places the base again and
+    reports ``ik_feasible=True``, ``r_ik=0``.
+    """
+
+    def __init__(self, env: gym.vector.VectorEnv, robot: str | Robot, config: FollowerConfig | None = None):
+        super().__init__(env)
+        mode = env.metadata.get("autoreset_mode", gym.vector.AutoresetMode.NEXT_STEP)
+        if str(getattr(mode, "value", mode)).lower() not in ("nextstep", "next_step"):
+            raise ValueError(f"VecRobotFollower supports autoreset_mode NEXT_STEP only, got {mode!r}")
+        self.robot = _resolve_robot(robot)
+        self.config = config or FollowerConfig()
+        dt = float(env.get_attr("dt")[0]) if _has_attr(env, "dt") else 1.0 / 20.0
+        self.core = FollowerCore(self.robot, self.config, env.num_envs, dt)
+        self._ended = np.zeros(env.num_envs, dtype=bool)
+
+    def reset(self, *, seed=None, options=None):
+        obs, infos = self.env.reset(seed=seed, options=options)
+        seeds = _per_env_seeds(seed, self.num_envs)
+        tcp = np.asarray(infos["tcp_pose"], dtype=float)
+        reached = np.ones(self.num_envs, dtype=bool)
+        for i in range(self.num_envs):
+            self.core.seed(i, seeds[i])
+            reached[i] = self.core.reset_env(i, tcp[i])
+        self._ended[:] = False
+        infos = dict(infos)
+        task_success = np.asarray(infos.get("success", np.zeros(self.num_envs, bool)), dtype=bool)
+        traj = self.core.trajectory_feasible(np.arange(self.num_envs))
+        infos.update(ik_feasible=reached, r_ik=np.where(reached, 1.0, -1.0), robot_q=self.core.q.copy(),
+                     infeasible_steps=self.core.infeasible.copy(), trajectory_feasible=traj,
+                     task_success=task_success, success=task_success & traj)
+        return obs, infos
+
+    def step(self, actions):
+        obs, rewards, terminated, truncated, infos = self.env.step(actions)
+        n = self.num_envs
+        tcp = np.asarray(infos["tcp_pose"], dtype=float)
+        restarted = np.flatnonzero(self._ended)
+        for i in restarted:
+            self.core.seed(i, None)  # continues this env's placement stream: deterministic given reset(seed)
+            self.core.reset_env(i, tcp[i])
+        live = np.flatnonzero(~self._ended)
+        feasible, r_ik = np.ones(n, bool), np.zeros(n)
+        pos_err, rot_err, iters = np.zeros(n), np.zeros(n), np.zeros(n, dtype=int)
+        if live.size:
+            out = self.core.follow(tcp[live], live)
+            feasible[live], r_ik[live] = out["ik_feasible"], out["r_ik"]
+            pos_err[live], rot_err[live], iters[live] = out["ik_pos_err"], out["ik_rot_err"], out["ik_iterations"]
+        rewards = np.asarray(rewards, dtype=float)
+        task_success = np.asarray(infos.get("success", np.zeros(n, bool)), dtype=bool)
+        traj = self.core.trajectory_feasible(np.arange(n))
+        infos = dict(infos)
+        infos.update(ik_feasible=feasible, r_ik=r_ik, r_ms=rewards.copy(), ik_pos_err=pos_err, ik_rot_err=rot_err,
+                     ik_iterations=iters, robot_q=self.core.q.copy(), infeasible_steps=self.core.infeasible.copy(),
+                     trajectory_feasible=traj, task_success=task_success, success=task_success & traj)
+        total = np.where(self._ended, rewards, self.config.w_ms * rewards + self.config.w_ik * r_ik)
+        self._ended = np.logical_or(terminated, truncated)
+        return obs, total, terminated, truncated, infos
+
+
+def _tcp(info: dict) -> np.ndarray:
+    if "tcp_pose" not in info:
+        raise KeyError("the hand env's info has no 'tcp_pose' (docs/architecture.md: hand-task contract)")
+    return np.asarray(info["tcp_pose"], dtype=float)
+
+
+def _has_attr(env, name: str) -> bool:
+    try:
+        env.get_attr(name)
+        return True
+    except AttributeError:
+        return False
+
+
+def _per_env_seeds(seed, n: int) -> list[int | None]:
+    if seed is None:
+        return [None] * n
+    if isinstance(seed, (int, np.integer)):
+        return [int(seed) + i for i in range(n)]  # Gymnasium's own convention for vector env seeds
+    return list(seed)
+
+
+def make_follower_env(task: str, robot: str | Robot, config: FollowerConfig | None = None, visualize: bool = False,
+                      **env_kwargs) -> RobotFollower:
+    """``gym.make(task)`` wrapped in a follower; ``visualize=True`` also draws the robot in rendered frames."""
+    from genrob.tasks.registry import register_all, resolve_task
+
+    register_all()
+    robot = _resolve_robot(robot)
+    if visualize:
+        env_kwargs["extra_worldbody_xml"] = env_kwargs.get("extra_worldbody_xml", "") + robot_mjcf(robot)
+    return RobotFollower(gym.make(resolve_task(task), **env_kwargs), robot, config, visualize=visualize)
+
+
+def make_follower_vec_env(task: str, robot: str | Robot, num_envs: int, config: FollowerConfig | None = None,
+                          **env_kwargs) -> VecRobotFollower:
+    """``gym.make_vec(task, num_envs)`` (sync) wrapped in a batched follower."""
+    from genrob.tasks.registry import register_all, resolve_task
+
+    register_all()
+    envs = gym.make_vec(resolve_task(task), num_envs=num_envs, vectorization_mode="sync", **env_kwargs)
+    return VecRobotFollower(envs, robot, config)
