@@ -15,6 +15,11 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "demo": ("genrob.cli.demo", "run the main job: the scripted expert on the test cabinets, a table and a video"),
     "scenes": ("genrob.cli.scenes", "list and show the procedural cabinets"),
     "render": ("genrob.cli.render", "write an MP4 (and PNG frames) of an episode"),
+    "pretrain": ("genrob.cli.pretrain", "pre-train the hand skill with SAC (writes the base policy)"),
+    "finetune": ("genrob.cli.finetune", "adapt a base policy to a robot with an adapter method (lora, resadapter, ...)"),
+    "evaluate": ("genrob.cli.evaluate", "evaluate a base policy, optionally with an adapter, on held-out objects"),
+    "adapters": ("genrob.cli.adapters", "list adapter methods and saved adapters"),
+    "robots": ("genrob.cli.robots", "list, show and check robot models (built-in or your own URDF)"),
 }
 
 

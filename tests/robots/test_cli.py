@@ -1,0 +1,38 @@
+"""`genrob robots list|show|check`: output and clear one-line errors."""
+
+from __future__ import annotations
+
+from genrob.cli import main
+from genrob.robots.registry import ROBOTS
+
+from .test_urdf import ARM
+
+
+def test_list(capsys):
+    assert main(["robots", "list"]) == 0
+    out = capsys.readouterr().out
+    assert all(name in out for name in ROBOTS) and "11 DoF" in out
+
+
+def test_show_writes_a_picture(capsys, tmp_path):
+    out_png = tmp_path / "hsr.png"
+    assert main(["robots", "show", "hsr", "--out", str(out_png)]) == 0
+    text = capsys.readouterr().out
+    assert "8 DoF" in text and "reach" in text and "arm_flex_joint" in text
+    assert out_png.stat().st_size > 1000
+
+
+def test_check_a_user_urdf(capsys, tmp_path):
+    path = tmp_path / "toy.urdf"
+    path.write_text(ARM.format(extra=""))
+    assert main(["robots", "check", str(path), "--base", "xy_yaw"]) == 0
+    assert "OK: genrob can use this robot." in capsys.readouterr().out
+
+
+def test_errors_are_one_line(capsys, tmp_path):
+    assert main(["robots", "show", "spot"]) == 2
+    assert "unknown robot 'spot'" in capsys.readouterr().err
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("<robot name='x'><link name='a'/>")
+    assert main(["robots", "check", str(bad)]) == 2
+    assert "malformed XML" in capsys.readouterr().err
