@@ -139,15 +139,17 @@ def _drawer_xml(spec: CabinetSpec, i: int, prefix: str) -> str:
     x0, y0, z0 = spec.drawer_front_centres()[i]
     dd, dw, dh = spec.drawer_size()
     t = PANEL
+    # Light wood-like panels (400 kg/m^3): a drawer of a few kilograms, not MuJoCo's default water density.
+    wood = FURNITURE + ' density="400"'
     col = _rgba(spec.rgb, 0.12)
     inner = _rgba(spec.rgb, 0.05)
     n = f"{prefix}drawer{i}"
     g = [
-        _box(f"{n}_front", (-t / 2, 0, 0), (t / 2, dw / 2, dh / 2), col),
-        _box(f"{n}_floor", (-dd / 2, 0, -dh / 2 + t / 2), (dd / 2 - t / 2, dw / 2 - t, t / 2), inner),
-        _box(f"{n}_wall_l", (-dd / 2, dw / 2 - t / 2, -t), (dd / 2 - t / 2, t / 2, dh / 2 - 2 * t), inner),
-        _box(f"{n}_wall_r", (-dd / 2, -dw / 2 + t / 2, -t), (dd / 2 - t / 2, t / 2, dh / 2 - 2 * t), inner),
-        _box(f"{n}_wall_b", (-dd + t / 2, 0, -t), (t / 2, dw / 2 - t, dh / 2 - 2 * t), inner),
+        _box(f"{n}_front", (-t / 2, 0, 0), (t / 2, dw / 2, dh / 2), col, wood),
+        _box(f"{n}_floor", (-dd / 2, 0, -dh / 2 + t / 2), (dd / 2 - t / 2, dw / 2 - t, t / 2), inner, wood),
+        _box(f"{n}_wall_l", (-dd / 2, dw / 2 - t / 2, -t), (dd / 2 - t / 2, t / 2, dh / 2 - 2 * t), inner, wood),
+        _box(f"{n}_wall_r", (-dd / 2, -dw / 2 + t / 2, -t), (dd / 2 - t / 2, t / 2, dh / 2 - 2 * t), inner, wood),
+        _box(f"{n}_wall_b", (-dd + t / 2, 0, -t), (t / 2, dw / 2 - t, dh / 2 - 2 * t), inner, wood),
     ]
     g += _handle_geoms(spec, i, n)
     travel = spec.travel()
