@@ -76,37 +76,46 @@ def run_klampt(robot, q0, targets) -> tuple[float, float, float]:
     return len(q0) / dt, float(res.success.mean()), float(res.iterations.mean())
 
 
-def follower_overhead(steps: int) -> list[tuple[str, float, float]]:
-    """Mean step time of the bare hand env and of each robot's follower env on the same actions."""
+def follower_overhead(steps: int, num_envs: int) -> list[tuple[str, int, float, float]]:
+    """Step time of the bare hand env and of each robot's follower on the same actions, single and vectorised."""
     import gymnasium as gym
 
-    from genrob.embodiment import make_follower_env
+    from genrob.embodiment import FollowerConfig, make_follower_env, make_follower_vec_env
     from genrob.tasks.registry import register_all
 
     register_all()
+    cfg = FollowerConfig(unreachable_start="nearest")  # aliengo_z1 cannot reach the lowest start poses
     rng = np.random.default_rng(0)
-    actions = rng.uniform(-0.3, 0.3, (steps, 8)).astype(np.float32)
 
-    def timed(env) -> float:
+    def timed(env, n: int) -> float:
+        acts = rng.uniform(-0.3, 0.3, (steps,) + ((n, 8) if n > 1 else (8,))).astype(np.float32)
         env.reset(seed=0)
         t0 = time.perf_counter()
-        for a in actions:
+        for a in acts:
             _, _, term, trunc, _ = env.step(a)
-            if term or trunc:
+            if n == 1 and (term or trunc):
                 env.reset()
         return (time.perf_counter() - t0) / steps
 
     out = []
-    bare = timed(gym.make("genrob/OpenDrawer-v0"))
-    for name in ROBOTS:
-        out.append((name, bare, timed(make_follower_env("genrob/OpenDrawer-v0", name))))
+    for n in (1, num_envs):
+        for name in ROBOTS:  # bare env timed right before each follower: the shared machine's noise hits both
+            if n == 1:
+                bare = timed(gym.make("genrob/OpenDrawer-v0"), 1)
+                env = make_follower_env("genrob/OpenDrawer-v0", name, cfg)
+            else:
+                bare = timed(gym.make_vec("genrob/OpenDrawer-v0", num_envs=n, vectorization_mode="sync"), n)
+                env = make_follower_vec_env("genrob/OpenDrawer-v0", name, n, cfg)
+            out.append((name, n, bare, timed(env, n)))
     return out
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="4x fewer targets")
-    ap.add_argument("--env-steps", type=int, default=400)
+    ap.add_argument("--env-steps", type=int, default=400, help="steps per follower timing (0: skip)")
+    ap.add_argument("--num-envs", type=int, default=32, help="vector env size for the follower timing")
+    ap.add_argument("--skip-ik", action="store_true", help="only the follower timing")
     args = ap.parse_args()
     n_dls, n_klampt = (1024, 256) if args.quick else (4096, 1024)
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
@@ -117,7 +126,7 @@ def main() -> None:
     print("| robot | targets | Klampt solves/s | Klampt success | DLS B=1 | DLS B=16 | DLS B=256 | DLS B=4096 | "
           "DLS success (same targets as Klampt / all) | speed-up at B=256 |")
     print("|---|---|---|---|---|---|---|---|---|---|")
-    for name in ROBOTS:
+    for name in ROBOTS if not args.skip_ik else []:
         robot = make_robot(name)
         for k, kind in enumerate(KINDS):
             q0, tgt = make_targets(robot, kind, n_dls, seed=100 + k)
@@ -131,10 +140,10 @@ def main() -> None:
                   + " | ".join(f"{rates[b][0]:,.0f}" for b in (1, 16, 256, 4096))
                   + f" | {same:.3f} / {rates[4096][1]:.3f} | {rates[256][0] / k_rate:.1f}x |", flush=True)
     if args.env_steps > 0:
-        print("\n| robot | bare hand env step (ms) | follower env step (ms) | ratio |")
-        print("|---|---|---|---|")
-        for name, bare, follow in follower_overhead(args.env_steps):
-            print(f"| {name} | {bare * 1e3:.3f} | {follow * 1e3:.3f} | {follow / bare:.2f} |", flush=True)
+        print("\n| robot | envs | bare hand env step (ms) | follower env step (ms) | ratio |")
+        print("|---|---|---|---|---|")
+        for name, n, bare, follow in follower_overhead(args.env_steps, args.num_envs):
+            print(f"| {name} | {n} | {bare * 1e3:.3f} | {follow * 1e3:.3f} | {follow / bare:.2f} |", flush=True)
 
 
 if __name__ == "__main__":
