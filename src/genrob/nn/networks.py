@@ -119,7 +119,7 @@ class FusedMLP(torch.autograd.Function):
                 if needs[2 + 2 * i]:
                     grads[2 * i] = (g.t() @ acts[i]).float()
                 if needs[3 + 2 * i]:
-                    grads[2 * i + 1] = g.sum(0, dtype=torch.float32)
+                    grads[2 * i + 1] = g.sum(0).float()
                 if i > 0 or needs[1]:
                     g = g @ weights[i]
             if needs[1]:

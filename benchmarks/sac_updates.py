@@ -1,0 +1,183 @@
+"""SAC gradient updates per second: genrob's learner beside a plain eager fp32 reference and Stable-Baselines3.
+
+All three use the same problem: batch 256, obs 53, action 8 (the drawer task), actor and twin critics with
+256x256 hidden layers, updates on a replay buffer of random transitions. Run it on an otherwise idle machine:
+
+    python benchmarks/sac_updates.py [--threads 1] [--seconds 10]
+
+The reference is written here on purpose (not imported from genrob) so it stays a fixed yardstick: fp32, eager,
+default Adam, actor and temperature updated every step, two separate critic networks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import math
+import subprocess
+import time
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+OBS, ACT, HID, BATCH, BUFFER = 53, 8, 256, 256, 100_000
+
+
+def random_batches(n: int, seed: int = 0):
+    g = torch.Generator().manual_seed(seed)
+    data = {
+        "obs": torch.randn(BUFFER, OBS, generator=g),
+        "act": torch.rand(BUFFER, ACT, generator=g) * 2 - 1,
+        "rew": torch.randn(BUFFER, generator=g),
+        "next_obs": torch.randn(BUFFER, OBS, generator=g),
+        "term": (torch.rand(BUFFER, generator=g) < 0.01).float(),
+    }
+    while True:
+        idx = torch.randint(0, BUFFER, (BATCH,), generator=g)
+        yield {k: v[idx] for k, v in data.items()}
+
+
+# ---------------------------------------------------------------- the plain reference
+def _mlp(i, o):
+    return nn.Sequential(nn.Linear(i, HID), nn.ReLU(), nn.Linear(HID, HID), nn.ReLU(), nn.Linear(HID, o))
+
+
+class RefSAC:
+    """Textbook SAC update: fp32, eager, default Adam, no tricks."""
+
+    def __init__(self):
+        self.actor = _mlp(OBS, 2 * ACT)
+        self.q1, self.q2 = _mlp(OBS + ACT, 1), _mlp(OBS + ACT, 1)
+        self.q1_t, self.q2_t = copy.deepcopy(self.q1), copy.deepcopy(self.q2)
+        self.log_alpha = torch.zeros((), requires_grad=True)
+        self.pi_opt = torch.optim.Adam(self.actor.parameters(), lr=3e-4)
+        self.q_opt = torch.optim.Adam(list(self.q1.parameters()) + list(self.q2.parameters()), lr=3e-4)
+        self.a_opt = torch.optim.Adam([self.log_alpha], lr=3e-4)
+
+    def sample(self, obs):
+        mean, log_std = self.actor(obs).chunk(2, -1)
+        log_std = torch.clamp(log_std, -5, 2)
+        normal = torch.distributions.Normal(mean, log_std.exp())
+        u = normal.rsample()
+        a = torch.tanh(u)
+        logp = (normal.log_prob(u) - torch.log(1 - a.pow(2) + 1e-6)).sum(-1)
+        return a, logp
+
+    def update(self, b):
+        alpha = self.log_alpha.exp().item()
+        with torch.no_grad():
+            na, nlogp = self.sample(b["next_obs"])
+            x = torch.cat([b["next_obs"], na], -1)
+            qn = torch.min(self.q1_t(x), self.q2_t(x)).squeeze(-1) - alpha * nlogp
+            y = b["rew"] + 0.99 * (1 - b["term"]) * qn
+        x = torch.cat([b["obs"], b["act"]], -1)
+        q_loss = F.mse_loss(self.q1(x).squeeze(-1), y) + F.mse_loss(self.q2(x).squeeze(-1), y)
+        self.q_opt.zero_grad()
+        q_loss.backward()
+        self.q_opt.step()
+        a, logp = self.sample(b["obs"])
+        x = torch.cat([b["obs"], a], -1)
+        pi_loss = (alpha * logp - torch.min(self.q1(x), self.q2(x)).squeeze(-1)).mean()
+        self.pi_opt.zero_grad()
+        pi_loss.backward()
+        self.pi_opt.step()
+        a_loss = -(self.log_alpha.exp() * (logp.detach() - ACT)).mean()
+        self.a_opt.zero_grad()
+        a_loss.backward()
+        self.a_opt.step()
+        with torch.no_grad():
+            for net, tgt in ((self.q1, self.q1_t), (self.q2, self.q2_t)):
+                for p, pt in zip(net.parameters(), tgt.parameters()):
+                    pt.mul_(0.995).add_(0.005 * p)
+        return q_loss.item(), pi_loss.item()
+
+
+def time_updates(step, batches, seconds: float) -> float:
+    for _ in range(20):  # warm-up: allocator, oneDNN kernels
+        step(next(batches))
+    n, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        for _ in range(10):
+            step(next(batches))
+        n += 10
+    return n / (time.perf_counter() - t0)
+
+
+def bench_reference(seconds):
+    ref = RefSAC()
+    return time_updates(ref.update, random_batches(0), seconds)
+
+
+def bench_genrob(seconds, **overrides):
+    from genrob.nn.networks import Actor, NetConfig, TwinCritic
+    from genrob.rl.sac import SACAgent, SACConfig
+
+    net = NetConfig(hidden=(HID, HID), bf16=overrides.pop("bf16", True))
+    cfg = SACConfig(**overrides)
+    agent = SACAgent(Actor(OBS, ACT, net), TwinCritic(OBS, ACT, net), cfg)
+    return time_updates(agent.update, random_batches(0), seconds)
+
+
+def bench_sb3(seconds):
+    import gymnasium as gym
+    from stable_baselines3 import SAC
+
+    class Dummy(gym.Env):
+        observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS,), np.float32)
+        action_space = gym.spaces.Box(-1, 1, (ACT,), np.float32)
+
+        def reset(self, seed=None, options=None):
+            return np.zeros(OBS, np.float32), {}
+
+        def step(self, a):
+            return np.zeros(OBS, np.float32), 0.0, False, False, {}
+
+    model = SAC("MlpPolicy", Dummy(), batch_size=BATCH, buffer_size=BUFFER, policy_kwargs=dict(net_arch=[HID, HID]),
+                learning_starts=0, device="cpu", verbose=0)
+    rng = np.random.default_rng(0)
+    rb = model.replay_buffer
+    for _ in range(BUFFER // 1000):
+        k = 1000
+        rb.observations[rb.pos:rb.pos + k, 0] = rng.standard_normal((k, OBS))
+        rb.next_observations[rb.pos:rb.pos + k, 0] = rng.standard_normal((k, OBS))
+        rb.actions[rb.pos:rb.pos + k, 0] = rng.uniform(-1, 1, (k, ACT))
+        rb.rewards[rb.pos:rb.pos + k, 0] = rng.standard_normal(k)
+        rb.pos += k
+    rb.full, rb.pos = True, 0
+    model._logger = __import__("stable_baselines3.common.logger", fromlist=["x"]).configure(None, [""])
+    chunk = 50
+    model.train(gradient_steps=20, batch_size=BATCH)
+    n, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        model.train(gradient_steps=chunk, batch_size=BATCH)
+        n += chunk
+    return n / (time.perf_counter() - t0)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--levers", action="store_true", help="also time genrob with each lever switched off")
+    args = ap.parse_args()
+    torch.set_num_threads(args.threads)
+    torch.manual_seed(0)
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+    print(f"torch {torch.__version__}, {args.threads} thread(s), batch {BATCH}, {HID}x{HID}, commit {commit}")
+    rows = [("plain eager fp32 reference", bench_reference(args.seconds))]
+    rows.append(("stable-baselines3 SAC", bench_sb3(args.seconds)))
+    if args.levers:
+        rows.append(("genrob, fp32, actor every update", bench_genrob(args.seconds, bf16=False)))
+        rows.append(("genrob, bf16, actor every update", bench_genrob(args.seconds)))
+        rows.append(("genrob, bf16, unfused Adam, actor/2", bench_genrob(args.seconds, fused_adam=False, actor_update_interval=2)))
+    rows.append(("genrob SAC (bf16, fused Adam, actor every 2)", bench_genrob(args.seconds, actor_update_interval=2)))
+    ref = rows[0][1]
+    sb3 = rows[1][1]
+    for name, ups in rows:
+        print(f"{name:<48} {ups:8.1f} updates/s  {ups / ref:5.2f}x ref  {ups / sb3:5.2f}x SB3")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,61 @@
+"""Preallocated replay buffer of torch tensors (no per-sample Python objects, no numpy->torch copy per batch)."""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+FIELDS = ("obs", "act", "rew", "next_obs", "term")
+
+
+class ReplayBuffer:
+    """Ring buffer of transitions. Sampling uses its own ``torch.Generator`` so it can be checkpointed."""
+
+    def __init__(self, capacity: int, obs_dim: int, act_dim: int, seed: int = 0):
+        self.capacity, self.obs_dim, self.act_dim = int(capacity), int(obs_dim), int(act_dim)
+        self.data = {
+            "obs": torch.zeros(self.capacity, obs_dim),
+            "act": torch.zeros(self.capacity, act_dim),
+            "rew": torch.zeros(self.capacity),
+            "next_obs": torch.zeros(self.capacity, obs_dim),
+            "term": torch.zeros(self.capacity),
+        }
+        self.pos = 0
+        self.size = 0
+        self.generator = torch.Generator().manual_seed(seed)
+
+    def __len__(self) -> int:
+        return self.size
+
+    def add(self, obs: np.ndarray, act: np.ndarray, rew: np.ndarray, next_obs: np.ndarray, term: np.ndarray) -> None:
+        """Append a batch of transitions (one per vector env); ``term`` is true termination, not time-out."""
+        n = len(obs)
+        idx = (self.pos + torch.arange(n)) % self.capacity
+        for key, value in zip(FIELDS, (obs, act, rew, next_obs, term)):
+            self.data[key][idx] = torch.as_tensor(np.asarray(value, dtype=np.float32)).reshape(n, *self.data[key].shape[1:])
+        self.pos = (self.pos + n) % self.capacity
+        self.size = min(self.size + n, self.capacity)
+
+    def sample(self, batch_size: int) -> dict[str, torch.Tensor]:
+        idx = torch.randint(0, self.size, (batch_size,), generator=self.generator)
+        return {key: value.index_select(0, idx) for key, value in self.data.items()}
+
+    # ---- checkpointing ----------------------------------------------------------------------------------
+    def state_dict(self) -> dict[str, torch.Tensor]:
+        """The filled part of the buffer (in storage order) plus position and sampler state, all tensors."""
+        state = {key: value[: self.size].contiguous() for key, value in self.data.items()}
+        state["meta"] = torch.tensor([self.capacity, self.obs_dim, self.act_dim, self.pos, self.size], dtype=torch.int64)
+        state["generator"] = self.generator.get_state()
+        return state
+
+    def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
+        capacity, obs_dim, act_dim, pos, size = (int(v) for v in state["meta"])
+        if (capacity, obs_dim, act_dim) != (self.capacity, self.obs_dim, self.act_dim):
+            raise ValueError(
+                f"replay buffer checkpoint has capacity/obs/act {capacity}/{obs_dim}/{act_dim}, "
+                f"this run expects {self.capacity}/{self.obs_dim}/{self.act_dim}"
+            )
+        for key in FIELDS:
+            self.data[key][:size] = state[key]
+        self.pos, self.size = pos, size
+        self.generator.set_state(state["generator"])

@@ -1,0 +1,171 @@
+"""Checkpoints on disk, all written atomically (temp file in the same folder + ``os.replace``).
+
+Three kinds:
+
+* **base policy** ``{dir}/model.safetensors`` + ``{dir}/config.json``: actor and twin-critic weights of a
+  pre-trained (un-adapted) SAC agent and what is needed to rebuild it (dims, network config, action bounds,
+  learned temperature). Small; this is what gets shipped and fine-tuned.
+* **adapter** one folder per (robot, task), see ``genrob.nn.adapters`` (PEFT's own format for PEFT methods).
+* **training state** ``checkpoints/step_XXXXXXXXX/``: ``trainer.pt`` (all weights incl. targets, optimizer
+  moments, counters, RNG states; loaded with ``weights_only=True``), ``replay.safetensors`` and the policy in its
+  deployable form. ``checkpoints/latest.json`` names the newest complete one and is replaced last, so a run killed
+  mid-write resumes from the previous checkpoint.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import torch
+
+FORMAT = "genrob-sac-base/1"
+
+
+# ---- atomic primitives ---------------------------------------------------------------------------------
+def atomic_write_bytes(path: str | Path, data: bytes) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def atomic_write_json(path: str | Path, obj: Any) -> None:
+    atomic_write_bytes(path, (json.dumps(obj, indent=2, sort_keys=True) + "\n").encode())
+
+
+def atomic_save_safetensors(path: str | Path, tensors: dict[str, torch.Tensor], metadata: dict[str, str] | None = None) -> None:
+    from safetensors.torch import save
+
+    atomic_write_bytes(path, save({k: v.detach().contiguous() for k, v in tensors.items()}, metadata=metadata))
+
+
+def atomic_torch_save(path: str | Path, obj: Any) -> None:
+    import io
+
+    buf = io.BytesIO()
+    torch.save(obj, buf)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def load_safetensors(path: str | Path) -> dict[str, torch.Tensor]:
+    """Load a safetensors file, turning a missing or corrupt file into a clear error."""
+    from safetensors.torch import load_file
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no such checkpoint file: {path}")
+    try:
+        return load_file(str(path))
+    except Exception as err:  # safetensors raises its own error types for truncated/garbled files
+        raise ValueError(f"corrupt checkpoint file {path}: {err}") from err
+
+
+def read_json(path: str | Path) -> dict:
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no such file: {path}")
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as err:
+        raise ValueError(f"corrupt JSON in {path}: {err}") from err
+
+
+def load_state_strict(module: torch.nn.Module, state: dict[str, torch.Tensor], what: str) -> None:
+    """``load_state_dict(strict=True)`` whose failure names the file and the first mismatches, as ValueError."""
+    try:
+        module.load_state_dict(state, strict=True)
+    except RuntimeError as err:
+        msg = str(err).split("\n")
+        raise ValueError(f"{what} does not fit this network: {' '.join(m.strip() for m in msg[:4])}") from err
+
+
+# ---- base policy ---------------------------------------------------------------------------------------
+def save_base(directory: str | Path, actor, critic, log_alpha: torch.Tensor, meta: dict) -> None:
+    """Write an un-adapted actor + twin critic as ``model.safetensors`` + ``config.json``."""
+    directory = Path(directory)
+    tensors = {f"actor.{k}": v for k, v in actor.state_dict().items()}
+    tensors |= {f"critic.{k}": v for k, v in critic.state_dict().items()}
+    tensors["log_alpha"] = log_alpha.detach().reshape(())
+    atomic_save_safetensors(directory / "model.safetensors", tensors, metadata={"format": FORMAT})
+    atomic_write_json(directory / "config.json", {"format": FORMAT, **meta})
+
+
+def load_base(directory: str | Path):
+    """Rebuild (actor, critic, log_alpha, meta) from a base folder; every mismatch is a ValueError."""
+    from genrob.nn.networks import Actor, NetConfig, TwinCritic
+
+    directory = Path(directory)
+    if not directory.is_dir():
+        raise FileNotFoundError(f"base policy folder not found: {directory}")
+    meta = read_json(directory / "config.json")
+    if meta.get("format") != FORMAT:
+        raise ValueError(f"{directory} is not a genrob base policy (format {meta.get('format')!r}, expected {FORMAT!r})")
+    net_fields = dict(meta["net"])
+    net_fields["hidden"] = tuple(net_fields["hidden"])
+    net = NetConfig(**net_fields)
+    actor = Actor(meta["obs_dim"], meta["act_dim"], net, meta.get("action_low"), meta.get("action_high"))
+    critic = TwinCritic(meta["obs_dim"], meta["act_dim"], net)
+    tensors = load_safetensors(directory / "model.safetensors")
+    split = {"actor": {}, "critic": {}}
+    for key, value in tensors.items():
+        head, _, rest = key.partition(".")
+        if head in split:
+            split[head][rest] = value
+    load_state_strict(actor, split["actor"], f"actor weights in {directory}")
+    load_state_strict(critic, split["critic"], f"critic weights in {directory}")
+    if "log_alpha" not in tensors:
+        raise ValueError(f"{directory}/model.safetensors lacks log_alpha")
+    return actor, critic, tensors["log_alpha"], meta
+
+
+# ---- training state ------------------------------------------------------------------------------------
+def checkpoint_root(run_dir: str | Path) -> Path:
+    return Path(run_dir) / "checkpoints"
+
+
+def latest_checkpoint(run_dir: str | Path) -> Path | None:
+    """The newest complete training checkpoint of a run, or None."""
+    root = checkpoint_root(run_dir)
+    pointer = root / "latest.json"
+    if not pointer.is_file():
+        return None
+    path = root / read_json(pointer)["dir"]
+    if not path.is_dir():
+        raise ValueError(f"{pointer} names {path.name}, which is missing: the run's checkpoints are damaged")
+    return path
+
+
+def commit_checkpoint(run_dir: str | Path, write, step: int, keep: int = 2) -> Path:
+    """Write a checkpoint folder via ``write(tmp_dir)``, publish it with one rename, then prune old ones."""
+    root = checkpoint_root(run_dir)
+    root.mkdir(parents=True, exist_ok=True)
+    final = root / f"step_{step:09d}"
+    tmp = Path(tempfile.mkdtemp(dir=root, prefix=f".{final.name}."))
+    try:
+        write(tmp)
+        if final.exists():
+            shutil.rmtree(final)
+        os.replace(tmp, final)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    atomic_write_json(root / "latest.json", {"dir": final.name, "step": step})
+    done = sorted(p for p in root.glob("step_*") if p.is_dir())
+    for old in done[: max(0, len(done) - keep)]:
+        shutil.rmtree(old, ignore_errors=True)
+    for stale in root.glob(".step_*"):  # temp folders of a run killed mid-write
+        shutil.rmtree(stale, ignore_errors=True)
+    return final

@@ -1,0 +1,282 @@
+"""The training loop shared by pre-training and fine-tuning: collect, update, log, evaluate, checkpoint.
+
+Order of one iteration (identical for sync and async vector envs, so both give the same numbers):
+choose actions -> (async envs: ``step_async``) -> the iteration's gradient updates (they overlap the env step
+when the envs run in subprocesses) -> ``step_wait`` (sync envs: ``step``) -> store transitions.
+
+Resuming reaches the same result as an uninterrupted run because a checkpoint is also an episode boundary:
+right after every checkpoint all envs are re-seeded from (seed, step), in the uninterrupted run as in the
+resumed one. Everything else that carries state (weights, optimizer moments, temperature, replay buffer and its
+sampler, torch/numpy/python RNGs, counters) is in the checkpoint.
+"""
+
+from __future__ import annotations
+
+import json
+import random
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from genrob.rl import checkpoint as ckpt
+from genrob.rl.buffer import ReplayBuffer
+from genrob.rl.config import RunConfig, TrainConfig
+from genrob.rl.evaluate import evaluate_policy
+from genrob.rl.logger import MetricsLogger
+from genrob.rl.sac import SACAgent
+
+
+def set_seed(seed: int) -> None:
+    random.seed(seed)
+    np.random.seed(seed % 2**32)
+    torch.manual_seed(seed)
+
+
+class Trainer:
+    """Runs SAC on ``agent`` in a run folder.
+
+    Args:
+        agent: built (and, for fine-tuning, adapted) before the trainer exists.
+        make_envs / make_eval_envs: zero-argument callables returning vector envs.
+        save_policy: writes the deployable policy (base weights or an adapter) into a folder.
+        config: the run's full configuration (dict), written to config.json and checked on resume.
+    """
+
+    def __init__(self, agent: SACAgent, make_envs: Callable, make_eval_envs: Callable, train: TrainConfig,
+                 run: RunConfig, run_dir: Path, save_policy: Callable[[Path], None], config: dict):
+        self.agent, self.train_cfg, self.run_cfg = agent, train, run
+        self.run_dir = Path(run_dir)
+        self.make_envs, self.make_eval_envs = make_envs, make_eval_envs
+        self.save_policy, self.config = save_policy, config
+        self.eval_envs = None
+
+    # ---- the loop -------------------------------------------------------------------------------------
+    def run(self) -> dict | None:
+        """Train to ``total_steps`` (or ``stop_after``); returns the final evaluation, or None when stopped early."""
+        tc, rc, agent = self.train_cfg, self.run_cfg, self.agent
+        torch.set_num_threads(tc.threads)
+        set_seed(tc.seed)
+        self.np_rng = np.random.default_rng(tc.seed)
+        envs = self.make_envs()
+        self.num_envs = envs.num_envs
+        obs_dim = int(np.prod(envs.single_observation_space.shape))
+        act_dim = int(np.prod(envs.single_action_space.shape))
+        low, high = envs.single_action_space.low, envs.single_action_space.high
+        self.buffer = ReplayBuffer(min(tc.buffer_size, max(tc.total_steps, 1)), obs_dim, act_dim, seed=tc.seed)
+        self.step, self.update_credit, self.episodes = 0, 0.0, 0
+
+        resume_from = self._prepare_run_dir()
+        if resume_from is not None:
+            self._load(resume_from)
+        logger = MetricsLogger(self.run_dir, rc.tensorboard, resume_step=self.step if resume_from else None)
+        obs = self._reseed(envs)
+        ep_ret, ep_len = np.zeros(self.num_envs), np.zeros(self.num_envs, dtype=int)
+        window = {"return": [], "length": [], "success": []}
+        loss_sums: dict[str, torch.Tensor] = {}
+        loss_counts: dict[str, int] = {}
+        n_updates_window, t_window, step_window = 0, time.perf_counter(), self.step
+        next_log = _next_multiple(self.step, rc.log_every)
+        next_eval = _next_multiple(self.step, rc.eval_every) if rc.eval_every else None
+        next_ckpt = _next_multiple(self.step, rc.checkpoint_every) if rc.checkpoint_every else None
+        stop_at = min(tc.total_steps, rc.stop_after) if rc.stop_after is not None else tc.total_steps
+        bar = _progress(rc.progress, tc.total_steps, self.step)
+        shown: dict[str, float] = {}  # last known success/return for the progress bar
+
+        while self.step < stop_at:
+            # 1. act
+            if tc.random_warmup and self.step < tc.learning_starts:
+                act = self.np_rng.uniform(low, high, size=(self.num_envs, act_dim)).astype(np.float32)
+            else:
+                with torch.no_grad():
+                    act = agent.actor.act(torch.as_tensor(obs, dtype=torch.float32)).numpy()
+            overlap = hasattr(envs, "step_async")  # AsyncVectorEnv; SyncVectorEnv steps in step() below
+            if overlap:
+                envs.step_async(act)
+            # 2. learn while the envs step
+            if self.step >= tc.learning_starts:
+                self.update_credit += self.num_envs * tc.utd
+                n = int(self.update_credit)
+                self.update_credit -= n
+                for _ in range(n):
+                    for key, value in agent.update(self.buffer.sample(agent.cfg.batch_size)).items():
+                        loss_sums[key] = loss_sums.get(key, 0.0) + value
+                        loss_counts[key] = loss_counts.get(key, 0) + 1
+                n_updates_window += n
+            # 3. store
+            next_obs, rew, term, trunc, info = envs.step_wait() if overlap else envs.step(act)
+            done = term | trunc
+            real_next = next_obs.copy()
+            ep_ret += rew
+            ep_len += 1
+            for i in np.flatnonzero(done):
+                real_next[i] = info["final_obs"][i]
+                window["return"].append(float(ep_ret[i]))
+                window["length"].append(int(ep_len[i]))
+                final = info.get("final_info", {})
+                if "success" in final:
+                    window["success"].append(bool(final["success"][i]))
+                ep_ret[i], ep_len[i] = 0.0, 0
+                self.episodes += 1
+            self.buffer.add(obs, act, rew, real_next, term)
+            obs = next_obs
+            self.step += self.num_envs
+            if bar is not None:
+                bar.update(self.num_envs)
+
+            # 4. log / evaluate / checkpoint
+            if self.step >= next_log:
+                elapsed = time.perf_counter() - t_window
+                row = {
+                    "charts/SPS": (self.step - step_window) / elapsed if elapsed > 0 else float("nan"),
+                    "charts/updates_per_s": n_updates_window / elapsed if elapsed > 0 else float("nan"),
+                    "charts/episodes": self.episodes,
+                    "charts/updates": agent.n_updates,
+                }
+                if window["return"]:
+                    row["charts/episodic_return"] = float(np.mean(window["return"]))
+                    row["charts/episodic_length"] = float(np.mean(window["length"]))
+                if window["success"]:
+                    row["charts/success_rate"] = float(np.mean(window["success"]))
+                row.update({k: float(v / loss_counts[k]) for k, v in loss_sums.items()})
+                logger.log(self.step, row)
+                if bar is not None:
+                    shown.update({k: row[k] for k in ("charts/success_rate", "charts/episodic_return") if k in row})
+                    bar.set_postfix(success=f"{shown.get('charts/success_rate', float('nan')):.2f}",
+                                    ret=f"{shown.get('charts/episodic_return', float('nan')):.1f}",
+                                    ups=f"{row['charts/updates_per_s']:.0f}")
+                window = {"return": [], "length": [], "success": []}
+                loss_sums, loss_counts = {}, {}
+                n_updates_window, t_window, step_window = 0, time.perf_counter(), self.step
+                next_log = _next_multiple(self.step, rc.log_every)
+            if next_eval is not None and self.step >= next_eval and self.step < tc.total_steps:
+                result = self._evaluate(rc.eval_episodes)
+                logger.log(self.step, {f"eval/{k}": result[k] for k in ("success_rate", "episode_length", "episode_reward")})
+                next_eval = _next_multiple(self.step, rc.eval_every)
+            if next_ckpt is not None and self.step >= next_ckpt and self.step < tc.total_steps:
+                self._save()
+                obs = self._reseed(envs)
+                ep_ret[:], ep_len[:] = 0.0, 0
+                next_ckpt = _next_multiple(self.step, rc.checkpoint_every)
+
+        if bar is not None:
+            bar.close()
+        envs.close()
+        if self.step < tc.total_steps:  # stop_after: behave like a killed run (resume from the last checkpoint)
+            logger.close()
+            return None
+        self.save_policy(self.run_dir / "policy")
+        result = self._evaluate(rc.final_eval_episodes)
+        logger.log(self.step, {f"eval/{k}": result[k] for k in ("success_rate", "episode_length", "episode_reward")})
+        logger.close()
+        ckpt.atomic_write_json(self.run_dir / "eval.json", _json_safe(result))
+        ckpt.atomic_write_bytes(self.run_dir / "done", b"")
+        if self.eval_envs is not None:
+            self.eval_envs.close()
+        return result
+
+    # ---- pieces ---------------------------------------------------------------------------------------
+    def _evaluate(self, episodes: int) -> dict:
+        if self.eval_envs is None:
+            self.eval_envs = self.make_eval_envs()
+        return evaluate_policy(self.agent.actor, self.eval_envs, episodes, seed=self.train_cfg.seed + 10_000)
+
+    def _reseed(self, envs) -> np.ndarray:
+        """Reset every env with a seed that is a function of (seed, step) only: makes checkpoints episode boundaries."""
+        obs, _ = envs.reset(seed=(self.train_cfg.seed * 1_000_003 + self.step) % 2**31)
+        return obs
+
+    def _prepare_run_dir(self) -> Path | None:
+        """Create the run folder; return the checkpoint to resume from (or None). Refuses finished runs."""
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        if (self.run_dir / "done").exists():
+            raise ValueError(f"run {self.run_dir} is already finished; pick another --run.name or delete it")
+        latest = ckpt.latest_checkpoint(self.run_dir) if self.run_cfg.resume else None
+        if latest is not None:
+            saved = ckpt.read_json(self.run_dir / "config.json")
+            if _comparable(saved) != _comparable(self.config):
+                raise ValueError(f"cannot resume {self.run_dir}: its config.json differs from this run's configuration")
+        ckpt.atomic_write_json(self.run_dir / "config.json", self.config)
+        return latest
+
+    def _save(self) -> None:
+        agent = self.agent
+
+        def write(tmp: Path) -> None:
+            self.save_policy(tmp / "policy")
+            ckpt.atomic_save_safetensors(tmp / "replay.safetensors", self.buffer.state_dict())
+            ckpt.atomic_torch_save(tmp / "trainer.pt", {
+                "agent": agent.state_dict(),
+                "optimizers": {k: o.state_dict() for k, o in agent.optimizers().items()},
+                "counters": {"step": self.step, "episodes": self.episodes, "n_updates": agent.n_updates,
+                             "update_credit": self.update_credit},
+                "rng": {"torch": torch.get_rng_state(), "numpy_global": _np_state(np.random.get_state()),
+                        "numpy": json.dumps(self.np_rng.bit_generator.state), "python": random.getstate()},
+            })
+
+        ckpt.commit_checkpoint(self.run_dir, write, self.step, keep=self.run_cfg.keep_checkpoints)
+
+    def _load(self, path: Path) -> None:
+        trainer_file = path / "trainer.pt"
+        if not trainer_file.is_file():
+            raise ValueError(f"checkpoint {path} is incomplete: trainer.pt missing")
+        try:
+            state = torch.load(trainer_file, weights_only=True)
+        except Exception as err:
+            raise ValueError(f"corrupt checkpoint {trainer_file}: {err}") from err
+        ckpt.load_state_strict(self.agent, state["agent"], f"checkpoint {path}")
+        for name, opt in self.agent.optimizers().items():
+            opt.load_state_dict(state["optimizers"][name])
+        self.buffer.load_state_dict(ckpt.load_safetensors(path / "replay.safetensors"))
+        c = state["counters"]
+        self.step, self.episodes, self.update_credit = c["step"], c["episodes"], c["update_credit"]
+        self.agent.n_updates = c["n_updates"]
+        rng = state["rng"]
+        torch.set_rng_state(rng["torch"])
+        np.random.set_state(_np_state_back(rng["numpy_global"]))
+        self.np_rng.bit_generator.state = json.loads(rng["numpy"])
+        random.setstate(rng["python"])
+
+
+def _json_safe(obj):
+    """NaN -> None so eval.json is strict JSON."""
+    if isinstance(obj, float) and obj != obj:
+        return None
+    if isinstance(obj, dict):
+        return {k: _json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_json_safe(v) for v in obj]
+    return obj
+
+
+def _next_multiple(step: int, every: int) -> int:
+    return (step // every + 1) * every if every else 2**62
+
+
+def _comparable(config: dict) -> dict:
+    """The part of a config that must match to resume (run-control fields may change)."""
+    config = json.loads(json.dumps(config))
+    config.get("run", {}).pop("stop_after", None)
+    config.get("run", {}).pop("progress", None)
+    config.pop("commit", None)
+    return config
+
+
+def _np_state(state) -> tuple:
+    kind, keys, pos, has_gauss, gauss = state
+    return kind, torch.from_numpy(keys.astype(np.int64)), int(pos), int(has_gauss), float(gauss)
+
+
+def _np_state_back(state) -> tuple:
+    kind, keys, pos, has_gauss, gauss = state
+    return kind, keys.numpy().astype(np.uint32), pos, has_gauss, gauss
+
+
+def _progress(enabled: bool, total: int, initial: int):
+    if not enabled:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=initial, unit="step", dynamic_ncols=True, smoothing=0.05)
