@@ -77,7 +77,7 @@ def test_infeasible_jump_strict_and_tolerant_success():
     strict = RobotFollower(StandInHand(jump_at=2), "a2single")
     strict.reset(seed=1)
     infos = _run(strict)
-    assert [i["ik_feasible"] for i in infos][:3] == [True, False, True] or not infos[1]["ik_feasible"]
+    assert infos[0]["ik_feasible"] and not infos[1]["ik_feasible"]
     assert infos[1]["r_ik"] == -1.0 and np.isfinite(infos[1]["ik_pos_err"])
     assert infos[-1]["task_success"] and not infos[-1]["success"]
     tolerant = RobotFollower(StandInHand(jump_at=2), "a2single", FollowerConfig(max_infeasible_steps=50))

@@ -9,7 +9,9 @@ box works and the iteration count is available.
 
 from __future__ import annotations
 
+import contextlib
 import os
+import sys
 import tempfile
 
 import numpy as np
@@ -26,6 +28,19 @@ def _klampt():
     return klampt
 
 
+@contextlib.contextmanager
+def _quiet_stdout():
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
 class KlamptModel:
     """A Klampt ``RobotModel`` of a genrob ``Robot`` plus the map between the two configuration vectors."""
 
@@ -38,7 +53,8 @@ class KlamptModel:
             fh.write(robot.to_urdf())
             path = fh.name
         try:
-            model = self.world.loadRobot(path)
+            with _quiet_stdout():  # Klampt's C++ URDF reader prints progress lines on stdout
+                model = self.world.loadRobot(path)
         finally:
             os.unlink(path)
         if model is None or model.numLinks() == 0:  # pragma: no cover
