@@ -32,13 +32,12 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 
-from genrob.geometry import quat_from_yaw, rot_x, rot_y, rot_z
+from genrob.geometry import quat_from_yaw, rot_z
 from genrob.scenes.cabinet import CabinetSpec
 from genrob.scenes.catalog import cabinet_ids, get_cabinet
-from genrob.scenes.mjcf import FINGER_MAX, TCP_OFFSET
+from genrob.scenes.mjcf import FINGER_MAX
 from genrob.sim.scene import CabinetScene, build_cabinet_scene
 from genrob.tasks.cabinet_reward import (
     CLOSE_DIST,
@@ -48,6 +47,15 @@ from genrob.tasks.cabinet_reward import (
     dense_reward,
     normalized_reward,
     stage_of,
+)
+from genrob.tasks.hand_task import (  # noqa: F401  (re-exported: the drawer's names predate the base class)
+    ACT_DIM,
+    HAND_MOUNT,
+    MAX_VEL,
+    REWARD_MODES,
+    TARGET_BAND,
+    HandTaskEnv,
+    hand_rotation,
 )
 
 OBS_LAYOUT: dict[str, slice] = {
@@ -62,26 +70,17 @@ OBS_LAYOUT: dict[str, slice] = {
     "ee_qvel": slice(45, 53),
 }
 OBS_DIM = 53
-ACT_DIM = 8
-#: Velocity scale of the 6 virtual joints at |action| = 1: m/s for the slides, rad/s for the hinges.
-MAX_VEL = np.array([0.4, 0.4, 0.4, 1.2, 1.2, 1.2])
-#: How far a servo target may lead its joint (m, rad): bounds the force a blocked hand builds up.
-TARGET_BAND = np.array([0.05, 0.05, 0.05, 0.3, 0.3, 0.3])
 OPEN_FRACTION = 0.9
-REWARD_MODES = ("dense", "normalized_dense", "sparse")
-#: Hand frame at zero hinge angles (columns: hand x, y, z in world): approach along -x, fingers along +z.
-HAND_MOUNT = np.array([[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 
 
-def hand_rotation(angles: np.ndarray) -> np.ndarray:
-    """World rotation of the hand for hinge angles (rx, ry, rz): the hinges act in series x, y, z."""
-    return rot_x(angles[0]) @ rot_y(angles[1]) @ rot_z(angles[2]) @ HAND_MOUNT
+class OpenDrawerEnv(HandTaskEnv):
+    """Open the target drawer with the floating hand. See the module docstring for spaces and rules.
 
+    Action checking, the servo step, TCP pose, mocap bodies and rendering come from
+    :class:`genrob.tasks.hand_task.HandTaskEnv`; this class builds cabinets, starts episodes and measures them.
+    """
 
-class OpenDrawerEnv(gym.Env):
-    """Open the target drawer with the floating hand. See the module docstring for spaces and rules."""
-
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
+    OBS_DIM = OBS_DIM
 
     def __init__(
         self,
@@ -113,15 +112,10 @@ class OpenDrawerEnv(gym.Env):
             extra_worldbody_xml: MJCF fragments added to the world (visual-only bodies for videos).
             specs: explicit cabinet specs (e.g. freshly sampled ones) instead of named ids.
         """
-        if reward_mode not in REWARD_MODES:
-            raise ValueError(f"unknown reward_mode {reward_mode!r}; expected one of {REWARD_MODES}")
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"unknown render_mode {render_mode!r}; only 'rgb_array' is supported")
-        ratio = physics_hz / control_hz
-        if control_hz <= 0 or abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
-            raise ValueError(f"physics_hz={physics_hz} must be a positive multiple of control_hz={control_hz}")
-        if max_episode_steps < 1:
-            raise ValueError(f"max_episode_steps={max_episode_steps} must be >= 1")
+        super().__init__(physics_hz=physics_hz, control_hz=control_hz, max_episode_steps=max_episode_steps,
+                         reward_mode=reward_mode, terminate_on_success=terminate_on_success, randomize=randomize,
+                         clip_actions=clip_actions, render_mode=render_mode, width=width, height=height,
+                         camera=camera, extra_worldbody_xml=extra_worldbody_xml)
         if specs is not None:
             self._specs = {f"seed-{s.seed}": s for s in specs}
         else:
@@ -130,28 +124,12 @@ class OpenDrawerEnv(gym.Env):
         if not self._specs:
             raise ValueError("no cabinets selected")
         self.split = split
-        self.physics_hz, self.control_hz = float(physics_hz), float(control_hz)
-        self.n_substeps = int(round(ratio))
-        self.dt = 1.0 / control_hz
-        self.max_episode_steps = int(max_episode_steps)
-        self.reward_mode = reward_mode
-        self.terminate_on_success = terminate_on_success
-        self.randomize = randomize
-        self.clip_actions = clip_actions
-        self.render_mode = render_mode
-        self.width, self.height, self.camera = width, height, camera
-        self._extra_xml = extra_worldbody_xml
         self._scenes: dict[str, CabinetScene] = {}
         self._grasp_cache: dict[str, np.ndarray] = {}
         self._obs_buf = np.zeros(OBS_DIM, dtype=np.float32)
         self._handle_half_t = (0.0, 0.0, 0.0)
-        self._renderers: dict[str, Any] = {}
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS_DIM,), np.float32)
-        self.action_space = gym.spaces.Box(-1.0, 1.0, (ACT_DIM,), np.float32)
         self.scene: CabinetScene | None = None
-        self.cabinet_id: str | None = None
         self.drawer = 0
-        self._t = 0
 
     # ---- episode ----------------------------------------------------------------------------------------
     @property
@@ -182,11 +160,10 @@ class OpenDrawerEnv(gym.Env):
             raise ValueError(f"unknown reset options {sorted(options)}")
         self.scene, self.cabinet_id, self.drawer, self._t = sc, cid, int(drawer), 0
         self._handle_half_t = tuple(sc.spec.handle_half_extents())
-        self._vel_step = MAX_VEL * self.dt
-        self._range_lo, self._range_hi = sc.hand.jnt_range[:6, 0].copy(), sc.hand.jnt_range[:6, 1].copy()
+        self._bind_hand(sc)
         # Points whose distance to the handle the reward needs: fingertips, grip midpoint, TCP.
         self._probe_sites = np.array([sc.hand.left_tip, sc.hand.right_tip, sc.hand.grip_mid, sc.hand.tcp_site])
-        m, d = sc.model, sc.data
+        m = sc.model
         sc.reset()
 
         # Cabinet pose, joint friction and damping (ManiSkill: friction 0.05-0.15, damping 5-20).
@@ -216,52 +193,12 @@ class OpenDrawerEnv(gym.Env):
         cab_r = rot_z(yaw)
         tcp = np.array([xy[0], xy[1], 0.0]) + cab_r @ local
         angles[2] += yaw  # face the cabinet
-        r_hand = hand_rotation(angles)
-        base = tcp - r_hand @ np.array([0.0, 0.0, TCP_OFFSET])
-        h = sc.hand
-        d.qpos[h.qpos] = np.concatenate([base, angles, fingers])
-        d.ctrl[h.ctrl] = d.qpos[h.qpos]
+        self._place_hand(sc, tcp, angles, fingers)
         sc.forward()
         hrot = sc.site_xmat[sc.drawers[self.drawer].handle_site].reshape(3, 3)
         self._grasps_world9 = np.stack([hrot @ g for g in self._grasps_local()]).reshape(-1, 9)
         info = self.evaluate()
         return self._observation(), info
-
-    def step(self, action):
-        if self.scene is None:
-            raise RuntimeError("call reset() before step()")
-        a = self._check_action(action)
-        sc = self.scene
-        h = sc.hand
-        q = sc.qpos[h.qpos_s][:6]
-        ctrl = sc.ctrl[h.ctrl_s]  # a view: writes go to the model's controls
-        # Move the servo targets by v * dt, within a band around the joints and within the joint ranges.
-        target = ctrl[:6] + a[:6] * self._vel_step
-        target = np.minimum(np.maximum(target, q - TARGET_BAND), q + TARGET_BAND)
-        ctrl[:6] = np.minimum(np.maximum(target, self._range_lo), self._range_hi)
-        ctrl[6:] = (a[6:] + 1.0) * (0.5 * FINGER_MAX)
-        sc.step(self.n_substeps)
-        if not math.isfinite(sc.qpos[h.qpos_s].sum()):
-            raise FloatingPointError(f"simulation diverged on cabinet {self.cabinet_id} at step {self._t}")
-        self._t += 1
-        info = self.evaluate()
-        reward = self._reward(info)
-        terminated = bool(info["success"]) and self.terminate_on_success
-        truncated = self._t >= self.max_episode_steps
-        return self._observation(), reward, terminated, truncated, info
-
-    def _check_action(self, action) -> np.ndarray:
-        a = np.asarray(action, dtype=np.float64)
-        if a.shape != (ACT_DIM,):
-            raise ValueError(f"action must have shape ({ACT_DIM},), got {a.shape}")
-        peak = float(np.abs(a).max())  # NaN propagates through max, so this one number also catches NaN/inf
-        if not math.isfinite(peak):
-            raise ValueError(f"action contains NaN or inf: {a.tolist()}")
-        if peak > 1.0 + 1e-6:
-            if not self.clip_actions:
-                raise ValueError(f"action outside [-1, 1]: {a.tolist()} (pass clip_actions=True to clip)")
-            a = np.clip(a, -1.0, 1.0)
-        return a
 
     # ---- state ------------------------------------------------------------------------------------------
     def handle_frame(self) -> tuple[np.ndarray, np.ndarray]:
@@ -269,16 +206,6 @@ class OpenDrawerEnv(gym.Env):
         sc = self.scene
         dr = sc.drawers[self.drawer]
         return sc.data.site_xpos[dr.handle_site].copy(), sc.data.site_xmat[dr.handle_site].reshape(3, 3).copy()
-
-    def tcp_pose(self) -> np.ndarray:
-        """World pose of the hand's TCP as (x, y, z, qw, qx, qy, qz)."""
-        sc = self.scene
-        return np.concatenate([sc.site_xpos[sc.hand.tcp_site], sc.site_quat(sc.hand.tcp_site)])
-
-    def set_mocap_pose(self, body: str, pos, quat) -> None:
-        """Move a visual mocap body added through ``extra_worldbody_xml`` (for videos)."""
-        mid = self.scene.mocap_id(body)
-        self.scene.data.mocap_pos[mid], self.scene.data.mocap_quat[mid] = pos, quat
 
     def grasp_rotations(self, r_handle: np.ndarray) -> list[np.ndarray]:
         """World rotations a hand may hold this handle with: approach into the front, fingers across the handle."""
@@ -361,16 +288,3 @@ class OpenDrawerEnv(gym.Env):
             sc.xpos[cab], sc.xquat[cab], link_pos, link_quat, link_pos + remaining, link_quat,
             hpos, link_quat, hpos + remaining, link_quat, (hi - lo, qd - lo), sc.qpos[h.qpos], sc.qvel[h.qvel],
         )).astype(np.float32)
-
-    # ---- rendering --------------------------------------------------------------------------------------
-    def render(self):
-        if self.render_mode != "rgb_array":
-            return None
-        from genrob.sim.render import render_frame
-
-        return render_frame(self, self.camera)
-
-    def close(self):
-        for r in self._renderers.values():
-            r.close()
-        self._renderers.clear()
