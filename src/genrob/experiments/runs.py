@@ -1,0 +1,140 @@
+"""The runs/ on-disk layout, as the experiment machinery reads it (docs/architecture.md, "Runs on disk").
+
+One place knows how a run folder is named and when it counts as finished, so the runner (which skips finished
+runs) and the report (which reads them) cannot disagree.
+
+A run folder is ``{task}__{robot}__{method}__s{seed}`` (``task`` is the short Gymnasium id, e.g.
+``OpenDrawer-v0``), optionally followed by ``__b{steps}`` when a grid sweeps several training budgets.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+DONE = "done"
+CONFIG = "config.json"
+METRICS = "metrics.jsonl"
+EVAL = "eval.json"
+EVAL_CROSS = "eval_cross.json"
+SPEC = "spec.json"
+MEDIA = "media"
+
+_SEED = re.compile(r"^s(\d+)$")
+_BUDGET = re.compile(r"^b(\d+)$")
+
+
+@dataclass(frozen=True)
+class RunName:
+    """The identity a run folder's name carries."""
+
+    task: str
+    robot: str
+    method: str
+    seed: int
+    budget: int | None = None
+
+    def __str__(self) -> str:
+        return format_run_name(self.task, self.robot, self.method, self.seed, self.budget)
+
+
+def short_task(task: str) -> str:
+    """``genrob/OpenDrawer-v0`` -> ``OpenDrawer-v0`` (the run-folder prefix, as the trainer writes it)."""
+    return task.split("/")[-1]
+
+
+def format_run_name(task: str, robot: str, method: str, seed: int, budget: int | None = None) -> str:
+    name = f"{short_task(task)}__{robot}__{method}__s{seed}"
+    return name if budget is None else f"{name}__b{budget}"
+
+
+def parse_run_name(name: str) -> RunName | None:
+    """The identity in a folder name, or None when the name does not follow the convention."""
+    parts = name.split("__")
+    if len(parts) not in (4, 5) or not all(parts):
+        return None
+    seed = _SEED.match(parts[3])
+    if seed is None:
+        return None
+    budget = None
+    if len(parts) == 5:
+        b = _BUDGET.match(parts[4])
+        if b is None:
+            return None
+        budget = int(b.group(1))
+    return RunName(parts[0], parts[1], parts[2], int(seed.group(1)), budget)
+
+
+def read_json(path: Path) -> dict | None:
+    """A JSON object from ``path``; None when the file is missing. A corrupt file is an error naming it."""
+    try:
+        text = Path(path).read_text()
+    except FileNotFoundError:
+        return None
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as err:
+        raise ValueError(f"{path} is not valid JSON: {err}") from err
+    if not isinstance(value, dict):
+        raise ValueError(f"{path} must hold a JSON object")
+    return value
+
+
+def read_metrics(path: Path) -> list[dict]:
+    """Rows of a metrics.jsonl; a torn last line (a run killed mid-write) is ignored, any other bad line is an error."""
+    try:
+        lines = Path(path).read_text().splitlines()
+    except FileNotFoundError:
+        return []
+    rows = []
+    for i, line in enumerate(lines):
+        if not line.strip():
+            continue
+        try:
+            rows.append(json.loads(line))
+        except json.JSONDecodeError as err:
+            if i == len(lines) - 1:
+                break
+            raise ValueError(f"{path}:{i + 1} is not valid JSON: {err}") from err
+    return rows
+
+
+def is_run_dir(path: Path) -> bool:
+    """A folder that holds (or held the start of) a run: any of the files learning or the runner writes."""
+    return path.is_dir() and any((path / f).exists() for f in (CONFIG, METRICS, EVAL, DONE, SPEC))
+
+
+def discover_runs(paths: list[Path], max_depth: int = 3) -> list[Path]:
+    """Run folders under ``paths``: each path is a run folder itself or is searched (to ``max_depth``) for them.
+
+    A path that does not exist is an error: a mistyped ``genrob report`` argument should not yield an empty report.
+    """
+    found: dict[Path, None] = {}
+    for root in paths:
+        root = Path(root)
+        if not root.exists():
+            raise FileNotFoundError(f"no such runs folder: {root}")
+        _walk(root, max_depth, found)
+    return list(found)
+
+
+def _walk(path: Path, depth: int, found: dict) -> None:
+    if is_run_dir(path):
+        found[path.resolve()] = None
+        return
+    if depth <= 0 or not path.is_dir():
+        return
+    for child in sorted(path.iterdir()):
+        if child.is_dir() and not child.name.startswith("."):
+            _walk(child, depth - 1, found)
+
+
+def write_json(path: Path, obj: dict) -> None:
+    """Write ``obj`` atomically (temp file + rename): a reader never sees half a file, even if we are killed."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(obj, indent=2) + "\n")
+    os.replace(tmp, path)
