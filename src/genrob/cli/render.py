@@ -30,8 +30,8 @@ class RenderArgs:
     """Keep every n-th frame as PNG."""
     width: int = 640
     height: int = 480
-    camera: str = "front"
-    """Camera name: front or side."""
+    camera: str | None = None
+    """Camera name: front, side or overview (default: front, or overview when a robot is shown)."""
     robot: str | None = None
     """Show a whole-body robot following the hand (name from `genrob robots list`)."""
 
@@ -54,11 +54,12 @@ def render(args: RenderArgs) -> int:
 
     out = ensure_writable_file(args.out)
     task = resolve_task(args.task)
-    kwargs = dict(split=args.split, render_mode="rgb_array", width=args.width, height=args.height, camera=args.camera)
+    # A named cabinet may be from either split.
+    kwargs = dict(split="all" if args.cabinet else args.split, render_mode="rgb_array", width=args.width, height=args.height, camera=args.camera or ("overview" if args.robot else "front"))
     if args.robot is not None:
         from genrob.embodiment import make_follower_env
 
-        env = make_follower_env(task, args.robot, **kwargs)
+        env = make_follower_env(task, args.robot, visualize=True, **kwargs)
     else:
         env = gym.make(task, **kwargs)
     policy = make_policy(args.policy, seed=args.seed)

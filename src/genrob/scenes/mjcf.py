@@ -227,6 +227,7 @@ def scene_xml(worldbody: str, actuators: str, timestep: float, extra_worldbody_x
     <light name="sun" pos="1.5 1.0 3.0" dir="-0.4 -0.3 -1" directional="true" diffuse="0.5 0.5 0.5"/>
     <geom name="floor" type="plane" size="6 6 0.1" material="floor" {FURNITURE}/>
     <camera name="front" pos="1.45 0.95 1.15" xyaxes="{look_at((1.45, 0.95, 1.15), (0.05, 0.0, 0.4))}" fovy="45"/>
+    <camera name="overview" pos="0.7 2.4 1.6" xyaxes="{look_at((0.7, 2.4, 1.6), (0.5, 0.0, 0.45))}" fovy="55"/>
     <camera name="side" pos="0.5 1.1 0.8" xyaxes="{look_at((0.5, 1.1, 0.8), (0.15, 0.0, 0.4))}" fovy="50"/>
     {worldbody}
     {extra_worldbody_xml}
