@@ -62,7 +62,7 @@ class MLP(nn.Module):
         with torch.autocast(x.device.type, dtype=torch.bfloat16, enabled=self.bf16):
             h = self.body(x)
         with torch.autocast(x.device.type, enabled=False):
-            return self.head(h.to(self.head.weight.dtype))
+            return self.head(h.to(next(self.head.parameters()).dtype))
 
     def _plain(self) -> bool:
         """True while every layer is a stock Linear/ReLU, i.e. no adapter has replaced one."""

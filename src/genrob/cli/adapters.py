@@ -1,0 +1,40 @@
+"""``genrob adapters list``: the adapter methods and the adapters saved under a runs folder."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+def list_adapters(runs_dir: Path = Path("runs"), base: str | None = None) -> int:
+    """List adapter methods and saved adapters (one per robot and task).
+
+    Args:
+        runs_dir: Folder searched (recursively) for saved adapters.
+        base: Only adapters trained on this base policy folder.
+    """
+    from genrob.nn.adapters import METHODS, base_fingerprint, read_adapter_info
+
+    print("methods:")
+    for name, text in METHODS.items():
+        print(f"  {name:<17} {text}")
+    want = base_fingerprint(base) if base else None
+    rows = []
+    for path in sorted(runs_dir.rglob("genrob_adapter.json")) if runs_dir.is_dir() else []:
+        if "checkpoints" in path.parts:
+            continue
+        try:
+            info = read_adapter_info(path.parent)
+        except ValueError:
+            continue
+        if want and info.get("base_sha256") != want:
+            continue
+        counts = info.get("parameters", {})
+        rows.append((str(path.parent), info["method"], info.get("robot", "?"), info.get("task", "?"),
+                     counts.get("trainable", 0)))
+    print(f"\nsaved adapters under {runs_dir}:" if rows else f"\nno saved adapters under {runs_dir}")
+    for folder, method, robot, task, trainable in rows:
+        print(f"  {folder}  method={method} robot={robot} task={task} trainable={trainable}")
+    return 0
+
+
+COMMANDS = {"list": list_adapters}

@@ -1,0 +1,80 @@
+"""``genrob evaluate``: a base policy, alone or with one or more adapters (switched at run time), on held-out
+objects with the deterministic (mean) action."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import tyro
+
+
+@dataclass
+class EvaluateArgs:
+    """Evaluate a base policy (optionally with adapters) and print success / length / reward."""
+
+    base: str
+    """Base policy folder (``runs/.../policy`` of a pre-training run)."""
+    adapter: tuple[str, ...] = ()
+    """Adapter folders to evaluate one after another on the same base (switching adapters at run time)."""
+    robot: str = "hand"
+    """Robot whose follower wraps the env (``hand`` = the plain hand task); ignored for adapters that name one."""
+    task: str | None = None
+    """Task id; None = the base's task."""
+    episodes: int = 100
+    """Episodes per policy."""
+    num_envs: int = 5
+    """Parallel evaluation envs."""
+    env_kwargs: str = '{"split": "test"}'
+    """JSON keyword arguments of the evaluation env (default: the held-out cabinets)."""
+    follower_kwargs: str = "{}"
+    """JSON keyword arguments of the follower (FollowerConfig)."""
+    seed: int = 10_000
+    """Evaluation seed."""
+    out: Path | None = None
+    """Write the results here as JSON."""
+
+
+def main(argv: list[str], prog: str = "genrob evaluate") -> int:
+    args = tyro.cli(EvaluateArgs, args=argv, prog=prog)
+    from genrob.nn import adapters
+    from genrob.nn.adapters import ActorCritic
+    from genrob.rl import checkpoint as ckpt
+    from genrob.rl.config import _json_object
+    from genrob.rl.envs import make_vector_env
+    from genrob.rl.evaluate import evaluate_policy
+    from genrob.rl.finetune import default_factory
+
+    actor, critic, _, meta = ckpt.load_base(args.base)
+    container = ActorCritic(actor, critic)
+    task = args.task or meta["task"]
+    kwargs = _json_object(args.env_kwargs, "env_kwargs")
+    if not task.startswith("genrob/") and args.env_kwargs == EvaluateArgs.env_kwargs:
+        kwargs = {}
+    results = {}
+    jobs = [(None, args.robot)] + [(a, None) for a in args.adapter] if not args.adapter else [(a, None) for a in args.adapter]
+    for i, (adapter_dir, robot) in enumerate(jobs):
+        label = "base"
+        if adapter_dir is not None:
+            info = adapters.read_adapter_info(adapter_dir)
+            robot, label = info.get("robot", args.robot), str(adapter_dir)
+            if info["method"] in ("direct", "full"):
+                actor, critic, _, _ = ckpt.load_base(args.base)
+                container = ActorCritic(actor, critic)
+            name = f"a{i}"
+            adapters.load_adapter(adapter_dir, container, name, base_dir=args.base)
+        factory = default_factory(task, robot, args.follower_kwargs)
+        envs = make_vector_env(task, args.num_envs, kwargs, "sync", factory)
+        result = evaluate_policy(container.actor, envs, args.episodes, seed=args.seed)
+        envs.close()
+        results[label] = result
+        from genrob.rl.trainer import _json_safe
+
+        print(json.dumps(_json_safe({"policy": label, "robot": robot, **{
+            k: result[k] for k in ("success_rate", "episode_length", "episode_reward", "episodes")}})))
+    if args.out is not None:
+        from genrob.rl.trainer import _json_safe
+
+        ckpt.atomic_write_json(args.out, _json_safe(results))
+    return 0

@@ -1,0 +1,158 @@
+"""ResAdapter and GatedResAdapter: sequential bottleneck adapters after a linear layer (paper §III-D, §III-E).
+
+``ResAdapterLinear`` wraps one ``nn.Linear`` (kept as ``base_layer``, the name PEFT uses) and adds, per named
+adapter, ``y + s * up(relu(down(y)))`` with the residual scale ``s`` initialised to zero, so the adapted network
+equals the base at initialisation (the paper's "scale parameter ... initialized to zero"). All adapter parameters
+carry the ``resadapter_`` prefix, which drives freezing and saving.
+
+``GatedResAdapterLinear`` (Fig. 7) also sees inputs the base never had (``extra``: e.g. a door's radius) and
+switches its residual on only near the part being manipulated:
+``y + 1[d < d_ths] * s * up(relu(down([y, extra])))``.
+
+How extra inputs and ``d`` reach it: the policy input becomes ``[base_obs, extra_obs]`` (the task or a wrapper
+appends ``extra_obs``; ``d``, the hand-to-part distance, e.g. ``info["handle_distance"]``, is one column of
+``extra_obs``, by default the last). The injector registers a forward pre-hook on each root network (actor,
+critic) that cuts the input back to ``base_obs`` for the frozen base and stores ``extra_obs`` in a small context
+object shared by that root's gated layers. The base code is untouched, and the target critic (a deep copy)
+gets its own context.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+PREFIX = "resadapter_"
+
+
+@dataclass
+class ResAdapterConfig:
+    bottleneck: int = 32
+    """Hidden width of each bottleneck MLP."""
+
+
+@dataclass
+class GatedResAdapterConfig:
+    bottleneck: int = 32
+    """Hidden width of each bottleneck MLP."""
+    extra_obs_dim: int = 1
+    """Columns appended to the base observation; the adapters see them, the base does not."""
+    gate_column: int = -1
+    """Which column of the extra block is the distance d."""
+    gate_threshold: float = 0.1
+    """d_ths (m): the residual is active where d < d_ths."""
+
+
+class GateContext:
+    """Per-root holder of the current batch's extra inputs (set by the root's forward pre-hook)."""
+
+    def __init__(self, base_dim: int):
+        self.base_dim = base_dim
+        self.extra: torch.Tensor | None = None
+
+
+class ResAdapterLinear(nn.Module):
+    """A linear layer followed by named residual bottleneck adapters (one active at a time)."""
+
+    def __init__(self, base_layer: nn.Linear):
+        super().__init__()
+        self.base_layer = base_layer
+        self.resadapter_down = nn.ModuleDict()
+        self.resadapter_up = nn.ModuleDict()
+        self.resadapter_scale = nn.ParameterDict()
+        self.active_adapter: str | None = None
+        self.disabled = False
+
+    def add_adapter(self, name: str, cfg, extra_dim: int = 0) -> None:
+        out = self.base_layer.out_features
+        self.resadapter_down[name] = nn.Linear(out + extra_dim, cfg.bottleneck)
+        self.resadapter_up[name] = nn.Linear(cfg.bottleneck, out)
+        self.resadapter_scale[name] = nn.Parameter(torch.zeros(()))
+        self.active_adapter = name
+
+    def residual(self, y: torch.Tensor, name: str) -> torch.Tensor:
+        return self.resadapter_scale[name] * self.resadapter_up[name](F.relu(self.resadapter_down[name](y)))
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        y = self.base_layer(x)
+        if self.disabled or self.active_adapter is None:
+            return y
+        return y + self.residual(y, self.active_adapter).to(y.dtype)
+
+
+class GatedResAdapterLinear(ResAdapterLinear):
+    """ResAdapter whose bottleneck also reads the extra inputs and whose residual is gated on d < d_ths."""
+
+    def __init__(self, base_layer: nn.Linear, ctx: GateContext):
+        super().__init__(base_layer)
+        self.ctx = ctx
+        self.gates: dict[str, tuple[int, float]] = {}
+
+    def add_adapter(self, name: str, cfg: GatedResAdapterConfig, extra_dim: int = 0) -> None:
+        super().add_adapter(name, cfg, extra_dim=cfg.extra_obs_dim)
+        self.gates[name] = (cfg.gate_column, cfg.gate_threshold)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        y = self.base_layer(x)
+        name = self.active_adapter
+        if self.disabled or name is None:
+            return y
+        extra = self.ctx.extra
+        if extra is None:
+            raise RuntimeError("gated adapter called without extra inputs: call the root network, not a layer")
+        column, threshold = self.gates[name]
+        gate = (extra[..., column : column + 1 if column != -1 else None] < threshold).to(y.dtype)
+        inp = torch.cat([y, extra.to(y.dtype)], dim=-1)
+        res = self.resadapter_scale[name] * self.resadapter_up[name](F.relu(self.resadapter_down[name](inp)))
+        return y + gate * res.to(y.dtype)
+
+
+def _split_extra_hook(module: nn.Module, args: tuple):
+    """Forward pre-hook of a root network: base sees obs[..., :base_dim]; gated layers get the rest."""
+    ctx: GateContext = module._gate_ctx
+    obs = args[0]
+    if obs.shape[-1] <= ctx.base_dim:
+        raise ValueError(f"gated adapter expects observations with more than {ctx.base_dim} columns "
+                         f"([base_obs, extra_obs]), got {obs.shape[-1]}")
+    ctx.extra = obs[..., ctx.base_dim :]
+    return (obs[..., : ctx.base_dim], *args[1:])
+
+
+def _replace(root: nn.Module, name: str, new: nn.Module) -> None:
+    parent_name, _, child = name.rpartition(".")
+    setattr(root.get_submodule(parent_name) if parent_name else root, child, new)
+
+
+def inject(container: nn.Module, cfg, adapter_name: str, gated: bool) -> None:
+    """Wrap every linear of each root network in ``container`` (its children) and add adapter ``adapter_name``.
+
+    A layer wrapped before (another robot's adapter) just gets one more named adapter.
+    """
+    for _, root in container.named_children():
+        ctx = None
+        if gated:
+            ctx = getattr(root, "_gate_ctx", None)
+            if ctx is None:
+                ctx = GateContext(root.obs_dim)
+                root._gate_ctx = ctx
+                root.register_forward_pre_hook(_split_extra_hook)
+        wrapped = [(n, m) for n, m in root.named_modules() if isinstance(m, ResAdapterLinear)]
+        if wrapped:
+            for _, layer in wrapped:
+                if gated != isinstance(layer, GatedResAdapterLinear):
+                    raise ValueError("cannot mix resadapter and gated_resadapter adapters on one base")
+                layer.add_adapter(adapter_name, cfg)
+            continue
+        targets = [n for n, m in root.named_modules() if type(m) is nn.Linear]
+        for name in targets:
+            base = root.get_submodule(name)
+            layer = GatedResAdapterLinear(base, ctx) if gated else ResAdapterLinear(base)
+            layer.add_adapter(adapter_name, cfg)
+            _replace(root, name, layer)
+
+
+def layers(module: nn.Module):
+    return [m for m in module.modules() if isinstance(m, ResAdapterLinear)]

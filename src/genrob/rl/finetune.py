@@ -1,0 +1,131 @@
+"""Fine-tuning: adapt a pre-trained base to a robot (or task) with one adapter method, base frozen (eq. 10).
+
+The env comes from a factory so the follower plugs in: for ``robot != "hand"`` the default factory is
+``genrob.embodiment.make_follower_env(task, robot, ...)`` (IK feedback reward R = w_ms R_ms + w_ik R_ik and
+feasibility-aware success); callers may pass any other factory.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import torch
+
+from genrob.nn import adapters
+from genrob.nn.adapters import ActorCritic, AdapterConfig
+from genrob.rl import checkpoint as ckpt
+from genrob.rl.config import EnvConfig, RunConfig, TrainConfig
+from genrob.rl.envs import EnvFactory, make_vector_env, task_short_name
+from genrob.rl.evaluate import evaluate_policy
+from genrob.rl.pretrain import git_commit
+from genrob.rl.sac import SACAgent, SACConfig
+from genrob.rl.trainer import Trainer, _json_safe
+
+
+def _finetune_train() -> TrainConfig:
+    return TrainConfig(total_steps=200_000, learning_starts=5_000, random_warmup=False)
+
+
+@dataclass
+class FinetuneConfig:
+    """Adapt a base policy to a robot with an adapter method; writes runs/{task}__{robot}__{method}__s{seed}/."""
+
+    robot: str
+    """Robot to adapt to (``hand`` = no follower, e.g. for cross-task tuning); see ``genrob robots list``."""
+    method: str
+    """Adapter method: direct, full, lora, dora, ia3, loha, lokr, resadapter, gated_resadapter."""
+    base: str
+    """Folder of the base policy (``runs/.../policy`` of a pre-training run)."""
+    adapter: AdapterConfig = field(default_factory=AdapterConfig)
+    adapter_name: str | None = None
+    """Name of the adapter inside the model; None = ``{task}__{robot}``."""
+    follower_kwargs: str = "{}"
+    """JSON keyword arguments of ``genrob.embodiment.FollowerConfig`` (w_ms, w_ik, max_dev, tol, ...)."""
+    reset_alpha: bool = False
+    """Start the temperature at ``sac.init_alpha`` instead of the base's learned value."""
+    env: EnvConfig = field(default_factory=EnvConfig)
+    sac: SACConfig = field(default_factory=SACConfig)
+    train: TrainConfig = field(default_factory=_finetune_train)
+    run: RunConfig = field(default_factory=RunConfig)
+
+
+def default_factory(task: str, robot: str, follower_kwargs: str = "{}") -> EnvFactory | None:
+    """The follower for a robot; None (plain hand task) for ``hand``."""
+    from genrob.rl.config import _json_object
+
+    kwargs = _json_object(follower_kwargs, "follower_kwargs")
+    if robot == "hand":
+        return None
+    from genrob.embodiment.follower import FollowerConfig, make_follower_env
+    from genrob.tasks.registry import resolve_task
+
+    return functools.partial(make_follower_env, resolve_task(task), robot, FollowerConfig(**kwargs))
+
+
+def build_agent(cfg: FinetuneConfig, obs_dim: int | None = None):
+    """Load the base, inject the adapter into actor and critic, then build SAC (targets + optimizers) on top."""
+    adapters.check_method(cfg.method)
+    actor, critic, log_alpha, meta = ckpt.load_base(cfg.base)
+    container = ActorCritic(actor, critic)
+    if obs_dim is not None:
+        extra = cfg.adapter.extra_obs_dim if cfg.method == "gated_resadapter" else 0
+        if obs_dim != meta["obs_dim"] + extra:
+            raise ValueError(f"env observations have {obs_dim} columns; base {cfg.base} expects {meta['obs_dim']}"
+                             + (f" + {extra} extra" if extra else ""))
+    name = cfg.adapter_name or f"{task_short_name(cfg.env.task)}__{cfg.robot}"
+    torch.manual_seed(cfg.train.seed)  # adapter initialisation is part of the seeded run
+    mcfg = adapters.inject(container, cfg.method, cfg.adapter, name)
+    agent = SACAgent(actor, critic, cfg.sac, log_alpha=None if cfg.reset_alpha else float(log_alpha))
+    return agent, container, mcfg, name, meta
+
+
+def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default_factory: bool = True):
+    """Run (or resume) a fine-tuning run; returns (run folder, final evaluation or None if stopped early)."""
+    env_cfg = cfg.env
+    if factory is None and use_default_factory:
+        factory = default_factory(env_cfg.task, cfg.robot, cfg.follower_kwargs)
+    train_kwargs, eval_kwargs = env_cfg.train_kwargs(), env_cfg.eval_kwargs()
+
+    def make_envs():
+        return make_vector_env(env_cfg.task, env_cfg.num_envs, train_kwargs, env_cfg.vectorization, factory)
+
+    def make_eval_envs():
+        return make_vector_env(env_cfg.task, env_cfg.eval_num_envs, eval_kwargs, "sync", factory)
+
+    probe = make_vector_env(env_cfg.task, 1, train_kwargs, "sync", factory)
+    obs_dim = int(probe.single_observation_space.shape[0])
+    probe.close()
+    agent, container, mcfg, name, meta = build_agent(cfg, obs_dim)
+    counts = adapters.count_parameters(container)
+    run_dir = Path(cfg.run.runs_dir) / (cfg.run.name or
+                                         f"{task_short_name(env_cfg.task)}__{cfg.robot}__{cfg.method}__s{cfg.train.seed}")
+    info = {"robot": cfg.robot, "task": env_cfg.task, "adapter_name": name, "base": str(cfg.base),
+            "base_sha256": adapters.base_fingerprint(cfg.base), "obs_dim": obs_dim, "parameters": counts}
+
+    def save_policy(directory: Path) -> None:
+        adapters.save_adapter(directory, container, cfg.method, mcfg, name, info)
+
+    config = {"command": "finetune", **dataclasses.asdict(cfg), "obs_dim": obs_dim, "parameters": counts,
+              "commit": git_commit()}
+    if cfg.method == "direct":  # Direct-Transfer: nothing to train, evaluate the base as it is
+        return run_dir, _evaluate_only(run_dir, agent, make_eval_envs, cfg, config, save_policy)
+    trainer = Trainer(agent, make_envs, make_eval_envs, cfg.train, cfg.run, run_dir, save_policy, config)
+    return run_dir, trainer.run()
+
+
+def _evaluate_only(run_dir: Path, agent, make_eval_envs, cfg: FinetuneConfig, config: dict, save_policy) -> dict:
+    run_dir.mkdir(parents=True, exist_ok=True)
+    ckpt.atomic_write_json(run_dir / "config.json", config)
+    save_policy(run_dir / "policy")
+    envs = make_eval_envs()
+    result = evaluate_policy(agent.actor, envs, cfg.run.final_eval_episodes, seed=cfg.train.seed + 10_000)
+    envs.close()
+    (run_dir / "metrics.jsonl").write_text(
+        __import__("json").dumps({"step": 0, **{f"eval/{k}": result[k] for k in
+                                               ("success_rate", "episode_length", "episode_reward")}}) + "\n")
+    ckpt.atomic_write_json(run_dir / "eval.json", _json_safe(result))
+    ckpt.atomic_write_bytes(run_dir / "done", b"")
+    return result
