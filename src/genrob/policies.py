@@ -18,16 +18,45 @@ class Policy(Protocol):
     def __call__(self, env, obs: np.ndarray) -> np.ndarray: ...
 
 
-class ScriptedPolicy:
-    def __init__(self) -> None:
-        from genrob.tasks.expert import DrawerExpert
+#: Scripted expert per task env class: class name -> (module, expert class). Looked up along the env's MRO, so a
+#: subclass of a task gets its parent's expert; imported lazily (the experts import their tasks).
+EXPERTS: dict[str, tuple[str, str]] = {
+    "OpenDrawerEnv": ("genrob.tasks.expert", "DrawerExpert"),
+    "OpenDoorEnv": ("genrob.tasks.door_expert", "DoorExpert"),
+    "PushChairEnv": ("genrob.tasks.chair_expert", "ChairExpert"),
+}
 
-        self.expert = DrawerExpert()
+
+def expert_for(env):
+    """A fresh scripted expert for ``env``'s task (wrappers are looked through); a clear error if none exists."""
+    import importlib
+
+    base = getattr(env, "unwrapped", env)
+    for cls in type(base).__mro__:
+        if cls.__name__ in EXPERTS:
+            module, name = EXPERTS[cls.__name__]
+            return getattr(importlib.import_module(module), name)()
+    raise ValueError(f"no scripted expert for {type(base).__name__}; experts exist for {sorted(EXPERTS)}")
+
+
+class ScriptedPolicy:
+    """The task's scripted expert, chosen on the first call from the env it is given (drawer, door or chair).
+
+    The expert is re-chosen when the policy is used on a different task's env.
+    """
+
+    def __init__(self) -> None:
+        self.expert = None
+        self._for: type | None = None
 
     def reset(self) -> None:
-        self.expert.reset()
+        if self.expert is not None:
+            self.expert.reset()
 
     def __call__(self, env, obs):
+        kind = type(getattr(env, "unwrapped", env))
+        if self.expert is None or kind is not self._for:
+            self.expert, self._for = expert_for(env), kind
         return self.expert.act(env)
 
 

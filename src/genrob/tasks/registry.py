@@ -7,6 +7,7 @@ import gymnasium as gym
 #: task id -> entry point. One line per task; tests parametrise over this table.
 TASKS: dict[str, str] = {
     "genrob/OpenDrawer-v0": "genrob.tasks.drawer:OpenDrawerEnv",
+    "genrob/OpenDoor-v0": "genrob.tasks.door:OpenDoorEnv",
 }
 
 MAX_EPISODE_STEPS = 200

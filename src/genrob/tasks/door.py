@@ -1,0 +1,302 @@
+"""``genrob/OpenDoor-v0``: the disembodied hand opens a procedural cabinet door (paper §III-E, §IV-A, §IV-D).
+
+The same hand, action space, servo law and ``info`` contract as ``genrob/OpenDrawer-v0`` (shared through
+:class:`genrob.tasks.hand_task.HandTaskEnv`); the door's own observation keeps its natural quantities (angles, the
+hinge axis, the arc's radius). :func:`genrob.tasks.alignment.align_door_obs` maps it onto the drawer's layout for
+transfer.
+
+Observation (60 floats, world frame, quaternions (w, x, y, z)); slices in :data:`DOOR_OBS_LAYOUT`:
+
+====== ================ ===============================================================================
+index  name             meaning
+====== ================ ===============================================================================
+0-6    ``cab``          cabinet base pose: position (3) + quaternion (4)
+7-13   ``link``         door link pose now (origin: centre of the door's front face, x = outward normal)
+14-20  ``link_full``    the door link's pose at the joint's upper limit (fully open)
+21-27  ``handle``       handle grasp-centre pose now (orientation = the door's)
+28-34  ``handle_full``  handle pose when fully open
+35-37  ``hinge_pos``    a point on the hinge axis (at the door's mid height)
+38-40  ``hinge_axis``   the hinge axis (unit vector; a positive joint angle turns the door about it)
+41     ``radius``       horizontal distance of the handle from the hinge axis (m)
+42     ``full_angle``   the joint's range (rad)
+43     ``open_angle``   how far the door is open now (rad)
+44-51  ``ee_qpos``      hand joints: x, y, z slides (m), x, y, z hinges (rad), left, right finger (m)
+52-59  ``ee_qvel``      their velocities
+====== ================ ===============================================================================
+
+Reward: ManiSkill's staged cabinet reward (:func:`genrob.tasks.cabinet_reward.dense_reward`, the same function the
+drawer uses) with the door angle as ``q``, its rate as ``qdot``, ``q* = pi/4`` as the open-enough target and the
+door link's speeds for the static term. Success (paper §IV-A): the door opened >= pi/4 rad and static (link
+<= 0.1 m/s and <= 1 rad/s, ManiSkill's limits); the episode then ends unless ``terminate_on_success=False``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from genrob.geometry import mat_to_quat, quat_from_yaw, rot_z
+from genrob.scenes.door import SUCCESS_ANGLE, DoorSpec, door_ids, get_door
+from genrob.scenes.mjcf import FINGER_MAX
+from genrob.sim.task_scenes import DoorScene, build_door_scene
+from genrob.tasks.cabinet_reward import (
+    CLOSE_DIST,
+    STATIC_ANG,
+    STATIC_LIN,
+    CabinetRewardInput,
+    dense_reward,
+    normalized_reward,
+    stage_of,
+)
+from genrob.tasks.hand_task import HandTaskEnv
+
+DOOR_OBS_LAYOUT: dict[str, slice] = {
+    "cab": slice(0, 7),
+    "link": slice(7, 14),
+    "link_full": slice(14, 21),
+    "handle": slice(21, 28),
+    "handle_full": slice(28, 35),
+    "hinge_pos": slice(35, 38),
+    "hinge_axis": slice(38, 41),
+    "radius": slice(41, 42),
+    "full_angle": slice(42, 43),
+    "open_angle": slice(43, 44),
+    "ee_qpos": slice(44, 52),
+    "ee_qvel": slice(52, 60),
+}
+DOOR_OBS_DIM = 60
+#: Hinge damping (N m s/rad) and dry friction (N m) drawn per episode. ManiSkill draws damping 5-20 for every
+#: cabinet joint; on a hinge that resists like 12-50 N at a 0.4 m handle at 1 rad/s, more than a parallel-jaw
+#: grasp on a bar holds here, so doors get a lighter range (friction keeps ManiSkill's 0.05-0.15).
+HINGE_DAMPING = (0.5, 2.0)
+HINGE_FRICTION = (0.05, 0.15)
+
+
+def _rodrigues(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rotation matrix about a unit ``axis`` by ``angle``."""
+    x, y, z = axis
+    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
+
+
+class OpenDoorEnv(HandTaskEnv):
+    """Open a cabinet door by at least pi/4 with the floating hand. See the module docstring."""
+
+    OBS_DIM = DOOR_OBS_DIM
+
+    def __init__(
+        self,
+        split: str = "train",
+        doors: list[str] | None = None,
+        physics_hz: float = 500.0,
+        control_hz: float = 20.0,
+        max_episode_steps: int = 200,
+        reward_mode: str = "dense",
+        terminate_on_success: bool = True,
+        randomize: bool = True,
+        clip_actions: bool = False,
+        render_mode: str | None = None,
+        width: int = 320,
+        height: int = 240,
+        camera: str = "front",
+        extra_worldbody_xml: str = "",
+        specs: list[DoorSpec] | None = None,
+    ):
+        """
+        Args:
+            split: 'train' (15 doors), 'test' (10 held-out doors) or 'all'.
+            doors: explicit door ids (overrides ``split``).
+            specs: explicit door specs (e.g. freshly sampled ones) instead of named ids.
+            The other arguments are :class:`genrob.tasks.drawer.OpenDrawerEnv`'s.
+        """
+        super().__init__(physics_hz=physics_hz, control_hz=control_hz, max_episode_steps=max_episode_steps,
+                         reward_mode=reward_mode, terminate_on_success=terminate_on_success, randomize=randomize,
+                         clip_actions=clip_actions, render_mode=render_mode, width=width, height=height,
+                         camera=camera, extra_worldbody_xml=extra_worldbody_xml)
+        if specs is not None:
+            self._specs = {f"seed-{s.seed}": s for s in specs}
+        else:
+            ids = list(doors) if doors is not None else door_ids(split)
+            self._specs = {did: get_door(did) for did in ids}
+        if not self._specs:
+            raise ValueError("no doors selected")
+        self.split = split
+        self._scenes: dict[str, DoorScene] = {}
+        self.scene: DoorScene | None = None
+
+    # ---- episode ----------------------------------------------------------------------------------------
+    @property
+    def door_ids(self) -> list[str]:
+        return list(self._specs)
+
+    @property
+    def door_id(self) -> str | None:
+        return self.cabinet_id
+
+    def _scene(self, did: str) -> DoorScene:
+        if did not in self._scenes:
+            self._scenes[did] = build_door_scene(self._specs[did], self.physics_hz, self._extra_xml)
+        return self._scenes[did]
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start an episode. Options: ``door_id`` (``cabinet_id`` is accepted too, for the shared CLI)."""
+        super().reset(seed=seed)
+        options = dict(options or {})
+        rng = self.np_random
+        did = options.pop("door_id", None)
+        alias = options.pop("cabinet_id", None)
+        did = did if did is not None else alias
+        if options:
+            raise ValueError(f"unknown reset options {sorted(options)}")
+        if did is None:
+            did = self.door_ids[int(rng.integers(len(self._specs)))]
+        elif did not in self._specs:
+            raise ValueError(f"door_id {did!r} is not in this env's doors {self.door_ids}")
+        sc = self._scene(did)
+        self.scene, self.cabinet_id, self._t = sc, did, 0
+        spec = sc.spec
+        self._handle_half_t = tuple(spec.handle_half_extents())
+        self._link_radius = spec.link_radius()
+        self._bind_hand(sc)
+        self._probe_sites = np.array([sc.hand.left_tip, sc.hand.right_tip, sc.hand.grip_mid, sc.hand.tcp_site])
+        m = sc.model
+        sc.reset()
+
+        if self.randomize:
+            xy = rng.uniform(-0.1, 0.1, 2)
+            yaw = rng.uniform(-0.15, 0.15)
+            m.dof_damping[sc.hinge_dof] = rng.uniform(*HINGE_DAMPING)
+            m.dof_frictionloss[sc.hinge_dof] = rng.uniform(*HINGE_FRICTION)
+        else:
+            xy, yaw = np.zeros(2), 0.0
+            m.dof_damping[sc.hinge_dof] = float(np.mean(HINGE_DAMPING))
+            m.dof_frictionloss[sc.hinge_dof] = float(np.mean(HINGE_FRICTION))
+        m.body_pos[sc.cabinet_body] = [xy[0], xy[1], 0.0]
+        m.body_quat[sc.cabinet_body] = quat_from_yaw(yaw)
+
+        # Hand start: in front of the handle, pointing at the door, a little perturbed (the drawer's ranges).
+        hc = np.array(spec.handle_centre())
+        if self.randomize:
+            local = hc + np.array([rng.uniform(0.3, 0.45), rng.uniform(-0.15, 0.15), rng.uniform(-0.12, 0.12)])
+            angles = rng.uniform(-0.15, 0.15, 3)
+            fingers = rng.uniform(0.0, FINGER_MAX, 2)
+        else:
+            local, angles, fingers = hc + np.array([0.35, 0.0, 0.0]), np.zeros(3), np.full(2, FINGER_MAX)
+        local[2] = max(local[2], 0.12)
+        tcp = np.array([xy[0], xy[1], 0.0]) + rot_z(yaw) @ local
+        angles[2] += yaw
+        self._place_hand(sc, tcp, angles, fingers)
+        sc.forward()
+        self._full_poses = self._pose_at_full_open()
+        info = self.evaluate()
+        return self._observation(), info
+
+    def _pose_at_full_open(self) -> np.ndarray:
+        """(14,) link and handle positions and the door's quaternion at the joint's upper limit.
+
+        The cabinet does not move during an episode, so these are computed once per reset by turning the link's
+        current pose about the hinge axis.
+        """
+        sc = self.scene
+        _, hi = sc.hinge_range
+        delta = hi - float(sc.qpos[sc.hinge_qpos])
+        anchor, axis = sc.xanchor[sc.hinge_joint].copy(), sc.xaxis[sc.hinge_joint].copy()
+        r = _rodrigues(axis, delta)
+        link = anchor + r @ (sc.xpos[sc.door_body] - anchor)
+        handle = anchor + r @ (sc.site_xpos[sc.handle_site] - anchor)
+        quat = mat_to_quat(r @ sc.xmat[sc.door_body].reshape(3, 3))
+        return np.concatenate([link, quat, handle, quat])
+
+    # ---- state ------------------------------------------------------------------------------------------
+    def handle_frame(self) -> tuple[np.ndarray, np.ndarray]:
+        """(position, rotation matrix) of the handle's grasp centre; x = the door's outward normal."""
+        sc = self.scene
+        return sc.site_xpos[sc.handle_site].copy(), sc.site_xmat[sc.handle_site].reshape(3, 3).copy()
+
+    def hinge_axis(self) -> tuple[np.ndarray, np.ndarray]:
+        """(a point on the hinge axis, the unit axis); a positive joint angle turns the door about it."""
+        sc = self.scene
+        return sc.xanchor[sc.hinge_joint].copy(), sc.xaxis[sc.hinge_joint].copy()
+
+    def door_angle(self) -> float:
+        sc = self.scene
+        return float(sc.qpos[sc.hinge_qpos]) - sc.hinge_range[0]
+
+    def grasp_rotations(self, r_handle: np.ndarray) -> list[np.ndarray]:
+        """World rotations a hand may hold this handle with: approach into the door, fingers across the bar."""
+        return [r_handle @ g for g in self._grasps_local()]
+
+    def _grasps_local(self) -> np.ndarray:
+        """Grasp rotations in the handle frame (k, 3, 3): approach along -x, the finger axis across the handle
+        (+-y for a vertical bar, +-z for a horizontal one, both for a knob)."""
+        kind = self.scene.spec.handle.kind
+        x, y, z = np.eye(3)
+        approach = -x
+        fingers = {"vbar": [y, -y], "hbar": [z, -z], "knob": [z, -z, y, -y]}[kind]
+        return np.stack([np.column_stack([np.cross(f, approach), f, approach]) for f in fingers])
+
+    def evaluate(self) -> dict[str, Any]:
+        """Measure the state once: the info dict that reward, success and observation all read."""
+        sc = self.scene
+        h = sc.hand
+        lo, hi = sc.hinge_range
+        q = float(sc.qpos[sc.hinge_qpos]) - lo
+        qdot = float(sc.qvel[sc.hinge_dof])
+        hpos = sc.site_xpos[sc.handle_site]
+        hrot = sc.site_xmat[sc.handle_site].reshape(3, 3)
+        hx, hy, hz = self._handle_half_t
+        sdf = []
+        for x, y, z in ((sc.site_xpos[self._probe_sites] - hpos) @ hrot).tolist():
+            ax, ay, az = abs(x) - hx, abs(y) - hy, abs(z) - hz
+            outside = math.sqrt(max(ax, 0.0) ** 2 + max(ay, 0.0) ** 2 + max(az, 0.0) ** 2)
+            sdf.append(outside + min(max(ax, ay, az), 0.0))
+        finger_dists = (max(sdf[0], 0.0), max(sdf[1], 0.0))
+        mid_dist = sdf[2]
+        # The door turns, so its grasp frames do too: angle to G_k via the TCP rotation in the handle frame.
+        tcp_rot = sc.site_xmat[h.tcp_site].reshape(3, 3)
+        rel = (hrot.T @ tcp_rot).reshape(9)
+        cos = (float((self._grasps_local().reshape(-1, 9) @ rel).max()) - 1.0) / 2.0
+        angle_err = math.acos(min(max(cos, -1.0), 1.0))
+        ang_speed = abs(qdot)
+        lin_speed = ang_speed * self._link_radius
+        rin = CabinetRewardInput(angle_err=angle_err, finger_dists=finger_dists, mid_dist=mid_dist, q=q, qdot=qdot,
+                                 q_target=SUCCESS_ANGLE, link_lin_speed=lin_speed, link_ang_speed=ang_speed)
+        open_enough = q >= SUCCESS_ANGLE
+        static = lin_speed <= STATIC_LIN and ang_speed <= STATIC_ANG
+        return {
+            "success": bool(open_enough and static),
+            "open_enough": bool(open_enough),
+            "open_fraction": q / (hi - lo),
+            "open_angle": q,
+            "is_close": bool(max(finger_dists) <= CLOSE_DIST and mid_dist > 0),
+            "handle_distance": max(sdf[3], 0.0),
+            "angle_err": angle_err,
+            "stage": stage_of(rin),
+            "tcp_pose": self.tcp_pose(),
+            "reward_input": rin,
+            "cabinet_id": self.cabinet_id,
+            "door_id": self.cabinet_id,
+            "elapsed_steps": self._t,
+        }
+
+    def _reward(self, info: dict[str, Any]) -> float:
+        if self.reward_mode == "sparse":
+            return float(info["success"])
+        fn = dense_reward if self.reward_mode == "dense" else normalized_reward
+        return fn(info["reward_input"], info["stage"])[0]
+
+    def _observation(self) -> np.ndarray:
+        sc = self.scene
+        h = sc.hand
+        lo, hi = sc.hinge_range
+        q = float(sc.qpos[sc.hinge_qpos]) - lo
+        link_quat = sc.xquat[sc.door_body]
+        full = self._full_poses
+        cab = sc.cabinet_body
+        return np.concatenate((
+            sc.xpos[cab], sc.xquat[cab], sc.xpos[sc.door_body], link_quat, full[:7],
+            sc.site_xpos[sc.handle_site], link_quat, full[7:], sc.xanchor[sc.hinge_joint], sc.xaxis[sc.hinge_joint],
+            (sc.spec.handle_radius(), hi - lo, q), sc.qpos[h.qpos], sc.qvel[h.qvel],
+        )).astype(np.float32)
