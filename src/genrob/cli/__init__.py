@@ -15,6 +15,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "demo": ("genrob.cli.demo", "run the main job: the scripted expert on the test cabinets, a table and a video"),
     "scenes": ("genrob.cli.scenes", "list and show the procedural cabinets"),
     "render": ("genrob.cli.render", "write an MP4 (and PNG frames) of an episode"),
+    "experiment": ("genrob.cli.experiment", "run an experiment grid (local pool or Ray), resuming, then its report"),
+    "report": ("genrob.cli.report", "Tables I-III and Figs 8-12 from run folders: report.md + report.html"),
     "pretrain": ("genrob.cli.pretrain", "pre-train the hand skill with SAC (writes the base policy)"),
     "finetune": ("genrob.cli.finetune", "adapt a base policy to a robot with an adapter method (lora, resadapter, ...)"),
     "evaluate": ("genrob.cli.evaluate", "evaluate a base policy, optionally with an adapter, on held-out objects"),

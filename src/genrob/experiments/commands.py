@@ -1,9 +1,9 @@
-"""The run function that drives the learning CLI: one run spec -> ``genrob pretrain|finetune`` (+ ``evaluate``).
+"""The run function that drives the learning CLI: one run spec -> ``genrob pretrain|finetune`` (+ cross evaluation).
 
-This is the only place that knows the learning commands' flags. If they change, edit ``train_command`` and
-``cross_eval_command``; the runner, the grids and the report do not care how a run folder gets written.
+This is the only place that knows the learning commands' flags. If they change, edit ``train_command`` (and
+``cross_eval_command``, which runs ``genrob.experiments.cross_eval``); the runner, the grids and the report do not care how a run folder gets written.
 
-Each command runs as a subprocess of the same Python (``python -m genrob ...``), so a crashed or killed training
+Each command runs as a subprocess of the same Python (``python -m genrob.cli ...``), so a crashed or killed training
 run takes down only its own process, and its output goes to ``runs/{name}/runner.log`` (and to this terminal
 as well when the run executes in the main process, i.e. ``--workers 1``).
 """
@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 
 from genrob.experiments import runs as layout
-from genrob.experiments.grid import RunSpec
+from genrob.experiments.grid import NO_TRAINING, RunSpec
 
 LOG = "runner.log"
 #: Set to "1" where a run's output must not be echoed (Ray workers: it would interleave on the driver).
@@ -25,26 +25,26 @@ QUIET = "GENROB_RUN_QUIET"
 
 
 def train_command(spec: RunSpec) -> list[str]:
-    """The command that writes (or resumes) ``spec.run_dir``: config, metrics, checkpoints, eval.json, done."""
-    common = [
-        "--env.task", spec.task,
-        "--train.seed", str(spec.seed),
-        "--train.total-steps", str(spec.budget),
-        "--run.runs-dir", spec.runs_dir,
-        "--run.name", spec.name,
-        "--run.final-eval-episodes", str(spec.eval_episodes),
-    ]
+    """The command that writes (or resumes) ``spec.run_dir``: config, metrics, checkpoints, eval.json, done.
+
+    Flags are those of ``genrob.rl.pretrain.PretrainConfig`` / ``genrob.rl.finetune.FinetuneConfig`` (tyro).
+    """
+    common = ["--env.task", spec.task, "--train.seed", str(spec.seed)]
+    if spec.method not in NO_TRAINING:
+        common += ["--train.total-steps", str(spec.budget)]
+    common += ["--run.runs-dir", spec.runs_dir, "--run.name", spec.name,
+               "--run.final-eval-episodes", str(spec.eval_episodes)]
     if spec.method == "sac":
-        return [sys.executable, "-m", "genrob", "pretrain", *common, *spec.args]
+        return [sys.executable, "-m", "genrob.cli", "pretrain", *common, *spec.args]
     if not spec.base:
         raise ValueError(f"run {spec.name}: method {spec.method!r} needs a base checkpoint (grid key 'base')")
-    return [sys.executable, "-m", "genrob", "finetune", "--robot", spec.robot, "--method", spec.method,
+    return [sys.executable, "-m", "genrob.cli", "finetune", "--robot", spec.robot, "--method", spec.method,
             "--base", spec.base, *common, *spec.args]
 
 
 def cross_eval_command(spec: RunSpec, robot: str, out: Path) -> list[str]:
     """The command that evaluates the finished run's policy on ``robot`` and writes an eval.json-like file ``out``."""
-    return [sys.executable, "-m", "genrob", "evaluate", "--run", str(spec.run_dir), "--robot", robot,
+    return [sys.executable, "-m", "genrob.experiments.cross_eval", "--run", str(spec.run_dir), "--robot", robot,
             "--episodes", str(spec.eval_episodes), "--out", str(out)]
 
 
@@ -73,7 +73,7 @@ def _cross_eval(spec: RunSpec) -> None:
         _call(cross_eval_command(spec, robot, out), spec.run_dir)
         result = layout.read_json(out)
         if result is None:
-            raise RuntimeError(f"run {spec.name}: `genrob evaluate` on {robot} wrote no {out}")
+            raise RuntimeError(f"run {spec.name}: cross evaluation on {robot} wrote no {out}")
         cross["results"][robot] = {k: result[k] for k in ("success_rate", "episode_length", "episode_reward", "episodes")
                                    if k in result}
         layout.write_json(path, cross)

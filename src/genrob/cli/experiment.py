@@ -1,0 +1,102 @@
+"""``genrob experiment GRID_OR_NAME``: run an experiment grid (local worker pool or Ray), then write its report.
+
+Finished runs are skipped and unfinished ones resumed, so the same command continues a study after an interruption.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import tyro
+
+
+@dataclass
+class ExperimentArgs:
+    """Run every run of a grid that is not finished yet, then write the grid's report."""
+
+    grid: tyro.conf.Positional[str | None] = None
+    """A grid TOML file or a built-in grid name (none: list the built-in grids)."""
+    workers: int | None = None
+    """Local worker processes (default: the machine's cores / the grid's cores_per_run; 1 runs in this process)."""
+    ray_address: str | None = None
+    """Run on a Ray cluster at this address (e.g. ray://head:10001, or 'auto') instead of the local pool."""
+    dry_run: bool = False
+    """Print the plan (each run: finished / resume / new, and its command) without running anything."""
+    run_fn: str = "cli"
+    """Run function: 'cli' (the learning CLI), 'fake' (synthetic runs, to preview the machinery) or module:function."""
+    runs_dir: str | None = None
+    """Override the grid's runs_dir."""
+    base: str | None = None
+    """Override the grid's base checkpoint."""
+    budget: int | None = None
+    """Override the grid's budget (environment steps per training run)."""
+    eval_episodes: int | None = None
+    """Override the grid's number of final test episodes."""
+    seeds: list[int] | None = None
+    """Override the grid's seeds."""
+    report: Path | None = None
+    """Report folder (default: reports/{grid name}); see also --no-write-report."""
+    write_report: bool = True
+    """Write the report when the grid has run."""
+
+
+def main(argv: list[str], prog: str = "genrob experiment") -> int:
+    args = tyro.cli(ExperimentArgs, args=argv, prog=prog)
+    from genrob.experiments import grid as grids
+
+    if args.grid is None:
+        for name, path in sorted(grids.builtin_grids().items()):
+            g = grids.load_grid(path)
+            print(f"{name:<20} {len(g.expand()):>3} runs  {g.description}")
+        return 0
+    grid = grids.load_grid(args.grid, runs_dir=args.runs_dir, base=args.base, budget=args.budget,
+                           eval_episodes=args.eval_episodes, seeds=args.seeds)
+    specs = grid.expand()
+    if args.dry_run:
+        return _dry_run(grid, specs, args.run_fn)
+    if args.ray_address is not None:
+        from genrob.experiments.ray_runner import run_ray
+
+        results = run_ray(specs, args.run_fn, address=args.ray_address, cores_per_run=grid.cores_per_run)
+    else:
+        from genrob.experiments.runner import run_local
+
+        results = run_local(specs, args.run_fn, workers=args.workers, cores_per_run=grid.cores_per_run)
+    from genrob.experiments.runner import summarize
+
+    print(f"grid {grid.name}: {summarize(results)}")
+    if args.write_report:
+        from genrob.experiments.report import write_report
+
+        existing = [s.run_dir for s in specs if s.run_dir.exists()]
+        if existing:
+            out = args.report or Path("reports") / grid.name
+            html = write_report(existing, out, command=f"genrob experiment {args.grid}")
+            print(f"report: {out / 'report.md'} and {html}")
+    return 1 if any(r.status in ("failed", "busy") for r in results) else 0
+
+
+def _dry_run(grid, specs, run_fn: str) -> int:
+    from genrob.experiments import runs as layout
+    from genrob.experiments.runner import is_complete, resolve_run_fn
+
+    resolve_run_fn(run_fn)
+    print(f"grid {grid.name} ({grid.source}): {len(specs)} runs in {grid.runs_dir}")
+    for spec in specs:
+        if is_complete(spec):
+            state = "finished"
+        elif (spec.run_dir / layout.CONFIG).exists() or (spec.run_dir / layout.DONE).exists():
+            state = "resume"
+        else:
+            state = "new"
+        line = f"  {state:<8} {spec.name}  budget={spec.budget}"
+        if run_fn == "cli":
+            from genrob.experiments.commands import train_command
+
+            try:
+                line += "\n           " + " ".join(["genrob", *train_command(spec)[3:]])
+            except ValueError as err:
+                line += f"  ({err})"
+        print(line)
+    return 0
