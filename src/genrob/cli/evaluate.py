@@ -46,24 +46,25 @@ def main(argv: list[str], prog: str = "genrob evaluate") -> int:
     from genrob.rl.evaluate import evaluate_policy
     from genrob.rl.finetune import default_factory
 
-    actor, critic, _, meta = ckpt.load_base(args.base)
-    container = ActorCritic(actor, critic)
+    _, _, _, meta = ckpt.load_base(args.base)
     task = args.task or meta["task"]
     kwargs = _json_object(args.env_kwargs, "env_kwargs")
     if not task.startswith("genrob/") and args.env_kwargs == EvaluateArgs.env_kwargs:
         kwargs = {}
     results = {}
-    jobs = [(None, args.robot)] + [(a, None) for a in args.adapter] if not args.adapter else [(a, None) for a in args.adapter]
-    for i, (adapter_dir, robot) in enumerate(jobs):
-        label = "base"
-        if adapter_dir is not None:
-            info = adapters.read_adapter_info(adapter_dir)
-            robot, label = info.get("robot", args.robot), str(adapter_dir)
-            if info["method"] in ("direct", "full"):
-                actor, critic, _, _ = ckpt.load_base(args.base)
-                container = ActorCritic(actor, critic)
-            name = f"a{i}"
-            adapters.load_adapter(adapter_dir, container, name, base_dir=args.base)
+    # Adapters of one method share one copy of the base and are switched by name; each method gets its own copy.
+    bases: dict[str, ActorCritic] = {}
+    jobs = [(str(a), adapters.read_adapter_info(a)) for a in args.adapter] or [("base", None)]
+    for i, (label, info) in enumerate(jobs):
+        family = "base" if info is None else info["method"]
+        if family in ("full", "direct") or family not in bases:
+            actor, critic, _, _ = ckpt.load_base(args.base)
+            bases[family] = ActorCritic(actor, critic)
+        container = bases[family]
+        robot = args.robot
+        if info is not None:
+            robot = info.get("robot", args.robot)
+            adapters.load_adapter(label, container, f"a{i}", base_dir=args.base)
         factory = default_factory(task, robot, args.follower_kwargs)
         envs = make_vector_env(task, args.num_envs, kwargs, "sync", factory)
         result = evaluate_policy(container.actor, envs, args.episodes, seed=args.seed)

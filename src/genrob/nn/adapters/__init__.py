@@ -119,6 +119,7 @@ def inject(container: ActorCritic, method: str, cfg: AdapterConfig, adapter_name
     if method in ("direct", "full"):
         mark_trainable(container, method, cfg.train_base)
         return None
+    _refuse_mixing(container, method)
     mcfg = method_config(method, cfg, container)
     if method in PEFT_METHODS:
         from genrob.nn.adapters import peft_methods
@@ -129,6 +130,15 @@ def inject(container: ActorCritic, method: str, cfg: AdapterConfig, adapter_name
     set_active(container, adapter_name)
     mark_trainable(container, method, cfg.train_base)
     return mcfg
+
+
+def _refuse_mixing(container: nn.Module, method: str) -> None:
+    """PEFT layers and ResAdapter layers do not nest: one family of adapters per copy of the base."""
+    has_own = bool(residual.layers(container))
+    has_peft = _peft_loaded() and bool(__import__("genrob.nn.adapters.peft_methods", fromlist=["x"]).tuner_layers(container))
+    if (method in PEFT_METHODS and has_own) or (method not in PEFT_METHODS and has_peft):
+        raise ValueError(f"cannot add a {method} adapter to a base that already carries adapters of another family; "
+                         "load it into a separate copy of the base")
 
 
 def mark_trainable(container: nn.Module, method: str, train_base: bool = False) -> None:
@@ -312,6 +322,8 @@ def load_adapter(directory: str | Path, container: ActorCritic, adapter_name: st
         raise ValueError(f"adapter {directory} was trained on another base policy (sha256 mismatch with {base_dir})")
     state = ckpt.load_safetensors(directory / "adapter_model.safetensors")
     raw = ckpt.read_json(directory / "adapter_config.json")
+    if method not in ("full", "direct"):
+        _refuse_mixing(container, method)
     if method in PEFT_METHODS:
         from genrob.nn.adapters import peft_methods
 

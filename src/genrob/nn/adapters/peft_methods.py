@@ -41,9 +41,13 @@ def peft_config(method: str, targets: list[str], rank: int, alpha: float, dropou
 
 
 def inject(container: nn.Module, config, adapter_name: str) -> None:
+    import warnings
+
     import peft
 
-    peft.inject_adapter_in_model(config, container, adapter_name=adapter_name)
+    with warnings.catch_warnings():  # several named adapters on one base is the point (one per robot)
+        warnings.filterwarnings("ignore", message="Already found a `peft_config`")
+        peft.inject_adapter_in_model(config, container, adapter_name=adapter_name)
 
 
 def tuner_layers(module: nn.Module):
