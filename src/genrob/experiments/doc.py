@@ -113,6 +113,14 @@ code { background: #f3f3f3; padding: 0 .2em; }
 """
 
 
+# Records on <body> how many images decoded once the page has loaded: lets a headless browser check (via its
+# dumped DOM) that the figures render, not just that <img> tags exist.
+_LOAD_CHECK = ("window.addEventListener('load', function () { var im = document.images, ok = 0;"
+               " for (var i = 0; i < im.length; i++) { if (im[i].complete && im[i].naturalWidth > 0) ok++; }"
+               " document.body.setAttribute('data-images', im.length);"
+               " document.body.setAttribute('data-images-ok', ok); });")
+
+
 def to_html(title: str, sections: list[Section], root: Path) -> str:
     """HTML for ``sections``; image paths are read from ``root`` (the report folder) and embedded."""
     body = [f"<h1>{html.escape(title)}</h1>"]
@@ -122,7 +130,7 @@ def to_html(title: str, sections: list[Section], root: Path) -> str:
         body.append("</section>")
     return ("<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'>"
             f"<title>{html.escape(title)}</title><style>{_CSS}</style></head>\n<body>\n"
-            + "\n".join(body) + "\n</body></html>\n")
+            + "\n".join(body) + f"\n<script>{_LOAD_CHECK}</script>\n</body></html>\n")
 
 
 def _inline(text: str) -> str:

@@ -257,7 +257,7 @@ def label_task(task: str) -> str:
 
 
 # ---- tables -----------------------------------------------------------------------------------------------
-RESULT_HEADER = ["Success ↑", "Length ↓", "Reward ↑", "Seeds", "Episodes / seed", "Trainable params", "Paper (S / L / R)"]
+RESULT_HEADER = ["Success ↑", "Length ↓", "Reward ↑", "Seed ids", "Episodes / seed", "Trainable params", "Paper (S / L / R)"]
 
 
 def _result_cells(stats: Stats | None, paper: tuple | None) -> list[str]:
