@@ -13,7 +13,16 @@ if ((${#need_apt[@]})) && command -v apt-get >/dev/null && [[ $(id -u) == 0 ]]; 
     apt-get update -qq >/dev/null && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_apt[@]}" >/dev/null \
         || echo "setup: warning: could not install ${need_apt[*]}; rendering may be unavailable" >&2
 fi
+# Headless Chromium: the report test opens report.html in it (the test skips where it is missing).
+if ! command -v chromium >/dev/null && ! command -v chromium-browser >/dev/null && command -v apt-get >/dev/null \
+        && [[ $(id -u) == 0 ]]; then
+    echo "setup: installing chromium (headless check of the experiment report)"
+    apt-get update -qq >/dev/null && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null \
+        || echo "setup: warning: could not install chromium; the report's browser test will be skipped" >&2
+fi
 
 [[ -x .venv/bin/python ]] || "$PY" -m venv .venv
 .venv/bin/pip install -q --disable-pip-version-check -e ".[test]"
+# Ray (optional extra): the experiment runner's cluster path, tested on a local instance; its test skips without it.
+.venv/bin/pip install -q --disable-pip-version-check -e ".[ray]" || echo "setup: warning: could not install ray" >&2
 echo "setup: done (.venv ready)"
