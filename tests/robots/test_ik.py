@@ -8,7 +8,7 @@ import pytest
 from genrob.robots.ik import IKResult, feasibility, solve_nearby
 from genrob.robots.registry import make_robot
 
-BACKENDS = ["dls", "klampt"]
+BACKENDS = ["numba", "dls", "klampt"]
 
 
 def _nearby_case(robot, n: int, seed: int, delta: float = 0.02):
@@ -20,8 +20,8 @@ def _nearby_case(robot, n: int, seed: int, delta: float = 0.02):
 
 
 def _backend(name: str) -> str:
-    if name == "klampt":
-        pytest.importorskip("klampt")
+    if name in ("klampt", "numba"):
+        pytest.importorskip(name)
     return name
 
 
@@ -143,7 +143,7 @@ def test_feasibility_is_one_definition_for_both_backends():
     robot = make_robot("hsr")
     q0, targets = _nearby_case(robot, 16, seed=13, delta=0.05)
     for backend in BACKENDS:
-        res = solve_nearby(robot, q0, targets, 0.1, 1e-3, 100, backend=backend)
+        res = solve_nearby(robot, q0, targets, 0.1, 1e-3, 100, backend=_backend(backend))
         ok, pe, re = feasibility(robot, q0, res.q, targets, 0.1, 1e-3)
         np.testing.assert_array_equal(ok, res.success)
         np.testing.assert_allclose(pe, res.pos_err, atol=1e-12)

@@ -46,8 +46,9 @@ class FollowerConfig:
     """IK tolerance k_errtol: position (m) = rotation (rad), or (pos_tol, rot_tol)"""
     max_iters: int = 100
     """IK iteration budget k_maxiter"""
-    backend: str = "dls"
-    """IK backend: 'dls' (batched) or 'klampt' (reference)"""
+    backend: str = "auto"
+    """IK backend: 'auto' (the compiled 'numba' DLS when numba is importable, else 'dls'), 'numba', 'dls' (batched
+    NumPy) or 'klampt' (reference)"""
     on_infeasible: str = "best"
     """what the robot does when IK fails: 'best' (move to the best-effort solution, inside limits and box) or
     'hold' (stay where it is)"""

@@ -8,8 +8,11 @@ Feasibility (the one definition every backend is judged by; ``feasibility`` belo
     4. ``lower - eps <= q <= upper + eps`` (joint limits), and
     5. ``|q - q0| <= max_dev + eps`` per joint (the deviation box), with ``eps = 1e-9``.
 
-Backends:
-    ``dls`` (default): batched damped least squares (Levenberg-Marquardt damping) in NumPy. Each iteration solves
+Backends (``backend="auto"``, the default, is ``numba`` when numba is importable, else ``dls``):
+    ``numba``: the ``dls`` algorithm below compiled per row (``ik_numba``): same steps, same stops, same result up
+        to floating-point rounding, ~10-60x faster (no per-iteration NumPy overhead; a finished row costs nothing
+        more). Measured figures: docs/benchmarks.md ## IK.
+    ``dls``: batched damped least squares (Levenberg-Marquardt damping) in NumPy. Each iteration solves
         ``dq = J^T (J J^T + lambda^2 I)^-1 e`` over the joints not pinned against the box, puts joints that
         would leave the box onto its face and re-solves the rest (a projected step), and keeps the step only
         if the residual fell (otherwise it raises lambda). Rows stop when feasible, when they stall (residual
@@ -23,6 +26,7 @@ Whatever happens, the result has finite errors and a success flag per row: never
 
 from __future__ import annotations
 
+import importlib.util
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,7 +35,20 @@ from genrob.robots.robot import Robot
 from genrob.robots.transforms import check_poses, quat_to_matrix, rotation_angle, rotation_log
 
 EPS = 1e-9
-BACKENDS = ("dls", "klampt")
+BACKENDS = ("numba", "dls", "klampt")
+#: What ``backend="auto"`` means: the compiled DLS when numba can be imported, the NumPy one otherwise.
+DEFAULT_BACKEND = "numba" if importlib.util.find_spec("numba") is not None else "dls"
+
+
+def resolve_backend(backend: str) -> str:
+    """``auto`` -> ``DEFAULT_BACKEND``; an unknown name raises; ``numba`` without numba installed raises."""
+    if backend == "auto":
+        return DEFAULT_BACKEND
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown IK backend {backend!r}; choose auto or one of {', '.join(BACKENDS)}")
+    if backend == "numba" and DEFAULT_BACKEND != "numba":
+        raise ImportError("the 'numba' IK backend needs numba: pip install numba (or use backend='dls')")
+    return backend
 
 
 @dataclass
@@ -41,7 +58,7 @@ class IKResult:
     pos_err: np.ndarray  # (B,) metres
     rot_err: np.ndarray  # (B,) radians
     iterations: np.ndarray  # (B,) int
-    backend: str = "dls"
+    backend: str = "dls"  # the backend that produced it (``auto`` resolved)
 
     def __len__(self) -> int:
         return self.q.shape[0]
@@ -87,20 +104,23 @@ def _prepare(robot: Robot, q, target_pose, max_dev):
 
 
 def judge(robot: Robot, q0, q, pos_err, rot_err, max_dev, tol) -> np.ndarray:
-    """Items 1-5 of the definition, given the two pose errors (B,). The one place the rule is written."""
+    """Items 1-5 of the definition, given the two pose errors (B,). The one place the rule is written.
+
+    Written with as few array calls as the rule allows: the follower calls it every control step at B = 1, where
+    each NumPy call costs about a microsecond whatever the size."""
     pos_tol, rot_tol = _tolerances(tol)
     q = np.atleast_2d(q)
-    q0 = np.broadcast_to(np.atleast_2d(q0), q.shape)
-    finite = np.all(np.isfinite(q), axis=1)
-    dev = np.broadcast_to(np.asarray(max_dev, dtype=float), q.shape)
-    with np.errstate(invalid="ignore"):
-        return (
-            finite
-            & (pos_err <= pos_tol)
-            & (rot_err <= rot_tol)
-            & robot.within_limits(np.where(finite[:, None], q, q0), eps=EPS)
-            & np.all(np.abs(q - q0) <= dev + EPS, axis=1)
-        )
+    q0 = np.atleast_2d(q0)
+    finite = np.isfinite(q).all(axis=1)
+    ok = finite & (pos_err <= pos_tol) & (rot_err <= rot_tol)
+    if finite.all():
+        q_lim, dev = q, np.abs(q - q0)
+    else:  # a non-finite row fails anyway; test the start's limits instead and keep NaN arithmetic quiet
+        with np.errstate(invalid="ignore"):
+            q_lim, dev = np.where(finite[:, None], q, q0), np.abs(q - q0)
+    inside = (q_lim >= robot.lower - EPS) & (q_lim <= robot.upper + EPS)
+    inside &= dev <= np.asarray(max_dev, dtype=float) + EPS
+    return ok & inside.all(axis=1)
 
 
 def feasibility(robot: Robot, q0, q, target_pose, max_dev, tol) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -122,7 +142,7 @@ def solve_nearby(
     max_dev=0.1,
     tol=1e-3,
     max_iters: int = 100,
-    backend: str = "dls",
+    backend: str = "auto",
     restarts: int = 0,
     seed: int = 0,
     stall_window: int = 3,
@@ -133,7 +153,8 @@ def solve_nearby(
         max_dev: per-joint deviation allowed from ``q`` (scalar, (n,) or (B, n); ``inf`` = limits only).
         tol: ``pos_tol`` (m) = ``rot_tol`` (rad), or a pair ``(pos_tol, rot_tol)``.
         max_iters: iteration budget per attempt.
-        backend: ``dls`` (batched, default) or ``klampt`` (reference; needs the test extra).
+        backend: ``auto`` (default: ``numba`` if importable, else ``dls``), ``numba`` (compiled DLS), ``dls``
+            (batched NumPy DLS) or ``klampt`` (reference; needs the test extra).
         restarts: extra attempts from random starts inside the box for rows that failed (``dls``: batched;
             ``klampt``: Klampt's own ``sampleInitial`` is not used, the same random starts are).
         seed: seeds the restart starts, so results are deterministic.
@@ -141,32 +162,39 @@ def solve_nearby(
             earlier. On the benchmark targets (1 % in 5 vs 5 % in 3) this lost at most 0.4 % of successes and
             cut mean iterations by a third on hard targets.
     """
-    if backend not in BACKENDS:
-        raise ValueError(f"unknown IK backend {backend!r}; choose one of {', '.join(BACKENDS)}")
+    backend = resolve_backend(backend)
     if int(max_iters) < 1:
         raise ValueError("max_iters must be >= 1")
+    if int(stall_window) < 1:
+        raise ValueError("stall_window must be >= 1")
     pos_tol, rot_tol = _tolerances(tol)
-    q0, targets, dev, lo, hi = _prepare(robot, q, target_pose, max_dev)
-    rot_t = quat_to_matrix(targets[:, 3:7])
+    prepared = _prepare_numba(robot, q, target_pose, max_dev) if backend == "numba" else None
+    if prepared is None:  # NumPy path; also the one that raises on bad input
+        q0, targets, dev, lo, hi = _prepare(robot, q, target_pose, max_dev)
+        rot_t = quat_to_matrix(targets[:, 3:7])
+    else:
+        q0, targets, dev, lo, hi, rot_t = prepared
     tols = (pos_tol, rot_tol)
 
     def attempt(rows, start):
+        # rows=slice(None): all of them (no fancy-index copies on the common path)
         if backend == "klampt":
             q_r, it_r = _klampt_solve(robot, start, targets[rows], lo[rows], hi[rows], pos_tol, rot_tol, max_iters)
             ok_r, pe_r, re_r = feasibility(robot, q0[rows], q_r, targets[rows], dev[rows], tols)
         else:  # the DLS's last residual is p* - p(q) and log(R* R(q)^T): the same two errors, no extra FK
-            q_r, it_r, pe_r, re_r = _dls(robot, start, targets[rows, :3], rot_t[rows], lo[rows], hi[rows], pos_tol,
-                                         rot_tol, int(max_iters), stall_window)
+            solve = _dls_numba if backend == "numba" else _dls
+            q_r, it_r, pe_r, re_r = solve(robot, start, targets[rows, :3], rot_t[rows], lo[rows], hi[rows],
+                                          pos_tol, rot_tol, int(max_iters), int(stall_window))
             ok_r = judge(robot, q0[rows], q_r, pe_r, re_r, dev[rows], tols)
         return q_r, it_r, ok_r, pe_r, re_r
 
-    everything = np.arange(q0.shape[0])
-    q_sol, iters, ok, pos_err, rot_err = attempt(everything, q0)
-    rng = np.random.default_rng(seed)
+    q_sol, iters, ok, pos_err, rot_err = attempt(slice(None), q0)
+    rng = None
     for _ in range(int(restarts)):
         todo = np.flatnonzero(~ok)
         if todo.size == 0:
             break
+        rng = np.random.default_rng(seed) if rng is None else rng
         start = rng.uniform(lo[todo], hi[todo])
         start = np.where(np.isfinite(start), start, q0[todo])
         q_r, it_r, ok_r, pe_r, re_r = attempt(todo, start)
@@ -260,6 +288,23 @@ def _dls(robot, q0, p_t, r_t, lo, hi, pos_tol, rot_tol, max_iters, window):
         lam = np.clip(np.where(better, lam * 0.5, lam * 4.0), LAMBDA_MIN, LAMBDA_MAX)
         history.append(norm)
     return q_out, iters, np.linalg.norm(e_out[:, :3], axis=1), np.linalg.norm(e_out[:, 3:], axis=1)
+
+
+# ---------------------------------------------------------------------------------------------- numba backend
+def _prepare_numba(robot, q, target_pose, max_dev):
+    """``_prepare`` + target rotations in one compiled call (the NumPy version is ~25 array calls, which at B = 1
+    cost several times the solve itself), or None to take the NumPy path (bad input raises there)."""
+    from genrob.robots import ik_numba
+
+    return ik_numba.prepare(robot.lower, robot.upper, q, target_pose, max_dev)
+
+
+def _dls_numba(robot, q0, p_t, r_t, lo, hi, pos_tol, rot_tol, max_iters, window):
+    """``_dls`` compiled (genrob.robots.ik_numba): same arguments, same returns."""
+    from genrob.robots import ik_numba
+
+    return ik_numba.dls(robot.kin.packed(), q0, p_t, r_t, lo, hi, pos_tol, rot_tol, max_iters, window, STALL_GAIN,
+                        (LAMBDA0, LAMBDA_MIN, LAMBDA_MAX))
 
 
 # ---------------------------------------------------------------------------------------------- Klampt backend

@@ -74,6 +74,16 @@ class Kinematics:
         self._link_offsets = [(lk.name, lk.after, (qs[lk.after].T if lk.after >= 0 else np.eye(4)) @ lk.offset)
                               for lk in self.links]
 
+    def packed(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The chain as three plain arrays for compiled code (``ik_numba``): the constant 4x4 before each joint in
+        the z-axis convention (n, 4, 4), revolute flags (n,) and the tip transform (4, 4). A frame [R | p] becomes
+        [R | p] @ F, then turns about (or slides along) its own z axis by q."""
+        cached = getattr(self, "_packed", None)
+        if cached is None:
+            cached = (np.ascontiguousarray(np.stack(self._f)), self._revolute.copy(), np.ascontiguousarray(self._tip))
+            self._packed = cached
+        return cached
+
     def _check(self, q) -> np.ndarray:
         q = np.asarray(q, dtype=float)
         if q.ndim == 1:

@@ -1,0 +1,432 @@
+"""The ``numba`` IK backend: genrob's damped-least-squares solver compiled per problem (one row at a time).
+
+Why this exists: the NumPy DLS (``ik._dls``) is batched, so each iteration pays ~250 us of fixed NumPy call
+overhead however few rows are still active, and a batch runs as long as its slowest row. That made it 2.5-10x
+Klampt at B = 256 and ~0.7 ms for a single solve (the follower's case), against goals of >= 10x and a follower
+step within 1.3x of the bare hand env. Compiled, one row costs ~1 us per iteration and a row that is done stops
+costing anything, so throughput no longer depends on the batch size and B = 1 is as cheap per solve as B = 4096
+(measured figures: docs/benchmarks.md ## IK).
+
+Semantics are the NumPy backend's, step for step (same projected box step, Levenberg-Marquardt damping schedule,
+accept-only-if-better rule, stall stop and best-iterate output), so the two give the same success mask and q up
+to floating-point rounding: the only differences are the summation order of small dot products and a Cholesky
+instead of an LU solve of the 6x6 damped normal equations (``tests/robots/test_ik_numba.py`` checks the
+agreement). Feasibility is *not* decided here: ``ik.solve_nearby`` judges the result with the one rule,
+``ik.judge``.
+
+Compilation: ``cache=True`` keeps the machine code on disk (``__pycache__`` next to this file, or numba's cache
+dir), so only the first process ever compiles (a few seconds, once); later processes load it in well under a
+second on first use. ``warmup()`` forces that on purpose (the benchmark reports its time). Rows run serially:
+on our 2 shared cores a ``prange`` over rows was measured in the benchmark script and is not the default (see
+``PARALLEL_MIN_ROWS``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from numba import njit, prange
+
+# Mirrors of ik.py's constants (ik imports this module lazily, so they are passed in rather than imported).
+_PIN_EPS = 1e-12
+
+
+@njit(cache=True)
+def _fk_jac(fm, rev, tip, q, rot, pos, jac, axes, orgs, want_jac):
+    """TCP rotation ``rot`` (3, 3), position ``pos`` (3,), joint axes and origins (n, 3) and, if ``want_jac``, the
+    geometric Jacobian ``jac`` (6, n) of the z-axis-convention chain (``Kinematics.packed``): before joint i the frame is multiplied by the
+    constant ``fm[i]`` (4x4), then turned about / slid along its z axis by ``q[i]``; ``tip`` ends the chain."""
+    n = q.shape[0]
+    for r in range(3):
+        pos[r] = 0.0
+        for c in range(3):
+            rot[r, c] = 1.0 if r == c else 0.0
+    for i in range(n):
+        f = fm[i]
+        for r in range(3):
+            a0, a1, a2 = rot[r, 0], rot[r, 1], rot[r, 2]
+            pos[r] += a0 * f[0, 3] + a1 * f[1, 3] + a2 * f[2, 3]
+            rot[r, 0] = a0 * f[0, 0] + a1 * f[1, 0] + a2 * f[2, 0]
+            rot[r, 1] = a0 * f[0, 1] + a1 * f[1, 1] + a2 * f[2, 1]
+            rot[r, 2] = a0 * f[0, 2] + a1 * f[1, 2] + a2 * f[2, 2]
+        for r in range(3):  # always kept: a later _jacobian call needs them even when want_jac is False
+            axes[i, r] = rot[r, 2]
+            orgs[i, r] = pos[r]
+        if rev[i]:
+            c, s = math.cos(q[i]), math.sin(q[i])
+            for r in range(3):
+                x, y = rot[r, 0], rot[r, 1]
+                rot[r, 0] = c * x + s * y
+                rot[r, 1] = c * y - s * x
+        else:
+            for r in range(3):
+                pos[r] += rot[r, 2] * q[i]
+    for r in range(3):
+        a0, a1, a2 = rot[r, 0], rot[r, 1], rot[r, 2]
+        pos[r] += a0 * tip[0, 3] + a1 * tip[1, 3] + a2 * tip[2, 3]
+        rot[r, 0] = a0 * tip[0, 0] + a1 * tip[1, 0] + a2 * tip[2, 0]
+        rot[r, 1] = a0 * tip[0, 1] + a1 * tip[1, 1] + a2 * tip[2, 1]
+        rot[r, 2] = a0 * tip[0, 2] + a1 * tip[1, 2] + a2 * tip[2, 2]
+    if want_jac:
+        _jacobian(rev, pos, axes, orgs, jac)
+
+
+@njit(cache=True)
+def _jacobian(rev, pos, axes, orgs, jac):
+    for i in range(rev.shape[0]):
+        ax, ay, az = axes[i, 0], axes[i, 1], axes[i, 2]
+        if rev[i]:
+            rx, ry, rz = pos[0] - orgs[i, 0], pos[1] - orgs[i, 1], pos[2] - orgs[i, 2]
+            jac[0, i] = ay * rz - az * ry
+            jac[1, i] = az * rx - ax * rz
+            jac[2, i] = ax * ry - ay * rx
+            jac[3, i], jac[4, i], jac[5, i] = ax, ay, az
+        else:
+            jac[0, i], jac[1, i], jac[2, i] = ax, ay, az
+            jac[3, i] = jac[4, i] = jac[5, i] = 0.0
+
+
+@njit(cache=True)
+def _log_into(m, e):
+    """e[3:6] = rotation vector of the rotation ``m`` (transforms.rotation_log, same branches)."""
+    vx = 0.5 * (m[2, 1] - m[1, 2])
+    vy = 0.5 * (m[0, 2] - m[2, 0])
+    vz = 0.5 * (m[1, 0] - m[0, 1])
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    c = 0.5 * (tr - 1.0)
+    if c < -0.99:  # near a half turn: through the quaternion (transforms.matrix_to_quat's largest-of-four)
+        k, best = 0, tr
+        if m[0, 0] > best:
+            k, best = 1, m[0, 0]
+        if m[1, 1] > best:
+            k, best = 2, m[1, 1]
+        if m[2, 2] > best:
+            k = 3
+        if k == 0:
+            s = math.sqrt(1.0 + tr) * 2
+            qw, qx, qy, qz = 0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s
+        elif k == 1:
+            s = math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
+            qw, qx, qy, qz = (m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s
+        elif k == 2:
+            s = math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
+            qw, qx, qy, qz = (m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s
+        else:
+            s = math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
+            qw, qx, qy, qz = (m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s
+        if qw < 0:
+            qw, qx, qy, qz = -qw, -qx, -qy, -qz
+        qn = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+        qw, qx, qy, qz = qw / qn, qx / qn, qy / qn, qz / qn
+        qs = math.sqrt(qx * qx + qy * qy + qz * qz)
+        scale = 2.0 * math.atan2(qs, qw) / max(qs, 1e-300)
+        e[3], e[4], e[5] = qx * scale, qy * scale, qz * scale
+        return
+    s = math.sqrt(vx * vx + vy * vy + vz * vz)
+    angle = math.atan2(s, c)
+    scale = angle / max(s, 1e-300) if s > 1e-8 else 1.0 + s * s / 6.0
+    e[3], e[4], e[5] = vx * scale, vy * scale, vz * scale
+
+
+@njit(cache=True)
+def _residual(fm, rev, tip, q, p_t, r_t, e, jac, rot, pos, axes, orgs, m, want_jac):
+    """e = [p* - p(q); log(R* R(q)^T)] (and the Jacobian at q); returns ||e||."""
+    _fk_jac(fm, rev, tip, q, rot, pos, jac, axes, orgs, want_jac)
+    for r in range(3):
+        e[r] = p_t[r] - pos[r]
+        for c in range(3):
+            m[r, c] = r_t[r, 0] * rot[c, 0] + r_t[r, 1] * rot[c, 1] + r_t[r, 2] * rot[c, 2]
+    _log_into(m, e)
+    acc = 0.0
+    for k in range(6):
+        acc += e[k] * e[k]
+    return math.sqrt(acc)
+
+
+@njit(cache=True)
+def _damped_solve(jac, use, e, lam, a, y, dq):
+    """dq[j] = (J_use^T (J_use J_use^T + lam^2 I)^-1 e)[j] for joints with ``use[j]``, 0 elsewhere; J_use is J with
+    the other columns zeroed (ik._damped_solve). The 6x6 system is symmetric positive definite: Cholesky."""
+    n = jac.shape[1]
+    # A = sum over used joints of J_j J_j^T: joint-outer, so the 21 entries are independent accumulations (each
+    # still summed in joint order) instead of 21 serial dot products
+    for r in range(6):
+        for c in range(r + 1):
+            a[r, c] = 0.0
+    for j in range(n):
+        if use[j]:
+            for r in range(6):
+                jr = jac[r, j]
+                for c in range(r + 1):
+                    a[r, c] += jr * jac[c, j]
+    lam2 = lam * lam
+    for r in range(6):
+        a[r, r] += lam2
+    # in-place Cholesky a = L L^T (lower triangle), then forward / back substitution for y
+    for c in range(6):
+        d = a[c, c]
+        for k in range(c):
+            d -= a[c, k] * a[c, k]
+        d = math.sqrt(d)
+        a[c, c] = d
+        for r in range(c + 1, 6):
+            v = a[r, c]
+            for k in range(c):
+                v -= a[r, k] * a[c, k]
+            a[r, c] = v / d
+    for r in range(6):
+        v = e[r]
+        for k in range(r):
+            v -= a[r, k] * y[k]
+        y[r] = v / a[r, r]
+    for r in range(5, -1, -1):
+        v = y[r]
+        for k in range(r + 1, 6):
+            v -= a[k, r] * y[k]
+        y[r] = v / a[r, r]
+    for j in range(n):
+        if use[j]:
+            acc = 0.0
+            for r in range(6):
+                acc += jac[r, j] * y[r]
+            dq[j] = acc
+        else:
+            dq[j] = 0.0
+
+
+@njit(cache=True)
+def _box_step(jac, e, q, lo, hi, lam, free, rest, a, y, dq, dq2):
+    """ik._box_step for one row: a DLS step over the joints not pinned against the box; joints the step would
+    carry out of it are put onto the face they hit and the rest re-solved for what those could not deliver."""
+    n = q.shape[0]
+    for j in range(n):
+        g = 0.0
+        for r in range(6):
+            g += jac[r, j] * e[r]
+        pinned = (q[j] <= lo[j] + _PIN_EPS and g < 0) or (q[j] >= hi[j] - _PIN_EPS and g > 0)
+        free[j] = not pinned
+    _damped_solve(jac, free, e, lam, a, y, dq)
+    any_hit = False
+    for j in range(n):
+        t = q[j] + dq[j]
+        if free[j] and (t < lo[j] or t > hi[j]):
+            any_hit = True
+            free[j] = False  # now: free and not hit
+            dq[j] = min(max(t, lo[j]), hi[j]) - q[j]  # the fixed part
+        else:
+            if not free[j]:
+                dq[j] = 0.0
+    if not any_hit:
+        return
+    # dq holds the fixed part on hit joints, the first solve's step on still-free ones: rebuild the fixed part
+    for j in range(n):
+        if free[j]:
+            dq[j] = 0.0
+    for r in range(6):
+        rest[r] = 0.0
+    for j in range(n):
+        d = dq[j]
+        if d != 0.0:
+            for r in range(6):
+                rest[r] += jac[r, j] * d
+    for r in range(6):
+        rest[r] = e[r] - rest[r]
+    _damped_solve(jac, free, rest, lam, a, y, dq2)
+    for j in range(n):
+        dq[j] += dq2[j]
+
+
+@njit(cache=True)
+def _workspace(n, max_iters):
+    """Scratch arrays for one row solver, allocated once per kernel call (per chunk when parallel): allocating
+    them per row cost about as much as one iteration."""
+    return (np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)), np.empty(3), np.empty(3), np.empty((n, 3)),
+            np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3)), np.empty((6, n)), np.empty((6, n)), np.empty(6),
+            np.empty(6), np.empty(6), np.empty(6), np.empty((6, 6)), np.empty(n), np.empty(n), np.empty(n),
+            np.empty(n), np.empty(n, dtype=np.bool_), np.empty(max_iters + 1))
+
+
+@njit(cache=True)
+def _solve_row(fm, rev, tip, q0, p_t, r_t, lo, hi, pos_tol, rot_tol, max_iters, window, stall_gain,
+               lam0, lam_min, lam_max, ws, q_out, e_out):
+    """ik._dls for one row. Writes the chosen iterate to q_out, its residual to e_out; returns the iterations."""
+    n = q0.shape[0]
+    rot, rot_n, m, pos, pos_n, axes, orgs, axes_n, orgs_n, jac, jac_n, e, e_n, rest, y, a, q, q_n, dq, dq2, free, \
+        history = ws
+    for j in range(n):
+        q[j] = min(max(q0[j], lo[j]), hi[j])
+    norm = _residual(fm, rev, tip, q, p_t, r_t, e, jac, rot, pos, axes, orgs, m, True)
+    lam = lam0
+    history[0] = norm
+    it = 0
+    while True:
+        pe = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+        re = math.sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5])
+        done = pe <= pos_tol and re <= rot_tol
+        if it >= max_iters:
+            done = True
+        elif it >= window:
+            done = done or norm > (1.0 - stall_gain) * history[it - window]
+        if done:
+            break
+        it += 1
+        _box_step(jac, e, q, lo, hi, lam, free, rest, a, y, dq, dq2)
+        for j in range(n):
+            q_n[j] = min(max(q[j] + dq[j], lo[j]), hi[j])
+        # FK first; the Jacobian's cross products only if the step is kept (a rejected step never needs them)
+        norm_n = _residual(fm, rev, tip, q_n, p_t, r_t, e_n, jac_n, rot_n, pos_n, axes_n, orgs_n, m, False)
+        if norm_n < norm:
+            _jacobian(rev, pos_n, axes_n, orgs_n, jac)
+            for j in range(n):
+                q[j] = q_n[j]
+            for k in range(6):
+                e[k] = e_n[k]
+            norm = norm_n
+            lam = lam * 0.5
+        else:
+            lam = lam * 4.0
+        lam = min(max(lam, lam_min), lam_max)
+        history[it] = norm
+    for j in range(n):
+        q_out[j] = q[j]
+    for k in range(6):
+        e_out[k] = e[k]
+    return it
+
+
+@njit(cache=True)
+def _solve_range(fm, rev, tip, q0, p_t, r_t, lo, hi, par, max_iters, window, q_out, err, iters, first, last):
+    ws = _workspace(q0.shape[1], max_iters)
+    e = np.empty(6)
+    for b in range(first, last):
+        iters[b] = _solve_row(fm, rev, tip, q0[b], p_t[b], r_t[b], lo[b], hi[b], par[0], par[1], max_iters, window,
+                              par[2], par[3], par[4], par[5], ws, q_out[b], e)
+        err[b, 0] = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+        err[b, 1] = math.sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5])
+
+
+@njit(cache=True)
+def _solve_serial(fm, rev, tip, q0, p_t, r_t, lo, hi, par, max_iters, window, q_out, err, iters):
+    _solve_range(fm, rev, tip, q0, p_t, r_t, lo, hi, par, max_iters, window, q_out, err, iters, 0, q0.shape[0])
+
+
+@njit(cache=True, parallel=True)
+def _solve_parallel(fm, rev, tip, q0, p_t, r_t, lo, hi, par, max_iters, window, q_out, err, iters):
+    # chunks of 16 rows: one workspace each, and small enough that a few slow rows do not idle the other thread
+    b = q0.shape[0]
+    chunks = (b + 15) // 16
+    for c in prange(chunks):
+        _solve_range(fm, rev, tip, q0, p_t, r_t, lo, hi, par, max_iters, window, q_out, err, iters, 16 * c,
+                     min(b, 16 * c + 16))
+
+
+@njit(cache=True)
+def _prepare_kernel(lower, upper, q, tgt, dev, q0, targets, devs, lo, hi, rot_t):
+    """ik._prepare's arithmetic, compiled: broadcast rows, normalise quaternions, clip the start into the limits,
+    intersect box and limits, target rotation matrices. Returns 0, or 1 for any bad input: the caller then runs
+    the NumPy ``_prepare``, which raises the error that names the problem (so messages live in one place)."""
+    b, n = q0.shape
+    if q.shape[1] != n or dev.shape[1] not in (1, n):
+        return 1
+    for r in range(b):
+        qr = q[0] if q.shape[0] == 1 else q[r]
+        tr = tgt[0] if tgt.shape[0] == 1 else tgt[r]
+        dr = dev[0] if dev.shape[0] == 1 else dev[r]
+        for k in range(7):
+            if not np.isfinite(tr[k]):
+                return 1
+        norm = math.sqrt(tr[3] * tr[3] + tr[4] * tr[4] + tr[5] * tr[5] + tr[6] * tr[6])
+        if abs(norm - 1.0) > 1e-6:
+            return 1
+        for k in range(3):
+            targets[r, k] = tr[k]
+        w, x, y, z = tr[3] / norm, tr[4] / norm, tr[5] / norm, tr[6] / norm
+        targets[r, 3], targets[r, 4], targets[r, 5], targets[r, 6] = w, x, y, z
+        m = rot_t[r]
+        m[0, 0] = 1 - 2 * (y * y + z * z)
+        m[0, 1] = 2 * (x * y - w * z)
+        m[0, 2] = 2 * (x * z + w * y)
+        m[1, 0] = 2 * (x * y + w * z)
+        m[1, 1] = 1 - 2 * (x * x + z * z)
+        m[1, 2] = 2 * (y * z - w * x)
+        m[2, 0] = 2 * (x * z - w * y)
+        m[2, 1] = 2 * (y * z + w * x)
+        m[2, 2] = 1 - 2 * (x * x + y * y)
+        for j in range(n):
+            v = qr[j]
+            d = dr[0] if dr.shape[0] == 1 else dr[j]
+            if not np.isfinite(v) or v < lower[j] - 1e-6 or v > upper[j] + 1e-6 or np.isnan(d) or d < 0:
+                return 1
+            v = min(max(v, lower[j]), upper[j])
+            q0[r, j] = v
+            devs[r, j] = d
+            lo[r, j] = max(lower[j], v - d)
+            hi[r, j] = min(upper[j], v + d)
+    return 0
+
+
+def prepare(lower, upper, q, target_pose, max_dev):
+    """Compiled ik._prepare: (q0, targets, dev, lo, hi, rot_t), or None when the input needs the NumPy path (bad
+    input, which raises there, or unusual shapes)."""
+    q = np.asarray(q, dtype=np.float64)
+    tgt = np.asarray(target_pose, dtype=np.float64)
+    dev = np.asarray(max_dev, dtype=np.float64)
+    per_row = dev.ndim == 2  # ik._prepare wants exactly (B, n) then; () and (n,) broadcast
+    if q.ndim == 1:
+        q = q.reshape(1, -1)
+    if tgt.ndim == 1:
+        tgt = tgt.reshape(1, -1)
+    if dev.ndim < 2:
+        dev = dev.reshape(1, -1)
+    if q.ndim != 2 or tgt.ndim != 2 or dev.ndim != 2 or tgt.shape[1] != 7:
+        return None
+    b = max(q.shape[0], tgt.shape[0])
+    n = lower.shape[0]
+    if q.shape[0] not in (1, b) or tgt.shape[0] not in (1, b) or dev.shape[0] not in (1, b) or \
+            (per_row and dev.shape != (b, n)):
+        return None
+    q0, targets, devs = np.empty((b, n)), np.empty((b, 7)), np.empty((b, n))
+    lo, hi, rot_t = np.empty((b, n)), np.empty((b, n)), np.empty((b, 3, 3))
+    if _prepare_kernel(lower, upper, q, tgt, dev, q0, targets, devs, lo, hi, rot_t):
+        return None
+    return q0, targets, devs, lo, hi, rot_t
+
+
+#: Rows from which ``parallel=None`` (auto) uses the prange kernel. Default: never (see module doc and
+#: docs/benchmarks.md ## IK: on 2 cores shared with training the second thread bought little and made
+#: timings erratic; a thread pool in every env process is also a hazard next to torch's own).
+PARALLEL_MIN_ROWS = None
+
+
+def dls(packed, q0, p_t, r_t, lo, hi, pos_tol, rot_tol, max_iters, window, stall_gain, lam, parallel=None):
+    """Compiled ``ik._dls``: returns (q, iterations, pos_err, rot_err) per row, q the best iterate (in the box)."""
+    fm, rev, tip = packed
+    b, n = q0.shape
+    q_out = np.empty((b, n))
+    err = np.empty((b, 2))
+    iters = np.empty(b, dtype=np.int64)
+    if parallel is None:
+        parallel = PARALLEL_MIN_ROWS is not None and b >= PARALLEL_MIN_ROWS
+    kernel = _solve_parallel if parallel else _solve_serial
+    par = np.array([pos_tol, rot_tol, stall_gain, lam[0], lam[1], lam[2]], dtype=np.float64)
+    kernel(fm, rev, tip, np.ascontiguousarray(q0, dtype=np.float64), np.ascontiguousarray(p_t, dtype=np.float64),
+           np.ascontiguousarray(r_t, dtype=np.float64), np.ascontiguousarray(lo, dtype=np.float64),
+           np.ascontiguousarray(hi, dtype=np.float64), par, int(max_iters), int(window), q_out, err, iters)
+    return q_out, iters, err[:, 0], err[:, 1]
+
+
+def warmup(parallel: bool = False) -> float:
+    """Compile (or load from the on-disk cache) the kernels now; returns the seconds it took."""
+    t0 = time.perf_counter()
+    fm = np.zeros((1, 4, 4))
+    fm[0] = np.eye(4)
+    packed = (fm, np.ones(1, dtype=np.bool_), np.eye(4))
+    lower, upper = np.array([-1.0]), np.array([1.0])
+    q0, targets, dev, lo, hi, rot_t = prepare(lower, upper, np.zeros(1), np.array([0, 0, 0, 1.0, 0, 0, 0]), 0.1)
+    args = (q0, targets[:, :3], rot_t, lo, hi, 1e-3, 1e-3, 2, 3, 0.05, (1e-2, 1e-5, 1e2))
+    dls(packed, *args, parallel=False)
+    if parallel:
+        dls(packed, *args, parallel=True)
+    return time.perf_counter() - t0
