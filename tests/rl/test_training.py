@@ -72,3 +72,10 @@ def test_corrupt_training_checkpoint_is_a_clear_error(tmp_path):
     (latest / "trainer.pt").write_bytes(b"not a checkpoint")
     with pytest.raises(ValueError, match="corrupt checkpoint"):
         pretrain(cfg)
+
+
+def test_wall_clock_budget_ends_the_run_cleanly(tmp_path):
+    run_dir, result = pretrain(tiny_config(tmp_path, total_steps=10_000, max_hours=1e-9))
+    assert result is not None and (run_dir / "done").exists()
+    info = json.loads((run_dir / "eval.json").read_text())
+    assert info["stopped_by_time"] and info["steps"] < 10_000

@@ -61,12 +61,12 @@ def main(argv: list[str], prog: str = "genrob evaluate") -> int:
             actor, critic, _, _ = ckpt.load_base(args.base)
             bases[family] = ActorCritic(actor, critic)
         container = bases[family]
-        robot = args.robot
+        robot, extra = args.robot, ()
         if info is not None:
-            robot = info.get("robot", args.robot)
+            robot, extra = info.get("robot", args.robot), tuple(info.get("extra_obs", ()))
             adapters.load_adapter(label, container, f"a{i}", base_dir=args.base)
         factory = default_factory(task, robot, args.follower_kwargs)
-        envs = make_vector_env(task, args.num_envs, kwargs, "sync", factory)
+        envs = make_vector_env(task, args.num_envs, kwargs, "sync", factory, extra)
         result = evaluate_policy(container.actor, envs, args.episodes, seed=args.seed)
         envs.close()
         results[label] = result

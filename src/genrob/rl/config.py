@@ -79,6 +79,9 @@ class RunConfig:
     """Training checkpoints kept on disk (each holds the replay buffer)."""
     resume: bool = True
     """Continue from the run folder's last checkpoint when there is one."""
+    max_hours: float | None = None
+    """Wall-clock budget (summed over resumes): when spent, the run ends as if total_steps were reached (final
+    evaluation, policy, done). Makes the stopping step depend on machine speed."""
     stop_after: int | None = None
     """Stop (as if killed) after this many environment steps; used to test resuming."""
     progress: bool = True

@@ -44,6 +44,8 @@ class FinetuneConfig:
     """Name of the adapter inside the model; None = ``{task}__{robot}``."""
     follower_kwargs: str = "{}"
     """JSON keyword arguments of ``genrob.embodiment.FollowerConfig`` (w_ms, w_ik, max_dev, tol, ...)."""
+    extra_obs: tuple[str, ...] = ()
+    """Info keys appended to the observation as extra inputs; () = ('handle_distance',) for gated_resadapter."""
     reset_alpha: bool = False
     """Start the temperature at ``sac.init_alpha`` instead of the base's learned value."""
     env: EnvConfig = field(default_factory=EnvConfig)
@@ -63,6 +65,12 @@ def default_factory(task: str, robot: str, follower_kwargs: str = "{}") -> EnvFa
     from genrob.tasks.registry import resolve_task
 
     return functools.partial(make_follower_env, resolve_task(task), robot, FollowerConfig(**kwargs))
+
+
+def extra_obs_keys(cfg: FinetuneConfig) -> tuple[str, ...]:
+    if cfg.extra_obs:
+        return tuple(cfg.extra_obs)
+    return ("handle_distance",) if cfg.method == "gated_resadapter" else ()
 
 
 def build_agent(cfg: FinetuneConfig, obs_dim: int | None = None):
@@ -88,14 +96,15 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
     if factory is None and use_default_factory:
         factory = default_factory(env_cfg.task, cfg.robot, cfg.follower_kwargs)
     train_kwargs, eval_kwargs = env_cfg.train_kwargs(), env_cfg.eval_kwargs()
+    extra = extra_obs_keys(cfg)
 
     def make_envs():
-        return make_vector_env(env_cfg.task, env_cfg.num_envs, train_kwargs, env_cfg.vectorization, factory)
+        return make_vector_env(env_cfg.task, env_cfg.num_envs, train_kwargs, env_cfg.vectorization, factory, extra)
 
     def make_eval_envs():
-        return make_vector_env(env_cfg.task, env_cfg.eval_num_envs, eval_kwargs, "sync", factory)
+        return make_vector_env(env_cfg.task, env_cfg.eval_num_envs, eval_kwargs, "sync", factory, extra)
 
-    probe = make_vector_env(env_cfg.task, 1, train_kwargs, "sync", factory)
+    probe = make_vector_env(env_cfg.task, 1, train_kwargs, "sync", factory, extra)
     obs_dim = int(probe.single_observation_space.shape[0])
     probe.close()
     agent, container, mcfg, name, meta = build_agent(cfg, obs_dim)
@@ -103,7 +112,8 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
     run_dir = Path(cfg.run.runs_dir) / (cfg.run.name or
                                          f"{task_short_name(env_cfg.task)}__{cfg.robot}__{cfg.method}__s{cfg.train.seed}")
     info = {"robot": cfg.robot, "task": env_cfg.task, "adapter_name": name, "base": str(cfg.base),
-            "base_sha256": adapters.base_fingerprint(cfg.base), "obs_dim": obs_dim, "parameters": counts}
+            "base_sha256": adapters.base_fingerprint(cfg.base), "obs_dim": obs_dim, "parameters": counts,
+            "extra_obs": list(extra)}
 
     def save_policy(directory: Path) -> None:
         adapters.save_adapter(directory, container, cfg.method, mcfg, name, info)

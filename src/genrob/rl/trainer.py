@@ -66,7 +66,7 @@ class Trainer:
         act_dim = int(np.prod(envs.single_action_space.shape))
         low, high = envs.single_action_space.low, envs.single_action_space.high
         self.buffer = ReplayBuffer(min(tc.buffer_size, max(tc.total_steps, 1)), obs_dim, act_dim, seed=tc.seed)
-        self.step, self.update_credit, self.episodes = 0, 0.0, 0
+        self.step, self.update_credit, self.episodes, self.elapsed = 0, 0.0, 0, 0.0
 
         resume_from = self._prepare_run_dir()
         if resume_from is not None:
@@ -85,6 +85,8 @@ class Trainer:
         bar = _progress(rc.progress, tc.total_steps, self.step)
         shown: dict[str, float] = {}  # last known success/return for the progress bar
 
+        self._clock = time.perf_counter()
+        out_of_time = False
         while self.step < stop_at:
             # 1. act
             if tc.random_warmup and self.step < tc.learning_starts:
@@ -134,6 +136,7 @@ class Trainer:
                     "charts/updates_per_s": n_updates_window / elapsed if elapsed > 0 else float("nan"),
                     "charts/episodes": self.episodes,
                     "charts/updates": agent.n_updates,
+                    "charts/elapsed_s": round(self._elapsed(), 1),
                 }
                 if window["return"]:
                     row["charts/episodic_return"] = float(np.mean(window["return"]))
@@ -155,6 +158,9 @@ class Trainer:
                 result = self._evaluate(rc.eval_episodes)
                 logger.log(self.step, {f"eval/{k}": result[k] for k in ("success_rate", "episode_length", "episode_reward")})
                 next_eval = _next_multiple(self.step, rc.eval_every)
+            if rc.max_hours is not None and self._elapsed() > rc.max_hours * 3600:
+                out_of_time = True
+                break
             if next_ckpt is not None and self.step >= next_ckpt and self.step < tc.total_steps:
                 self._save()
                 obs = self._reseed(envs)
@@ -164,20 +170,25 @@ class Trainer:
         if bar is not None:
             bar.close()
         envs.close()
-        if self.step < tc.total_steps:  # stop_after: behave like a killed run (resume from the last checkpoint)
+        if self.step < tc.total_steps and not out_of_time:  # stop_after: like a killed run (resume from last checkpoint)
             logger.close()
             return None
         self.save_policy(self.run_dir / "policy")
         result = self._evaluate(rc.final_eval_episodes)
         logger.log(self.step, {f"eval/{k}": result[k] for k in ("success_rate", "episode_length", "episode_reward")})
         logger.close()
-        ckpt.atomic_write_json(self.run_dir / "eval.json", _json_safe(result))
+        ckpt.atomic_write_json(self.run_dir / "eval.json", _json_safe(
+            {**result, "steps": self.step, "wall_clock_s": round(self._elapsed(), 1), "stopped_by_time": out_of_time}))
         ckpt.atomic_write_bytes(self.run_dir / "done", b"")
         if self.eval_envs is not None:
             self.eval_envs.close()
         return result
 
     # ---- pieces ---------------------------------------------------------------------------------------
+    def _elapsed(self) -> float:
+        """Training wall-clock seconds, including earlier runs of this run folder (before a resume)."""
+        return self.elapsed + time.perf_counter() - self._clock
+
     def _evaluate(self, episodes: int) -> dict:
         if self.eval_envs is None:
             self.eval_envs = self.make_eval_envs()
@@ -211,7 +222,7 @@ class Trainer:
                 "agent": agent.state_dict(),
                 "optimizers": {k: o.state_dict() for k, o in agent.optimizers().items()},
                 "counters": {"step": self.step, "episodes": self.episodes, "n_updates": agent.n_updates,
-                             "update_credit": self.update_credit},
+                             "update_credit": self.update_credit, "elapsed": self._elapsed()},
                 "rng": {"torch": torch.get_rng_state(), "numpy_global": _np_state(np.random.get_state()),
                         "numpy": json.dumps(self.np_rng.bit_generator.state), "python": random.getstate()},
             })
@@ -232,6 +243,7 @@ class Trainer:
         self.buffer.load_state_dict(ckpt.load_safetensors(path / "replay.safetensors"))
         c = state["counters"]
         self.step, self.episodes, self.update_credit = c["step"], c["episodes"], c["update_credit"]
+        self.elapsed = float(c.get("elapsed", 0.0))
         self.agent.n_updates = c["n_updates"]
         rng = state["rng"]
         torch.set_rng_state(rng["torch"])
@@ -260,6 +272,7 @@ def _comparable(config: dict) -> dict:
     config = json.loads(json.dumps(config))
     config.get("run", {}).pop("stop_after", None)
     config.get("run", {}).pop("progress", None)
+    config.get("run", {}).pop("max_hours", None)
     config.pop("commit", None)
     return config
 
