@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from genrob.scenes.chair import ChairSpec
+from genrob.scenes.chair_mjcf import chair_scene_xml
 from genrob.scenes.door import DoorSpec
 from genrob.scenes.door_mjcf import door_cabinet_xml
 from genrob.scenes.mjcf import hand_actuators_xml, hand_xml, scene_xml
@@ -94,3 +96,28 @@ def build_door_scene(spec: DoorSpec, physics_hz: float = 500.0, extra_worldbody_
                      cabinet_body=model.body("cabinet").id, door_body=model.body("door").id, hinge_joint=int(j.id),
                      hinge_qpos=int(j.qposadr[0]), hinge_dof=int(j.dofadr[0]),
                      hinge_range=(float(j.range[0]), float(j.range[1])), handle_site=model.site("door_handle").id)
+
+
+@dataclass
+class ChairScene(HandScene):
+    """The hand behind a free-standing chair, with the target marker (a mocap body)."""
+
+    spec: ChairSpec
+    chair_body: int
+    free_qpos: int  # qpos address of the free joint: position (3) then quaternion (4)
+    free_dof: int  # dof address: linear velocity (3, world) then angular velocity (3, body frame)
+    push_site: int
+    target_mocap: int
+    chair_geoms: np.ndarray
+
+
+def build_chair_scene(spec: ChairSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "") -> ChairScene:
+    """Compile the hand + chair scene for ``spec``."""
+    model, data, xml = compile_hand_scene(chair_scene_xml(spec), f"chair_{spec.seed}", physics_hz,
+                                          extra_worldbody_xml)
+    j = model.joint("chair_free")
+    body = model.body("chair").id
+    geoms = np.array([g for g in range(model.ngeom) if model.geom_bodyid[g] == body])
+    return ChairScene(model=model, data=data, hand=hand_ids(model), xml=xml, spec=spec, chair_body=body,
+                      free_qpos=int(j.qposadr[0]), free_dof=int(j.dofadr[0]), push_site=model.site("chair_push").id,
+                      target_mocap=int(model.body("chair_target").mocapid[0]), chair_geoms=geoms)

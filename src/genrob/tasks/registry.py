@@ -8,6 +8,7 @@ import gymnasium as gym
 TASKS: dict[str, str] = {
     "genrob/OpenDrawer-v0": "genrob.tasks.drawer:OpenDrawerEnv",
     "genrob/OpenDoor-v0": "genrob.tasks.door:OpenDoorEnv",
+    "genrob/PushChair-v0": "genrob.tasks.chair:PushChairEnv",
 }
 
 MAX_EPISODE_STEPS = 200
