@@ -91,7 +91,9 @@ class Run:
 
     @property
     def commit(self) -> str:
-        return str(self.config.get("commit") or (self.spec or {}).get("commit") or "unknown")
+        """The commit the run was made at (12 hex digits are plenty to find it)."""
+        commit = str(self.config.get("commit") or (self.spec or {}).get("commit") or "unknown")
+        return commit[:12] if re.fullmatch(r"[0-9a-f]{40}", commit) else commit
 
     @property
     def command(self) -> str:
