@@ -58,6 +58,13 @@ def test_dry_run_lists_the_plan_without_running(tmp_path, capsys):
     assert not (tmp_path / "runs").exists()
 
 
+def test_missing_base_checkpoint_fails_before_any_run(tmp_path, capsys):
+    grid = tmp_path / "tiny.toml"
+    grid.write_text(TINY)
+    assert cli(["experiment", str(grid), "--runs-dir", str(tmp_path / "runs"), "--base", str(tmp_path / "nope")]) == 2
+    assert "base checkpoint" in capsys.readouterr().err and not (tmp_path / "runs").exists()
+
+
 def test_bad_grid_is_a_one_line_cli_error(tmp_path, capsys):
     grid = tmp_path / "bad.toml"
     grid.write_text('robots = ["wall-e"]\nmethods = ["lora"]\n')

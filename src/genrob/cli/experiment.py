@@ -55,6 +55,7 @@ def main(argv: list[str], prog: str = "genrob experiment") -> int:
     specs = grid.expand()
     if args.dry_run:
         return _dry_run(grid, specs, args.run_fn)
+    _check_base(grid, specs, args.run_fn)
     if args.ray_address is not None:
         from genrob.experiments.ray_runner import run_ray
 
@@ -75,6 +76,15 @@ def main(argv: list[str], prog: str = "genrob experiment") -> int:
             html = write_report(existing, out, command=f"genrob experiment {args.grid}")
             print(f"report: {out / 'report.md'} and {html}")
     return 1 if any(r.status in ("failed", "busy") for r in results) else 0
+
+
+def _check_base(grid, specs, run_fn: str) -> None:
+    """Fail before starting dozens of runs that would each fail for want of the base checkpoint."""
+    needs = [s for s in specs if s.base and s.method != "sac"]
+    pretrains = any(s.method == "sac" for s in specs)
+    if run_fn == "cli" and needs and not pretrains and not Path(needs[0].base).exists():
+        raise FileNotFoundError(f"grid {grid.name}: base checkpoint {needs[0].base} does not exist; pre-train one "
+                                "(`genrob pretrain`) or point --base at a base policy folder")
 
 
 def _dry_run(grid, specs, run_fn: str) -> int:
