@@ -93,7 +93,7 @@ def test_an_interrupted_run_resumes_from_its_checkpoint(tmp_path):
 
 def test_a_run_function_that_does_not_finish_is_a_failure(tmp_path):
     spec = _spec(tmp_path)
-    result = execute(spec.to_dict(), "tests.experiments.test_runner:_lazy_run")
+    result = execute(spec.to_dict(), f"{__name__}:_lazy_run")  # runs in this process: our module is importable
     assert result["status"] == "failed" and "missing done" in result["error"]
 
 
