@@ -1,0 +1,144 @@
+"""Input alignment for cross-task transfer (paper §III-E): door and chair observations in the drawer's layout.
+
+A policy pre-trained on ``genrob/OpenDrawer-v0`` reads 53 floats laid out as :data:`genrob.tasks.drawer.OBS_LAYOUT`.
+To reuse it on doors and chairs, each task's natural observation is mapped onto that layout, and what the layout
+cannot hold goes to a separate ``extra`` vector for the adapter:
+
+- **Door** (``align_door_obs``): the door link and handle keep their *positions* in the drawer's ``link``,
+  ``link_full``, ``handle`` and ``handle_full`` slots; their *rotation* is left out of the aligned vector (the
+  quaternion slots carry the cabinet's orientation, which is what a drawer's link has) and goes to ``extra``
+  together with the *radius*. The arc length of the handle's path stands in for the drawer's length:
+  ``full_length = radius * full_angle`` and ``open_length = radius * open_angle``.
+- **Chair** (``align_chair_obs``): the chair's body pose fills both the drawer's ``link`` and ``handle`` slots,
+  with the xy-plane *reversed*: positions (x, y, z) -> (-x, -y, z), orientations turned by pi about z. The drawer
+  is pulled towards +x; the chair is pushed towards -x, so in reversed coordinates its motion reads like a
+  drawer opening. The start pose takes the cabinet's slot, the target the fully-open slots, and the distance
+  from start to target the drawer's length (``open_length`` = how much of it is covered).
+
+Both functions are pure NumPy, work on one observation (D,) or a batch (..., D), and return float32 arrays
+``(aligned (..., 53), extra (..., E))``. The ``extra`` layouts are :data:`DOOR_EXTRA_LAYOUT` and
+:data:`CHAIR_EXTRA_LAYOUT`; both end with ``tcp_to_part``, the distance from the hand's TCP (computed from the
+hand's joints in the observation) to the operated part's reference point (the door handle's grasp centre, the
+chair's push point on the backrest): the gated adapter's ``d``, readable from the observation alone. It measures
+to a point, where ``info["handle_distance"]`` measures to the part's surface.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from genrob.scenes.mjcf import TCP_OFFSET
+from genrob.tasks.chair import CHAIR_OBS_DIM, CHAIR_OBS_LAYOUT
+from genrob.tasks.door import DOOR_OBS_DIM, DOOR_OBS_LAYOUT
+from genrob.tasks.drawer import OBS_DIM as DRAWER_OBS_DIM
+from genrob.tasks.drawer import OBS_LAYOUT as DRAWER_OBS_LAYOUT
+
+DOOR_EXTRA_LAYOUT: dict[str, slice] = {
+    "link_quat": slice(0, 4),  # the door's orientation now
+    "link_full_quat": slice(4, 8),  # ... and fully open
+    "radius": slice(8, 9),  # handle distance from the hinge axis (m)
+    "open_angle": slice(9, 10),  # rad
+    "full_angle": slice(10, 11),  # rad
+    "hinge_pos": slice(11, 14),
+    "hinge_axis": slice(14, 17),
+    "tcp_to_part": slice(17, 18),  # TCP to the handle's grasp centre (m)
+}
+DOOR_EXTRA_DIM = 18
+CHAIR_EXTRA_LAYOUT: dict[str, slice] = {
+    "chair_linvel": slice(0, 3),  # world frame, not reversed
+    "chair_angvel": slice(3, 6),
+    "tilt": slice(6, 7),  # rad
+    "part_pos": slice(7, 10),  # push point on the backrest, world frame, not reversed
+    "part_quat": slice(10, 14),
+    "tcp_to_part": slice(14, 15),  # TCP to the push point (m)
+}
+CHAIR_EXTRA_DIM = 15
+
+
+def _check(obs, dim: int, task: str) -> np.ndarray:
+    a = np.asarray(obs, dtype=np.float64)
+    if a.ndim == 0 or a.shape[-1] != dim:
+        raise ValueError(f"{task} observation must have {dim} floats in its last axis, got shape {a.shape}")
+    if not np.isfinite(a).all():
+        raise ValueError(f"{task} observation contains NaN or inf")
+    return a
+
+
+def hand_tcp_position(ee_qpos) -> np.ndarray:
+    """World TCP position (..., 3) from the hand's joint positions (..., 8) as in the observation's ``ee_qpos``.
+
+    The hand's base sits at the three slides; its hinges act in series x, y, z on the mount whose approach axis is
+    world -x (:func:`genrob.tasks.hand_task.hand_rotation`), and the TCP lies ``TCP_OFFSET`` along the approach.
+    """
+    q = np.asarray(ee_qpos, dtype=np.float64)
+    a, b, c = q[..., 3], q[..., 4], q[..., 5]
+    ca, sa, cb, sb, cc, sc = np.cos(a), np.sin(a), np.cos(b), np.sin(b), np.cos(c), np.sin(c)
+    # First column of rot_x(a) @ rot_y(b) @ rot_z(c); the approach axis is minus it (the mount maps z to -x).
+    col0 = np.stack([cb * cc, ca * sc + sa * sb * cc, sa * sc - ca * sb * cc], axis=-1)
+    return q[..., :3] - TCP_OFFSET * col0
+
+
+def reverse_xy_position(p) -> np.ndarray:
+    """(x, y, z) -> (-x, -y, z): the point turned by pi about the world z axis."""
+    p = np.asarray(p, dtype=np.float64)
+    return np.concatenate([-p[..., :2], p[..., 2:3]], axis=-1)
+
+
+def reverse_xy_quat(q) -> np.ndarray:
+    """The orientation ``q`` (w, x, y, z) turned by pi about the world z axis (Rz(pi) * q), sign chosen w >= 0."""
+    q = np.asarray(q, dtype=np.float64)
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    out = np.stack([-z, -y, x, w], axis=-1)
+    return np.where(out[..., :1] < 0, -out, out)
+
+
+def align_door_obs(obs) -> tuple[np.ndarray, np.ndarray]:
+    """Door observation (..., 60) -> (drawer-layout observation (..., 53), extra (..., 18)). See the module doc."""
+    o = _check(obs, DOOR_OBS_DIM, "door")
+    L = DOOR_OBS_LAYOUT
+    cab = o[..., L["cab"]]
+    cab_quat = cab[..., 3:]
+    radius, full_angle, open_angle = o[..., L["radius"]], o[..., L["full_angle"]], o[..., L["open_angle"]]
+    out = np.zeros(o.shape[:-1] + (DRAWER_OBS_DIM,))
+    D = DRAWER_OBS_LAYOUT
+    out[..., D["cab"]] = cab
+    for name in ("link", "link_full", "handle", "handle_full"):
+        out[..., D[name]] = np.concatenate([o[..., L[name]][..., :3], cab_quat], axis=-1)
+    out[..., D["full_length"]] = radius * full_angle
+    out[..., D["open_length"]] = radius * open_angle
+    out[..., D["ee_qpos"]] = o[..., L["ee_qpos"]]
+    out[..., D["ee_qvel"]] = o[..., L["ee_qvel"]]
+    d = np.linalg.norm(hand_tcp_position(o[..., L["ee_qpos"]]) - o[..., L["handle"]][..., :3], axis=-1)
+    extra = np.concatenate([
+        o[..., L["link"]][..., 3:], o[..., L["link_full"]][..., 3:], radius, open_angle, full_angle,
+        o[..., L["hinge_pos"]], o[..., L["hinge_axis"]], d[..., None],
+    ], axis=-1)
+    return out.astype(np.float32), extra.astype(np.float32)
+
+
+def align_chair_obs(obs) -> tuple[np.ndarray, np.ndarray]:
+    """Chair observation (..., 48) -> (drawer-layout observation (..., 53), extra (..., 15)). See the module doc."""
+    o = _check(obs, CHAIR_OBS_DIM, "chair")
+    L = CHAIR_OBS_LAYOUT
+    chair, start, target = o[..., L["chair"]], o[..., L["start"]], o[..., L["target"]]
+    chair_r = np.concatenate([reverse_xy_position(chair[..., :3]), reverse_xy_quat(chair[..., 3:])], axis=-1)
+    start_quat_r = reverse_xy_quat(start[..., 3:])
+    start_r = np.concatenate([reverse_xy_position(start[..., :3]), start_quat_r], axis=-1)
+    goal_r = np.concatenate([reverse_xy_position(target), start_quat_r], axis=-1)
+    full = np.linalg.norm(target[..., :2] - start[..., :2], axis=-1, keepdims=True)
+    out = np.zeros(o.shape[:-1] + (DRAWER_OBS_DIM,))
+    D = DRAWER_OBS_LAYOUT
+    out[..., D["cab"]] = start_r
+    out[..., D["link"]] = chair_r
+    out[..., D["handle"]] = chair_r
+    out[..., D["link_full"]] = goal_r
+    out[..., D["handle_full"]] = goal_r
+    out[..., D["full_length"]] = full
+    out[..., D["open_length"]] = full - o[..., L["target_dist"]]
+    out[..., D["ee_qpos"]] = o[..., L["ee_qpos"]]
+    out[..., D["ee_qvel"]] = o[..., L["ee_qvel"]]
+    part = o[..., L["part"]]
+    d = np.linalg.norm(hand_tcp_position(o[..., L["ee_qpos"]]) - part[..., :3], axis=-1)
+    extra = np.concatenate([o[..., L["chair_linvel"]], o[..., L["chair_angvel"]], o[..., L["tilt"]], part,
+                            d[..., None]], axis=-1)
+    return out.astype(np.float32), extra.astype(np.float32)
