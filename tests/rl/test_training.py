@@ -61,8 +61,10 @@ def test_resume_with_other_config_is_refused(tmp_path):
     cfg = tiny_config(tmp_path, total_steps=300, checkpoint_every=100)
     pretrain(dataclasses.replace(cfg, run=dataclasses.replace(cfg.run, stop_after=150)))
     other = dataclasses.replace(cfg, sac=dataclasses.replace(cfg.sac, gamma=0.9))
-    with pytest.raises(ValueError, match="config.json differs"):
+    with pytest.raises(ValueError, match=r"config.json differs .*sac.gamma"):
         pretrain(other)
+    anyway = dataclasses.replace(other, run=dataclasses.replace(other.run, resume_any_config=True))
+    assert pretrain(anyway)[1] is not None
 
 
 def test_corrupt_training_checkpoint_is_a_clear_error(tmp_path):

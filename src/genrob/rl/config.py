@@ -82,6 +82,9 @@ class RunConfig:
     max_hours: float | None = None
     """Wall-clock budget (summed over resumes): when spent, the run ends as if total_steps were reached (final
     evaluation, policy, done). Makes the stopping step depend on machine speed."""
+    resume_any_config: bool = False
+    """Resume even if the configuration changed (e.g. a faster setting); the result then no longer equals an
+    uninterrupted run. Network shapes must still match the checkpoint."""
     stop_after: int | None = None
     """Stop (as if killed) after this many environment steps; used to test resuming."""
     progress: bool = True

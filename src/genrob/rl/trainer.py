@@ -207,8 +207,10 @@ class Trainer:
         latest = ckpt.latest_checkpoint(self.run_dir) if self.run_cfg.resume else None
         if latest is not None:
             saved = ckpt.read_json(self.run_dir / "config.json")
-            if _comparable(saved) != _comparable(self.config):
-                raise ValueError(f"cannot resume {self.run_dir}: its config.json differs from this run's configuration")
+            diff = _config_diff(saved, self.config)
+            if diff and not self.run_cfg.resume_any_config:
+                raise ValueError(f"cannot resume {self.run_dir}: its config.json differs from this run's configuration "
+                                 f"({', '.join(diff[:5])}); pass --run.resume-any-config to resume anyway")
         ckpt.atomic_write_json(self.run_dir / "config.json", self.config)
         return latest
 
@@ -267,14 +269,23 @@ def _next_multiple(step: int, every: int) -> int:
     return (step // every + 1) * every if every else 2**62
 
 
-def _comparable(config: dict) -> dict:
-    """The part of a config that must match to resume (run-control fields may change)."""
-    config = json.loads(json.dumps(config))
-    config.get("run", {}).pop("stop_after", None)
-    config.get("run", {}).pop("progress", None)
-    config.get("run", {}).pop("max_hours", None)
-    config.pop("commit", None)
-    return config
+#: Run-control fields that may change between a run and its resume.
+_RESUME_FREE = {"run.stop_after", "run.progress", "run.max_hours", "run.resume_any_config", "commit"}
+
+
+def _config_diff(saved: dict, current: dict, prefix: str = "") -> list[str]:
+    """Dotted names of settings that differ. A field only one side has (added by a newer genrob) is ignored."""
+    out = []
+    for key in saved.keys() & current.keys():
+        name = f"{prefix}{key}"
+        a, b = saved[key], current[key]
+        if name in _RESUME_FREE:
+            continue
+        if isinstance(a, dict) and isinstance(b, dict):
+            out += _config_diff(a, b, name + ".")
+        elif json.loads(json.dumps(a)) != json.loads(json.dumps(b)):
+            out.append(name)
+    return out
 
 
 def _np_state(state) -> tuple:
