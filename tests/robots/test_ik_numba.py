@@ -152,12 +152,64 @@ def test_compiled_prepare_equals_numpy_prepare(q_shape, t_shape, dev):
     t = targets[0] if t_shape == "one" else targets
     max_dev = {"row": rng.uniform(0, 0.2, robot.dof), "per_row": rng.uniform(0, 0.2, (6, robot.dof)),
                "inf": np.inf}.get(dev, dev)
-    got = ik_numba.prepare(robot.lower, robot.upper, q, t, max_dev)
+    got = ik._prepare_numba(robot, q, t, max_dev)
     assert got is not None
     want = ik._prepare(robot, q, t, max_dev)
     for a, b in zip(got[:5], want):
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-15)
     np.testing.assert_allclose(got[5], quat_to_matrix(want[1][:, 3:]), rtol=0, atol=1e-15)
+
+
+def test_compiled_verdict_is_judge_at_every_boundary():
+    """The fused numba path decides success with ik_numba._feasible, a transcription of ik.judge: same answer on
+    rows placed exactly on, just inside and just outside every bound of the rule (tolerances, limits, box), and
+    on non-finite rows."""
+    robot = make_robot("hsr")
+    n, eps = robot.dof, ik.EPS
+    rng = np.random.default_rng(0)
+    q0 = np.clip(robot.sample_q(rng, 1)[0], robot.lower + 0.2, robot.upper - 0.2)
+    dev = np.full(n, 0.1)
+    rows, pes, res_ = [], [], []
+    tiny = [0.0, 1e-13, -1e-13, 1e-10, -1e-10]
+    for j in range(n):
+        for d in tiny:
+            for edge in (q0[j] + dev[j] + eps, q0[j] - dev[j] - eps):
+                q = q0.copy()
+                q[j] = edge + d
+                rows.append(q)
+        if np.isfinite(robot.lower[j]):
+            for d in tiny:
+                q = robot.lower.copy()  # the whole row on the lower limits, the box wide open
+                q[~np.isfinite(q)] = 0.0
+                q[j] = robot.lower[j] - eps + d
+                rows.append(q)
+    for q in (np.where(np.arange(n) == 2, np.nan, q0), np.where(np.arange(n) == 0, np.inf, q0)):
+        rows.append(q)
+    rows = np.array(rows)
+    m = len(rows)
+    starts = np.where(np.abs(rows - q0) <= 0.2, q0, rows)  # the limit rows: start = the row, any box
+    boxes = np.where(np.abs(rows - q0) <= 0.2, dev, np.inf)
+    pos_err = rng.choice([0.0, 1e-3, 1e-3 + 1e-16, 5e-4, np.nan], m)
+    rot_err = rng.choice([0.0, 2e-3, 2e-3 - 1e-16, 2e-3 + 1e-15], m)
+    want = judge(robot, starts, rows, pos_err, rot_err, boxes, (1e-3, 2e-3))
+    par = np.array([1e-3, 2e-3, 0, 0, 0, 0, ik.EPS, ik.START_EPS, 1e-6])
+    got = np.array([ik_numba._feasible(rows[i], starts[i], boxes[i], robot.lower, robot.upper, pos_err[i],
+                                       rot_err[i], par) for i in range(m)])
+    np.testing.assert_array_equal(got, want)
+    assert 0.1 < want.mean() < 0.9  # both sides of the boundaries were hit
+
+
+def test_fused_call_equals_prepare_solve_judge(robot_name):
+    """solve_nearby's one-call numba path and its step-by-step numba path (used with restarts) agree exactly."""
+    robot = make_robot(robot_name)
+    q0, targets = _targets(robot, "large", 64, seed=12)
+    fused = solve_nearby(robot, q0, targets, 0.1, 1e-3, 100, backend="numba")
+    p0, tg, dev, lo, hi, rot_t = ik._prepare_numba(robot, q0, targets, 0.1)
+    q, it, pe, re = ik._dls_numba(robot, p0, tg[:, :3], rot_t, lo, hi, 1e-3, 1e-3, 100, 3)
+    np.testing.assert_array_equal(fused.q, q)
+    np.testing.assert_array_equal(fused.iterations, it)
+    np.testing.assert_array_equal(fused.pos_err, pe)
+    np.testing.assert_array_equal(fused.success, judge(robot, p0, q, pe, re, dev, 1e-3))
 
 
 def test_bad_input_raises_the_same_errors():
@@ -189,6 +241,11 @@ def test_parallel_kernel_gives_the_serial_answers():
     serial = ik_numba.dls(*args, parallel=False)
     parallel = ik_numba.dls(*args, parallel=True)
     for a, b in zip(serial, parallel):
+        np.testing.assert_array_equal(a, b)
+    fused = [ik_numba.solve(robot.kin.packed(), robot.lower, robot.upper, q0, targets, 0.1, 1e-3, 1e-3, 100, 3,
+                            ik.STALL_GAIN, (ik.LAMBDA0, ik.LAMBDA_MIN, ik.LAMBDA_MAX), ik._EPSILONS, parallel=par)
+             for par in (False, True)]
+    for a, b in zip(*fused):
         np.testing.assert_array_equal(a, b)
 
 

@@ -32,9 +32,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from genrob.robots.robot import Robot
-from genrob.robots.transforms import check_poses, quat_to_matrix, rotation_angle, rotation_log
+from genrob.robots.transforms import QUAT_NORM_TOL, check_poses, quat_to_matrix, rotation_angle, rotation_log
 
 EPS = 1e-9
+#: How far outside the joint limits a start configuration may be (it is then clipped onto them) before it is an error.
+START_EPS = 1e-6
 BACKENDS = ("numba", "dls", "klampt")
 #: What ``backend="auto"`` means: the compiled DLS when numba can be imported, the NumPy one otherwise.
 DEFAULT_BACKEND = "numba" if importlib.util.find_spec("numba") is not None else "dls"
@@ -65,6 +67,8 @@ class IKResult:
 
 
 def _tolerances(tol) -> tuple[float, float]:
+    if isinstance(tol, tuple) and len(tol) == 2 and all(isinstance(t, float) and t > 0 for t in tol):
+        return tol  # already parsed (solve_nearby hands its parsed pair to judge every call)
     pos_tol, rot_tol = (tol, tol) if np.isscalar(tol) else tuple(tol)
     pos_tol, rot_tol = float(pos_tol), float(rot_tol)
     if not (pos_tol > 0 and rot_tol > 0):
@@ -88,7 +92,7 @@ def _prepare(robot: Robot, q, target_pose, max_dev):
     q0 = np.broadcast_to(q0, (b, robot.dof)).copy()
     targets = np.broadcast_to(targets, (b, 7)).copy()
     targets[:, 3:] /= np.linalg.norm(targets[:, 3:], axis=1, keepdims=True)
-    out = ~robot.within_limits(q0, eps=1e-6)
+    out = ~robot.within_limits(q0, eps=START_EPS)
     if np.any(out):
         raise ValueError(f"start configuration outside the joint limits in rows {np.flatnonzero(out)[:5].tolist()}")
     q0 = np.clip(q0, robot.lower, robot.upper)
@@ -168,6 +172,10 @@ def solve_nearby(
     if int(stall_window) < 1:
         raise ValueError("stall_window must be >= 1")
     pos_tol, rot_tol = _tolerances(tol)
+    if backend == "numba" and int(restarts) <= 0:  # the common case in one compiled call
+        out = _solve_numba(robot, q, target_pose, max_dev, pos_tol, rot_tol, int(max_iters), int(stall_window))
+        if out is not None:
+            return IKResult(*out, backend)
     prepared = _prepare_numba(robot, q, target_pose, max_dev) if backend == "numba" else None
     if prepared is None:  # NumPy path; also the one that raises on bad input
         q0, targets, dev, lo, hi = _prepare(robot, q, target_pose, max_dev)
@@ -291,20 +299,42 @@ def _dls(robot, q0, p_t, r_t, lo, hi, pos_tol, rot_tol, max_iters, window):
 
 
 # ---------------------------------------------------------------------------------------------- numba backend
+_IK_NUMBA = None
+
+
+def _numba_module():
+    """genrob.robots.ik_numba, imported on first use (importing numba costs ~0.3 s; dls/klampt users never pay)."""
+    global _IK_NUMBA
+    if _IK_NUMBA is None:
+        from genrob.robots import ik_numba
+
+        _IK_NUMBA = ik_numba
+    return _IK_NUMBA
+
+
+_EPSILONS = (EPS, START_EPS, QUAT_NORM_TOL)  # the compiled code gets this module's constants, never its own
+
+
+def _solve_numba(robot, q, target_pose, max_dev, pos_tol, rot_tol, max_iters, window):
+    """``solve_nearby`` without restarts as one compiled call: prepare, solve and judge each row, or None for input
+    the NumPy path must see (it raises the error that names the problem). At B = 1 the ~40 NumPy calls of the
+    general path (``_prepare``, ``judge``) cost ~10x the solve itself; the follower makes this call every step.
+    The verdict is ``judge``'s rule transcribed (``ik_numba._feasible``; the tests check the two agree)."""
+    return _numba_module().solve(robot.kin.packed(), robot.lower, robot.upper, q, target_pose, max_dev, pos_tol,
+                                 rot_tol, max_iters, window, STALL_GAIN, (LAMBDA0, LAMBDA_MIN, LAMBDA_MAX),
+                                 _EPSILONS)
+
+
 def _prepare_numba(robot, q, target_pose, max_dev):
     """``_prepare`` + target rotations in one compiled call (the NumPy version is ~25 array calls, which at B = 1
     cost several times the solve itself), or None to take the NumPy path (bad input raises there)."""
-    from genrob.robots import ik_numba
-
-    return ik_numba.prepare(robot.lower, robot.upper, q, target_pose, max_dev)
+    return _numba_module().prepare(robot.lower, robot.upper, q, target_pose, max_dev, _EPSILONS)
 
 
 def _dls_numba(robot, q0, p_t, r_t, lo, hi, pos_tol, rot_tol, max_iters, window):
     """``_dls`` compiled (genrob.robots.ik_numba): same arguments, same returns."""
-    from genrob.robots import ik_numba
-
-    return ik_numba.dls(robot.kin.packed(), q0, p_t, r_t, lo, hi, pos_tol, rot_tol, max_iters, window, STALL_GAIN,
-                        (LAMBDA0, LAMBDA_MIN, LAMBDA_MAX))
+    return _numba_module().dls(robot.kin.packed(), q0, p_t, r_t, lo, hi, pos_tol, rot_tol, max_iters, window,
+                               STALL_GAIN, (LAMBDA0, LAMBDA_MIN, LAMBDA_MAX))
 
 
 # ---------------------------------------------------------------------------------------------- Klampt backend

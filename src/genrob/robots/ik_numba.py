@@ -312,64 +312,124 @@ def _solve_serial(fm, rev, tip, q0, p_t, r_t, lo, hi, par, max_iters, window, q_
     _solve_range(fm, rev, tip, q0, p_t, r_t, lo, hi, par, max_iters, window, q_out, err, iters, 0, q0.shape[0])
 
 
+#: Rows per parallel work item: one workspace each, and small enough that a few slow rows do not idle a thread.
+CHUNK = 16
+
+
 @njit(cache=True, parallel=True)
 def _solve_parallel(fm, rev, tip, q0, p_t, r_t, lo, hi, par, max_iters, window, q_out, err, iters):
-    # chunks of 16 rows: one workspace each, and small enough that a few slow rows do not idle the other thread
     b = q0.shape[0]
-    chunks = (b + 15) // 16
-    for c in prange(chunks):
-        _solve_range(fm, rev, tip, q0, p_t, r_t, lo, hi, par, max_iters, window, q_out, err, iters, 16 * c,
-                     min(b, 16 * c + 16))
+    for c in prange((b + CHUNK - 1) // CHUNK):
+        _solve_range(fm, rev, tip, q0, p_t, r_t, lo, hi, par, max_iters, window, q_out, err, iters, CHUNK * c,
+                     min(b, CHUNK * c + CHUNK))
 
 
 @njit(cache=True)
-def _prepare_kernel(lower, upper, q, tgt, dev, q0, targets, devs, lo, hi, rot_t):
-    """ik._prepare's arithmetic, compiled: broadcast rows, normalise quaternions, clip the start into the limits,
-    intersect box and limits, target rotation matrices. Returns 0, or 1 for any bad input: the caller then runs
-    the NumPy ``_prepare``, which raises the error that names the problem (so messages live in one place)."""
-    b, n = q0.shape
-    if q.shape[1] != n or dev.shape[1] not in (1, n):
-        return 1
-    for r in range(b):
-        qr = q[0] if q.shape[0] == 1 else q[r]
-        tr = tgt[0] if tgt.shape[0] == 1 else tgt[r]
-        dr = dev[0] if dev.shape[0] == 1 else dev[r]
-        for k in range(7):
-            if not np.isfinite(tr[k]):
-                return 1
-        norm = math.sqrt(tr[3] * tr[3] + tr[4] * tr[4] + tr[5] * tr[5] + tr[6] * tr[6])
-        if abs(norm - 1.0) > 1e-6:
+def _prepare_row(lower, upper, qr, tr, dr, par, q0, target, devs, lo, hi, m):
+    """ik._prepare for one row: checks (returns 1 on bad input), normalised target, rotation matrix ``m``,
+    start clipped into the limits, box ``[lo, hi]`` = deviation box meet limits. ``par[7]``: the start's limit
+    slack (ik.START_EPS), ``par[8]``: the quaternion norm tolerance (transforms.QUAT_NORM_TOL)."""
+    n = lower.shape[0]
+    for k in range(7):
+        if not np.isfinite(tr[k]):
             return 1
-        for k in range(3):
-            targets[r, k] = tr[k]
-        w, x, y, z = tr[3] / norm, tr[4] / norm, tr[5] / norm, tr[6] / norm
-        targets[r, 3], targets[r, 4], targets[r, 5], targets[r, 6] = w, x, y, z
-        m = rot_t[r]
-        m[0, 0] = 1 - 2 * (y * y + z * z)
-        m[0, 1] = 2 * (x * y - w * z)
-        m[0, 2] = 2 * (x * z + w * y)
-        m[1, 0] = 2 * (x * y + w * z)
-        m[1, 1] = 1 - 2 * (x * x + z * z)
-        m[1, 2] = 2 * (y * z - w * x)
-        m[2, 0] = 2 * (x * z - w * y)
-        m[2, 1] = 2 * (y * z + w * x)
-        m[2, 2] = 1 - 2 * (x * x + y * y)
-        for j in range(n):
-            v = qr[j]
-            d = dr[0] if dr.shape[0] == 1 else dr[j]
-            if not np.isfinite(v) or v < lower[j] - 1e-6 or v > upper[j] + 1e-6 or np.isnan(d) or d < 0:
-                return 1
-            v = min(max(v, lower[j]), upper[j])
-            q0[r, j] = v
-            devs[r, j] = d
-            lo[r, j] = max(lower[j], v - d)
-            hi[r, j] = min(upper[j], v + d)
+    norm = math.sqrt(tr[3] * tr[3] + tr[4] * tr[4] + tr[5] * tr[5] + tr[6] * tr[6])
+    if abs(norm - 1.0) > par[8]:
+        return 1
+    for k in range(3):
+        target[k] = tr[k]
+    w, x, y, z = tr[3] / norm, tr[4] / norm, tr[5] / norm, tr[6] / norm
+    target[3], target[4], target[5], target[6] = w, x, y, z
+    m[0, 0] = 1 - 2 * (y * y + z * z)
+    m[0, 1] = 2 * (x * y - w * z)
+    m[0, 2] = 2 * (x * z + w * y)
+    m[1, 0] = 2 * (x * y + w * z)
+    m[1, 1] = 1 - 2 * (x * x + z * z)
+    m[1, 2] = 2 * (y * z - w * x)
+    m[2, 0] = 2 * (x * z - w * y)
+    m[2, 1] = 2 * (y * z + w * x)
+    m[2, 2] = 1 - 2 * (x * x + y * y)
+    for j in range(n):
+        v = qr[j]
+        d = dr[0] if dr.shape[0] == 1 else dr[j]
+        if not np.isfinite(v) or v < lower[j] - par[7] or v > upper[j] + par[7] or np.isnan(d) or d < 0:
+            return 1
+        v = min(max(v, lower[j]), upper[j])
+        q0[j] = v
+        devs[j] = d
+        lo[j] = max(lower[j], v - d)
+        hi[j] = min(upper[j], v + d)
     return 0
 
 
-def prepare(lower, upper, q, target_pose, max_dev):
-    """Compiled ik._prepare: (q0, targets, dev, lo, hi, rot_t), or None when the input needs the NumPy path (bad
-    input, which raises there, or unusual shapes)."""
+@njit(cache=True)
+def _prepare_kernel(lower, upper, q, tgt, dev, par, q0, targets, devs, lo, hi, rot_t):
+    """ik._prepare's arithmetic for every row. Returns 0, or 1 for any bad input: the caller then runs the NumPy
+    ``_prepare``, which raises the error that names the problem (so the messages live in one place)."""
+    for r in range(q0.shape[0]):
+        if _prepare_row(lower, upper, q[0] if q.shape[0] == 1 else q[r], tgt[0] if tgt.shape[0] == 1 else tgt[r],
+                        dev[0] if dev.shape[0] == 1 else dev[r], par, q0[r], targets[r], devs[r], lo[r], hi[r],
+                        rot_t[r]):
+            return 1
+    return 0
+
+
+@njit(cache=True)
+def _feasible(q, q0, devs, lower, upper, pos_err, rot_err, par):
+    """ik.judge's rule for one row, in compiled form (``par[0:2]`` tolerances, ``par[6]`` ik.EPS): q finite, both
+    errors within tolerance, limits and box hold. tests/robots/test_ik_numba.py checks it equals ik.judge."""
+    if not (pos_err <= par[0] and rot_err <= par[1]):
+        return False
+    eps = par[6]
+    for j in range(q.shape[0]):
+        v = q[j]
+        if not np.isfinite(v) or not (v >= lower[j] - eps and v <= upper[j] + eps) or \
+                not (abs(v - q0[j]) <= devs[j] + eps):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _fused_range(fm, rev, tip, lower, upper, q, tgt, dev, par, max_iters, window, q_out, err, iters, ok, first,
+                 last):
+    n = lower.shape[0]
+    ws = _workspace(n, max_iters)
+    q0, devs, lo, hi = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    target, p_t, m, e = np.empty(7), np.empty(3), np.empty((3, 3)), np.empty(6)
+    for r in range(first, last):
+        if _prepare_row(lower, upper, q[0] if q.shape[0] == 1 else q[r], tgt[0] if tgt.shape[0] == 1 else tgt[r],
+                        dev[0] if dev.shape[0] == 1 else dev[r], par, q0, target, devs, lo, hi, m):
+            return 1
+        p_t[0], p_t[1], p_t[2] = target[0], target[1], target[2]
+        iters[r] = _solve_row(fm, rev, tip, q0, p_t, m, lo, hi, par[0], par[1], max_iters, window, par[2],
+                              par[3], par[4], par[5], ws, q_out[r], e)
+        pe = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+        re = math.sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5])
+        err[r, 0], err[r, 1] = pe, re
+        ok[r] = _feasible(q_out[r], q0, devs, lower, upper, pe, re, par)
+    return 0
+
+
+@njit(cache=True)
+def _fused_serial(fm, rev, tip, lower, upper, q, tgt, dev, par, max_iters, window, q_out, err, iters, ok):
+    return _fused_range(fm, rev, tip, lower, upper, q, tgt, dev, par, max_iters, window, q_out, err, iters, ok, 0,
+                        q_out.shape[0])
+
+
+@njit(cache=True, parallel=True)
+def _fused_parallel(fm, rev, tip, lower, upper, q, tgt, dev, par, max_iters, window, q_out, err, iters, ok):
+    b = q_out.shape[0]
+    chunks = (b + CHUNK - 1) // CHUNK
+    status = np.zeros(chunks, dtype=np.int64)
+    for c in prange(chunks):
+        status[c] = _fused_range(fm, rev, tip, lower, upper, q, tgt, dev, par, max_iters, window, q_out, err, iters,
+                                 ok, CHUNK * c, min(b, CHUNK * c + CHUNK))
+    return status.max()
+
+
+def _shapes(n, q, target_pose, max_dev):
+    """(q, targets, dev) as 2-D float64 arrays whose rows broadcast to B, and B; None for anything else (the NumPy
+    path then handles it, raising on bad input)."""
     q = np.asarray(q, dtype=np.float64)
     tgt = np.asarray(target_pose, dtype=np.float64)
     dev = np.asarray(max_dev, dtype=np.float64)
@@ -380,24 +440,42 @@ def prepare(lower, upper, q, target_pose, max_dev):
         tgt = tgt.reshape(1, -1)
     if dev.ndim < 2:
         dev = dev.reshape(1, -1)
-    if q.ndim != 2 or tgt.ndim != 2 or dev.ndim != 2 or tgt.shape[1] != 7:
+    if q.ndim != 2 or tgt.ndim != 2 or dev.ndim != 2 or tgt.shape[1] != 7 or q.shape[1] != n or \
+            dev.shape[1] not in (1, n):
         return None
     b = max(q.shape[0], tgt.shape[0])
-    n = lower.shape[0]
     if q.shape[0] not in (1, b) or tgt.shape[0] not in (1, b) or dev.shape[0] not in (1, b) or \
             (per_row and dev.shape != (b, n)):
         return None
+    return _c(q), _c(tgt), _c(dev), b
+
+
+def prepare(lower, upper, q, target_pose, max_dev, eps):
+    """Compiled ik._prepare: (q0, targets, dev, lo, hi, rot_t), or None when the input needs the NumPy path (bad
+    input, which raises there, or unusual shapes). ``eps``: (EPS, START_EPS, QUAT_NORM_TOL) from ik."""
+    shaped = _shapes(lower.shape[0], q, target_pose, max_dev)
+    if shaped is None:
+        return None
+    q, tgt, dev, b = shaped
+    n = lower.shape[0]
     q0, targets, devs = np.empty((b, n)), np.empty((b, 7)), np.empty((b, n))
     lo, hi, rot_t = np.empty((b, n)), np.empty((b, n)), np.empty((b, 3, 3))
-    if _prepare_kernel(lower, upper, q, tgt, dev, q0, targets, devs, lo, hi, rot_t):
+    par = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, *eps])
+    if _prepare_kernel(lower, upper, q, tgt, dev, par, q0, targets, devs, lo, hi, rot_t):
         return None
     return q0, targets, devs, lo, hi, rot_t
 
 
-#: Rows from which ``parallel=None`` (auto) uses the prange kernel. Default: never (see module doc and
+#: Rows from which ``parallel=None`` (auto) uses the prange kernels. Default: never (see module doc and
 #: docs/benchmarks.md ## IK: on 2 cores shared with training the second thread bought little and made
 #: timings erratic; a thread pool in every env process is also a hazard next to torch's own).
 PARALLEL_MIN_ROWS = None
+
+
+def _use_parallel(parallel, b: int) -> bool:
+    if parallel is None:
+        return PARALLEL_MIN_ROWS is not None and b >= PARALLEL_MIN_ROWS
+    return bool(parallel)
 
 
 def dls(packed, q0, p_t, r_t, lo, hi, pos_tol, rot_tol, max_iters, window, stall_gain, lam, parallel=None):
@@ -407,26 +485,54 @@ def dls(packed, q0, p_t, r_t, lo, hi, pos_tol, rot_tol, max_iters, window, stall
     q_out = np.empty((b, n))
     err = np.empty((b, 2))
     iters = np.empty(b, dtype=np.int64)
-    if parallel is None:
-        parallel = PARALLEL_MIN_ROWS is not None and b >= PARALLEL_MIN_ROWS
-    kernel = _solve_parallel if parallel else _solve_serial
+    kernel = _solve_parallel if _use_parallel(parallel, b) else _solve_serial
     par = np.array([pos_tol, rot_tol, stall_gain, lam[0], lam[1], lam[2]], dtype=np.float64)
-    kernel(fm, rev, tip, np.ascontiguousarray(q0, dtype=np.float64), np.ascontiguousarray(p_t, dtype=np.float64),
-           np.ascontiguousarray(r_t, dtype=np.float64), np.ascontiguousarray(lo, dtype=np.float64),
-           np.ascontiguousarray(hi, dtype=np.float64), par, int(max_iters), int(window), q_out, err, iters)
+    kernel(fm, rev, tip, _c(q0), _c(p_t), _c(r_t), _c(lo), _c(hi), par, int(max_iters), int(window), q_out, err, iters)
     return q_out, iters, err[:, 0], err[:, 1]
 
 
+def solve(packed, lower, upper, q, target_pose, max_dev, pos_tol, rot_tol, max_iters, window, stall_gain, lam, eps,
+          parallel=None):
+    """ik.solve_nearby without restarts in one compiled call: prepare, solve and judge every row.
+
+    Returns (q, success, pos_err, rot_err, iterations), or None for input the NumPy path must handle (it raises
+    the error naming the problem). ``eps``: (EPS, START_EPS, QUAT_NORM_TOL) from ik. One call instead of ~40
+    NumPy calls matters where the follower solves one row per control step."""
+    shaped = _shapes(lower.shape[0], q, target_pose, max_dev)
+    if shaped is None:
+        return None
+    q, tgt, dev, b = shaped
+    fm, rev, tip = packed
+    q_out = np.empty((b, lower.shape[0]))
+    err = np.empty((b, 2))
+    iters = np.empty(b, dtype=np.int64)
+    ok = np.empty(b, dtype=np.bool_)
+    par = np.array([pos_tol, rot_tol, stall_gain, lam[0], lam[1], lam[2], *eps], dtype=np.float64)
+    kernel = _fused_parallel if _use_parallel(parallel, b) else _fused_serial
+    if kernel(fm, rev, tip, lower, upper, q, tgt, dev, par, int(max_iters), int(window), q_out, err, iters, ok):
+        return None
+    return q_out, ok, err[:, 0], err[:, 1], iters
+
+
+def _c(a):
+    """C-contiguous float64 (a no-op for the arrays solve_nearby passes, skipped without a NumPy call then)."""
+    if type(a) is np.ndarray and a.dtype == np.float64 and a.flags.c_contiguous:
+        return a
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
 def warmup(parallel: bool = False) -> float:
-    """Compile (or load from the on-disk cache) the kernels now; returns the seconds it took."""
+    """Compile (or load from the on-disk cache) the kernels solve_nearby uses; returns the seconds it took.
+    ``parallel``: the prange variants too."""
     t0 = time.perf_counter()
     fm = np.zeros((1, 4, 4))
     fm[0] = np.eye(4)
     packed = (fm, np.ones(1, dtype=np.bool_), np.eye(4))
-    lower, upper = np.array([-1.0]), np.array([1.0])
-    q0, targets, dev, lo, hi, rot_t = prepare(lower, upper, np.zeros(1), np.array([0, 0, 0, 1.0, 0, 0, 0]), 0.1)
-    args = (q0, targets[:, :3], rot_t, lo, hi, 1e-3, 1e-3, 2, 3, 0.05, (1e-2, 1e-5, 1e2))
-    dls(packed, *args, parallel=False)
-    if parallel:
-        dls(packed, *args, parallel=True)
+    lower, upper, eps = np.array([-1.0]), np.array([1.0]), (1e-9, 1e-6, 1e-6)
+    target = np.array([0, 0, 0, 1.0, 0, 0, 0])
+    lam = (1e-2, 1e-5, 1e2)
+    for par in (False, True) if parallel else (False,):
+        solve(packed, lower, upper, np.zeros(1), target, 0.1, 1e-3, 1e-3, 2, 3, 0.05, lam, eps, parallel=par)
+        q0, targets, dev, lo, hi, rot_t = prepare(lower, upper, np.zeros(1), target, 0.1, eps)
+        dls(packed, q0, targets[:, :3], rot_t, lo, hi, 1e-3, 1e-3, 2, 3, 0.05, lam, parallel=par)
     return time.perf_counter() - t0
