@@ -114,3 +114,15 @@ def test_every_chair_compiles_and_stands_still(cid):
     touching = {c.geom1 if c.geom2 == floor else c.geom2 for c in d.contact[:d.ncon] if floor in (c.geom1, c.geom2)}
     names = {m.geom(g).name for g in touching}
     assert names and all(("_leg" in n) or ("_wheel" in n) for n in names), names
+
+
+def test_freshly_sampled_chairs_compile_and_stand():
+    from genrob.sim.task_scenes import build_chair_scene
+
+    for seed in range(100, 130):
+        s = sample_chair(seed)
+        sc = build_chair_scene(s)
+        sc.data.qpos[sc.hand.qpos[:3]] = [1.5, 0.0, 1.0]
+        sc.data.ctrl[sc.hand.ctrl] = sc.data.qpos[sc.hand.qpos]
+        sc.step(100)
+        assert abs(sc.data.qpos[sc.free_qpos + 2] - s.seat_height) < 2e-3

@@ -128,3 +128,12 @@ def test_every_door_compiles_with_the_hinge_where_the_spec_says(did):
     moved = sc.site_xpos[sc.handle_site] - np.array(s.handle_centre())
     assert moved[0] > 0.05 and np.sign(moved[1]) == s.hinge_sign
     assert 0.3 < sc.model.body_subtreemass[sc.door_body] < 6.0
+
+
+def test_freshly_sampled_doors_compile():
+    from genrob.sim.task_scenes import build_door_scene
+
+    for seed in range(100, 130):
+        sc = build_door_scene(sample_door(seed))
+        sc.step(5)
+        assert np.isfinite(sc.data.qpos).all()

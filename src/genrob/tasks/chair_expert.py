@@ -32,6 +32,10 @@ DECEL_SHARE = 0.75
 class ChairExpert(DrawerExpert):
     """Stateful per-episode policy; call :meth:`reset` at every episode start (or it resets itself)."""
 
+    def reset(self) -> None:
+        super().reset()
+        self.release_pos: np.ndarray | None = None
+
     def _contact(self, env: PushChairEnv, push: np.ndarray, normal: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Where the line through the centre of mass along the push direction ``u`` crosses the back face."""
         sc = env.scene
@@ -88,13 +92,13 @@ class ChairExpert(DrawerExpert):
         coast = speed_now**2 / (2 * decel)
         if self.phase == "push" and (dist - coast < STOP_DIST or passed):
             self.phase, self.timer = "release", 0
-            self.grasp_pos = tcp + 0.06 * normal
+            self.release_pos = tcp + 0.06 * normal
         if self.phase == "push":
             # Slow enough near the target that the chair, let go, coasts to a stop inside the radius.
             brake = np.sqrt(2 * decel * max(dist - STOP_DIST, 0.0))
             speed = float(np.clip(min(1.2 * (dist - 0.02), brake), MIN_SPEED, MAX_SPEED))
             goal = contact + (FINGER_REACH - PRESS) * normal + u * speed * env.dt / self.gain
         if self.phase == "release":
-            goal = self.grasp_pos
+            goal = self.release_pos
         a6 = self._servo(env, self._joint_targets(env, goal, rot))
         return np.concatenate([a6, [-1.0, -1.0]]).astype(np.float32)
