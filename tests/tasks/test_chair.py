@@ -197,3 +197,21 @@ def test_expert_succeeds_on_at_least_80_percent_over_all_25_chairs():
     rate = np.mean([r.success for r in results])
     print(f"chair expert: {rate:.1%} over {len(results)} episodes")
     assert rate >= 0.8
+
+
+def test_scripted_policy_picks_the_expert_of_each_task():
+    from genrob.policies import expert_for
+    from genrob.tasks.chair_expert import ChairExpert
+    from genrob.tasks.door import OpenDoorEnv
+    from genrob.tasks.door_expert import DoorExpert
+    from genrob.tasks.drawer import OpenDrawerEnv
+    from genrob.tasks.expert import DrawerExpert
+
+    pol = ScriptedPolicy()
+    for env, kind in ((OpenDrawerEnv(), DrawerExpert), (PushChairEnv(), ChairExpert), (OpenDoorEnv(), DoorExpert),
+                      (gym.make("genrob/PushChair-v0"), ChairExpert)):
+        obs, _ = env.reset(seed=0)
+        pol.reset()
+        assert pol(env, obs).shape == (8,) and type(pol.expert) is kind
+    with pytest.raises(ValueError, match="no scripted expert"):
+        expert_for(object())
