@@ -159,6 +159,7 @@ class OpenDoorEnv(HandTaskEnv):
         spec = sc.spec
         self._handle_half_t = tuple(spec.handle_half_extents())
         self._link_radius = spec.link_radius()
+        self._grasps9 = self._grasps_local().reshape(-1, 9)  # fixed per door: the evaluate() hot path reuses it
         self._bind_hand(sc)
         self._probe_sites = np.array([sc.hand.left_tip, sc.hand.right_tip, sc.hand.grip_mid, sc.hand.tcp_site])
         m = sc.model
@@ -257,7 +258,7 @@ class OpenDoorEnv(HandTaskEnv):
         # The door turns, so its grasp frames do too: angle to G_k via the TCP rotation in the handle frame.
         tcp_rot = sc.site_xmat[h.tcp_site].reshape(3, 3)
         rel = (hrot.T @ tcp_rot).reshape(9)
-        cos = (float((self._grasps_local().reshape(-1, 9) @ rel).max()) - 1.0) / 2.0
+        cos = (float((self._grasps9 @ rel).max()) - 1.0) / 2.0
         angle_err = math.acos(min(max(cos, -1.0), 1.0))
         ang_speed = abs(qdot)
         lin_speed = ang_speed * self._link_radius
