@@ -104,12 +104,42 @@ def test_placement_is_deterministic_per_seed():
 
 
 def test_unreachable_start_raises_a_clear_error_or_falls_back():
-    env = RobotFollower(StandInHand(start=(0.6, 0.0, 4.0)), "hsr")
-    with pytest.raises(PlacementError, match="no base placement for robot 'hsr'"):
+    env = RobotFollower(StandInHand(start=(0.6, 0.0, 4.0)), "hsr")  # default 'move_hand': 4 m up is too far
+    with pytest.raises(PlacementError, match="cannot get its TCP within 0.35 m"):
         env.reset(seed=0)
+    strict = RobotFollower(StandInHand(start=(0.6, 0.0, 4.0)), "hsr", FollowerConfig(unreachable_start="raise"))
+    with pytest.raises(PlacementError, match="no base placement for robot 'hsr'"):
+        strict.reset(seed=0)
     nearest = RobotFollower(StandInHand(start=(0.6, 0.0, 4.0)), "hsr", FollowerConfig(unreachable_start="nearest"))
     _, info = nearest.reset(seed=0)
     assert not info["ik_feasible"] and info["infeasible_steps"] == 1 and not info["trajectory_feasible"]
+
+
+def test_move_hand_starts_a_low_drawer_where_aliengo_can_reach():
+    """aliengo_z1's arm sits high: low starts are moved up to its real TCP pose and the episode starts feasible."""
+    moved = 0
+    for seed in range(6):
+        env = make_follower_env("genrob/OpenDrawer-v0", "aliengo_z1")
+        obs, info = env.reset(seed=seed)
+        sampled = gym.make("genrob/OpenDrawer-v0").reset(seed=seed)[1]["tcp_pose"]
+        robot_tcp = env.robot.fk(env.robot_q[None])[0]
+        assert info["ik_feasible"] and info["infeasible_steps"] == 0
+        np.testing.assert_allclose(info["tcp_pose"][:3], robot_tcp[:3], atol=1.5e-3)  # within the IK tolerance
+        np.testing.assert_allclose(obs[37:40], env.unwrapped.scene.data.qpos[:3], atol=1e-6)
+        moved += float(np.linalg.norm(sampled[:3] - info["tcp_pose"][:3]) > 1e-3)
+        env.step(np.zeros(8))
+    assert moved >= 1
+
+
+def test_move_hand_in_a_vector_env():
+    from genrob.embodiment.follower import make_follower_vec_env
+
+    envs = make_follower_vec_env("genrob/OpenDrawer-v0", "aliengo_z1", num_envs=3)
+    obs, infos = envs.reset(seed=0)
+    assert infos["ik_feasible"].all()
+    for i in range(3):
+        np.testing.assert_allclose(obs[i, 37:40], envs.env.envs[i].unwrapped.scene.data.qpos[:3], atol=1e-6)
+    envs.step(np.zeros((3, 8)))
 
 
 def test_missing_tcp_pose_and_bad_config():

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from genrob.embodiment.placement import place_base
+from genrob.embodiment.placement import PlacementError, place_base
 from genrob.embodiment.visual import robot_mjcf, update_mocap
 from genrob.robots.ik import solve_nearby
 from genrob.robots.registry import make_robot
@@ -56,17 +56,22 @@ class FollowerConfig:
     """infeasible steps an episode may have and still count as robot success (0 = strict, as in the paper)"""
     placement_candidates: int = 64
     """base placements tried at reset"""
-    unreachable_start: str = "raise"
-    """when no base placement reaches the hand's start pose: 'raise' (PlacementError) or 'nearest' (use the
-    closest placement and count the start as an infeasible step, so strict robot success is impossible)"""
+    unreachable_start: str = "move_hand"
+    """when no base placement reaches the hand's sampled start pose: 'move_hand' (place the robot as close as it
+    gets and start the hand at the robot's actual TCP pose, as a real deployment would; PlacementError if that
+    is more than ``max_start_shift`` away), 'raise' (PlacementError) or 'nearest' (keep the hand's pose, count the
+    start as an infeasible step, so strict robot success is impossible)"""
+    max_start_shift: float = 0.35
+    """'move_hand' only: farthest (m) the hand's start may be moved to where the robot can reach"""
 
     def __post_init__(self):
         if self.on_infeasible not in ("best", "hold"):
             raise ValueError(f"on_infeasible must be 'best' or 'hold', got {self.on_infeasible!r}")
         if isinstance(self.max_dev, str) and self.max_dev != "velocity":
             raise ValueError(f"max_dev must be a number or 'velocity', got {self.max_dev!r}")
-        if self.unreachable_start not in ("raise", "nearest"):
-            raise ValueError(f"unreachable_start must be 'raise' or 'nearest', got {self.unreachable_start!r}")
+        if self.unreachable_start not in ("move_hand", "raise", "nearest"):
+            raise ValueError(f"unreachable_start must be 'move_hand', 'raise' or 'nearest', "
+                             f"got {self.unreachable_start!r}")
         if self.max_infeasible_steps < 0:
             raise ValueError("max_infeasible_steps must be >= 0")
 
@@ -107,9 +112,20 @@ class FollowerCore:
         """Place robot ``i`` for a new episode; returns whether the start pose was reached."""
         self.q[i], reached = place_base(self.robot, tcp_pose, self.rngs[i], tol=self.cfg.tol,
                                         candidates=self.cfg.placement_candidates,
-                                        fallback=self.cfg.unreachable_start == "nearest")
+                                        fallback=self.cfg.unreachable_start != "raise")
         self.infeasible[i] = 0 if reached else 1
         return reached
+
+    def start_at_robot(self, i: int, requested: np.ndarray) -> np.ndarray:
+        """The TCP pose robot ``i`` actually has (the hand's new start, 'move_hand'); the start is then feasible."""
+        pose = self.robot.fk(self.q[i][None])[0]
+        shift = float(np.linalg.norm(pose[:3] - requested[:3]))
+        if shift > self.cfg.max_start_shift:
+            raise PlacementError(
+                f"robot {self.robot.name!r} cannot get its TCP within {self.cfg.max_start_shift} m of the hand's "
+                f"start pose {np.round(requested, 3).tolist()} (closest: {shift:.3f} m away)")
+        self.infeasible[i] = 0
+        return pose
 
     def follow(self, tcp_poses: np.ndarray, rows: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """Solve IK nearby for ``rows`` (default all) toward ``tcp_poses`` (len(rows), 7); update q.
@@ -159,6 +175,10 @@ class RobotFollower(gym.Wrapper):
         obs, info = self.env.reset(seed=seed, options=options)
         self.core.seed(0, seed)
         reached = self.core.reset_env(0, _tcp(info))
+        if not reached and self.config.unreachable_start == "move_hand":
+            pose = self.core.start_at_robot(0, _tcp(info))
+            obs, info = _movable(self.env.unwrapped).move_hand(pose)
+            reached = True
         info = dict(info)
         traj = bool(self.core.trajectory_feasible([0])[0])
         task_success = bool(info.get("success", False))
@@ -214,11 +234,13 @@ class VecRobotFollower(gym.vector.VectorWrapper):
         seeds = _per_env_seeds(seed, self.num_envs)
         tcp = np.asarray(infos["tcp_pose"], dtype=float)
         reached = np.ones(self.num_envs, dtype=bool)
+        infos = dict(infos)
         for i in range(self.num_envs):
             self.core.seed(i, seeds[i])
             reached[i] = self.core.reset_env(i, tcp[i])
+            if not reached[i] and self.config.unreachable_start == "move_hand":
+                reached[i] = self._move_hand(i, tcp[i], obs, infos)
         self._ended[:] = False
-        infos = dict(infos)
         task_success = np.asarray(infos.get("success", np.zeros(self.num_envs, bool)), dtype=bool)
         traj = self.core.trajectory_feasible(np.arange(self.num_envs))
         infos.update(ik_feasible=reached, r_ik=np.where(reached, 1.0, -1.0), robot_q=self.core.q.copy(),
@@ -226,14 +248,27 @@ class VecRobotFollower(gym.vector.VectorWrapper):
                      task_success=task_success, success=task_success & traj)
         return obs, infos
 
+    def _move_hand(self, i: int, requested: np.ndarray, obs: np.ndarray, infos: dict) -> bool:
+        """Start env ``i``'s hand where robot ``i`` can reach, patching its row of ``obs`` and ``infos``."""
+        pose = self.core.start_at_robot(i, requested)
+        obs_i, info_i = _movable(_sub_env(self.env, i)).move_hand(pose)
+        obs[i] = obs_i
+        for key in ("tcp_pose", "handle_distance", "stage", "is_close", "angle_err"):
+            if key in infos and key in info_i:
+                infos[key] = np.array(infos[key], copy=True)
+                infos[key][i] = info_i[key]
+        return True
+
     def step(self, actions):
         obs, rewards, terminated, truncated, infos = self.env.step(actions)
         n = self.num_envs
         tcp = np.asarray(infos["tcp_pose"], dtype=float)
         restarted = np.flatnonzero(self._ended)
+        infos = dict(infos)
         for i in restarted:
             self.core.seed(i, None)  # continues this env's placement stream: deterministic given reset(seed)
-            self.core.reset_env(i, tcp[i])
+            if not self.core.reset_env(i, tcp[i]) and self.config.unreachable_start == "move_hand":
+                self._move_hand(i, tcp[i], obs, infos)
         live = np.flatnonzero(~self._ended)
         feasible, r_ik = np.ones(n, bool), np.zeros(n)
         pos_err, rot_err, iters = np.zeros(n), np.zeros(n), np.zeros(n, dtype=int)
@@ -244,13 +279,27 @@ class VecRobotFollower(gym.vector.VectorWrapper):
         rewards = np.asarray(rewards, dtype=float)
         task_success = np.asarray(infos.get("success", np.zeros(n, bool)), dtype=bool)
         traj = self.core.trajectory_feasible(np.arange(n))
-        infos = dict(infos)
         infos.update(ik_feasible=feasible, r_ik=r_ik, r_ms=rewards.copy(), ik_pos_err=pos_err, ik_rot_err=rot_err,
                      ik_iterations=iters, robot_q=self.core.q.copy(), infeasible_steps=self.core.infeasible.copy(),
                      trajectory_feasible=traj, task_success=task_success, success=task_success & traj)
         total = np.where(self._ended, rewards, self.config.w_ms * rewards + self.config.w_ik * r_ik)
         self._ended = np.logical_or(terminated, truncated)
         return obs, total, terminated, truncated, infos
+
+
+def _sub_env(env: gym.vector.VectorEnv, i: int):
+    envs = getattr(env, "envs", None)
+    if envs is None:
+        raise RuntimeError("unreachable_start='move_hand' needs a sync vector env (it moves sub-env hands directly); "
+                           "use vectorization_mode='sync' or unreachable_start='nearest'")
+    return envs[i].unwrapped
+
+
+def _movable(env):
+    if not hasattr(env, "move_hand"):
+        raise TypeError(f"{type(env).__name__} has no move_hand(tcp_pose), which unreachable_start='move_hand' "
+                        "needs; use unreachable_start='raise' or 'nearest' with this task")
+    return env
 
 
 def _tcp(info: dict) -> np.ndarray:

@@ -24,7 +24,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from genrob.geometry import rot_x, rot_y, rot_z
+from genrob.geometry import euler_xyz_from_mat, quat_to_mat, rot_x, rot_y, rot_z
 from genrob.scenes.mjcf import FINGER_MAX, TCP_OFFSET
 
 ACT_DIM = 8
@@ -159,6 +159,29 @@ class HandTaskEnv(gym.Env):
         """World pose of the hand's TCP as (x, y, z, qw, qx, qy, qz)."""
         sc = self.scene
         return np.concatenate([sc.site_xpos[sc.hand.tcp_site], sc.site_quat(sc.hand.tcp_site)])
+
+    def move_hand(self, tcp_pose) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start this episode with the TCP at ``tcp_pose`` (x, y, z, qw, qx, qy, qz) instead; returns (obs, info).
+
+        Why: a whole-body robot may be unable to reach the hand's sampled start pose (a low drawer for a robot
+        whose arm is mounted high). The follower then starts the hand where the robot's TCP actually is, which is
+        what a real deployment does, instead of starting from an infeasible state. Only allowed before the first
+        step of an episode.
+        """
+        if self.scene is None or self._t != 0:
+            raise RuntimeError("move_hand() is only allowed after reset() and before the first step()")
+        pose = np.asarray(tcp_pose, dtype=float)
+        if pose.shape != (7,) or not np.isfinite(pose).all():
+            raise ValueError(f"tcp_pose must be 7 finite numbers (x, y, z, qw, qx, qy, qz), got {pose.tolist()}")
+        norm = float(np.linalg.norm(pose[3:]))
+        if abs(norm - 1.0) > 1e-3:
+            raise ValueError(f"tcp_pose quaternion must be unit length, got norm {norm:.4f}")
+        sc = self.scene
+        angles = euler_xyz_from_mat(quat_to_mat(pose[3:]) @ HAND_MOUNT.T)
+        fingers = sc.qpos[sc.hand.qpos_s][6:].copy()
+        self._place_hand(sc, pose[:3], angles, fingers)
+        sc.forward()
+        return self._observation(), self.evaluate()
 
     def set_mocap_pose(self, body: str, pos, quat) -> None:
         """Move a visual mocap body added through ``extra_worldbody_xml`` (for videos)."""
