@@ -1,15 +1,16 @@
-"""IK benchmark: genrob's batched DLS backend beside Klampt's solve-nearby on identical targets, one run.
+"""IK benchmark: genrob's compiled (numba) and NumPy DLS backends beside Klampt's solve-nearby, identical targets, one run.
 
 For each robot, targets come in three kinds, all from random start configurations q0 inside the limits:
   small  - a 20 Hz hand step: TCP moved 0.5-3 cm and turned 0.01-0.05 rad from fk(q0)
   large  - a jump: 5-15 cm and 0.1-0.3 rad
   hard   - beyond the deviation box: 40-60 cm and 0.3-0.6 rad (mostly infeasible with max_dev = 0.1)
 Every solver gets the same (q0, target) pairs and the same box (max_dev = 0.1 per joint), tolerance
-(1 mm, 1e-3 rad, Euclidean / geodesic) and iteration budget, and every answer is judged by
-genrob.robots.ik.feasibility. Prints solves/s and success rate per robot x kind x batch size, then the follower
-overhead (follower env step time / bare hand env step time).
+(1 mm, 1e-3 rad, Euclidean / geodesic) and iteration budget, and every answer is judged by the same rule
+(genrob.robots.ik.judge). Prints solves/s and success rate per robot x kind x batch size (each timing the best of
+--rounds interleaved rounds: the machine is shared), the numba kernels' compile and cache-load times, then the
+follower overhead (follower env step time / bare hand env step time) with the numba and the NumPy backend.
 
-    python benchmarks/ik.py            # full run (a few minutes on 2 cores)
+    python benchmarks/ik.py            # full run (several minutes on 2 cores)
     python benchmarks/ik.py --quick    # smaller target sets
 """
 
@@ -55,36 +56,55 @@ def make_targets(robot, kind: str, n: int, seed: int) -> tuple[np.ndarray, np.nd
     return q0, np.concatenate([pos, matrix_to_quat(rot)], axis=1)
 
 
-def run_dls(robot, q0, targets, batch: int) -> tuple[float, float, float]:
-    """(solves/s, success rate, mean iterations) solving in chunks of ``batch``."""
-    ok, its = [], []
-    solve_nearby(robot, q0[:batch], targets[:batch], MAX_DEV, TOL, MAX_ITERS)  # warm caches
-    t0 = time.perf_counter()
-    for i in range(0, len(q0), batch):
-        res = solve_nearby(robot, q0[i : i + batch], targets[i : i + batch], MAX_DEV, TOL, MAX_ITERS)
-        ok.append(res.success)
-        its.append(res.iterations)
-    dt = time.perf_counter() - t0
-    return len(q0) / dt, float(np.concatenate(ok).mean()), float(np.concatenate(its).mean())
+def run_backend(robot, q0, targets, batch: int, backend: str, rounds: int,
+                parallel: bool = False) -> tuple[float, np.ndarray]:
+    """(solves/s, success mask) solving in chunks of ``batch``; the rate is the best of ``rounds`` passes."""
+    from genrob.robots import ik_numba
+
+    old = ik_numba.PARALLEL_MIN_ROWS
+    ik_numba.PARALLEL_MIN_ROWS = 1 if parallel else None
+    try:
+        warm = min(batch, 16)
+        solve_nearby(robot, q0[:warm], targets[:warm], MAX_DEV, TOL, MAX_ITERS, backend=backend)  # warm caches
+        best, ok = 0.0, None
+        for _ in range(rounds):
+            masks = []
+            t0 = time.perf_counter()
+            for i in range(0, len(q0), batch):
+                res = solve_nearby(robot, q0[i : i + batch], targets[i : i + batch], MAX_DEV, TOL, MAX_ITERS,
+                                   backend=backend)
+                masks.append(res.success)
+            best = max(best, len(q0) / (time.perf_counter() - t0))
+            ok = np.concatenate(masks)
+        return best, ok
+    finally:
+        ik_numba.PARALLEL_MIN_ROWS = old
 
 
-def run_klampt(robot, q0, targets) -> tuple[float, float, float]:
-    solve_nearby(robot, q0[:1], targets[:1], MAX_DEV, TOL, MAX_ITERS, backend="klampt")  # build the model
-    t0 = time.perf_counter()
-    res = solve_nearby(robot, q0, targets, MAX_DEV, TOL, MAX_ITERS, backend="klampt")
-    dt = time.perf_counter() - t0
-    return len(q0) / dt, float(res.success.mean()), float(res.iterations.mean())
+def compile_times() -> tuple[float, float]:
+    """(cold compile s, cached load s) of the numba kernels, each in a fresh process (cold: an empty cache dir)."""
+    import tempfile
+
+    code = "from genrob.robots import ik_numba; print(ik_numba.warmup())"
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        cold = float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                                    check=True).stdout.split()[-1])
+        warm = float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                                    check=True).stdout.split()[-1])
+    return cold, warm
 
 
-def follower_overhead(steps: int, num_envs: int) -> list[tuple[str, int, float, float]]:
-    """Step time of the bare hand env and of each robot's follower on the same actions, single and vectorised."""
+def follower_overhead(steps: int, num_envs: int, rounds: int,
+                      backends=("numba", "dls")) -> list[tuple[str, int, float, dict[str, float]]]:
+    """Step time of the bare hand env and of each robot's follower (per IK backend) on the same actions, single
+    and vectorised; each the best of ``rounds`` interleaved passes (the shared machine's noise hits all alike)."""
     import gymnasium as gym
 
     from genrob.embodiment import FollowerConfig, make_follower_env, make_follower_vec_env
     from genrob.tasks.registry import register_all
 
     register_all()
-    cfg = FollowerConfig(unreachable_start="nearest")  # aliengo_z1 cannot reach the lowest start poses
     rng = np.random.default_rng(0)
 
     def timed(env, n: int) -> float:
@@ -99,51 +119,89 @@ def follower_overhead(steps: int, num_envs: int) -> list[tuple[str, int, float, 
 
     out = []
     for n in (1, num_envs):
-        for name in ROBOTS:  # bare env timed right before each follower: the shared machine's noise hits both
+        for name in ROBOTS:
             if n == 1:
-                bare = timed(gym.make("genrob/OpenDrawer-v0"), 1)
-                env = make_follower_env("genrob/OpenDrawer-v0", name, cfg)
+                envs = {"bare": gym.make("genrob/OpenDrawer-v0")}
+                for b in backends:  # aliengo_z1 cannot reach the lowest start poses: "nearest"
+                    cfg = FollowerConfig(unreachable_start="nearest", backend=b)
+                    envs[b] = make_follower_env("genrob/OpenDrawer-v0", name, cfg)
             else:
-                bare = timed(gym.make_vec("genrob/OpenDrawer-v0", num_envs=n, vectorization_mode="sync"), n)
-                env = make_follower_vec_env("genrob/OpenDrawer-v0", name, n, cfg)
-            out.append((name, n, bare, timed(env, n)))
+                envs = {"bare": gym.make_vec("genrob/OpenDrawer-v0", num_envs=n, vectorization_mode="sync")}
+                for b in backends:
+                    cfg = FollowerConfig(unreachable_start="nearest", backend=b)
+                    envs[b] = make_follower_vec_env("genrob/OpenDrawer-v0", name, n, cfg)
+            best = {k: np.inf for k in envs}
+            for _ in range(rounds):
+                for k, env in envs.items():
+                    best[k] = min(best[k], timed(env, n))
+            out.append((name, n, best.pop("bare"), best))
     return out
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="4x fewer targets")
+    ap.add_argument("--rounds", type=int, default=3, help="interleaved timing rounds (best is kept)")
     ap.add_argument("--env-steps", type=int, default=400, help="steps per follower timing (0: skip)")
     ap.add_argument("--num-envs", type=int, default=32, help="vector env size for the follower timing")
     ap.add_argument("--skip-ik", action="store_true", help="only the follower timing")
     args = ap.parse_args()
     n_dls, n_klampt = (1024, 256) if args.quick else (4096, 1024)
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    print(f"# genrob IK benchmark, commit {commit}, numpy {np.__version__}, threads "
-          f"OMP={os.environ.get('OMP_NUM_THREADS', '-')}, python {sys.version.split()[0]}")
-    print(f"# max_dev={MAX_DEV} tol={TOL} max_iters={MAX_ITERS}; DLS on {n_dls} targets per kind "
-          f"(B=1: {n_dls // 8}), Klampt on the first {n_klampt}")
-    print("| robot | targets | Klampt solves/s | Klampt success | DLS B=1 | DLS B=16 | DLS B=256 | DLS B=4096 | "
-          "DLS success (same targets as Klampt / all) | speed-up at B=256 |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    import numba
+
+    from genrob.robots import ik_numba
+
+    print(f"# genrob IK benchmark, commit {commit}, numpy {np.__version__}, numba {numba.__version__}, "
+          f"python {sys.version.split()[0]}, numba threads {numba.get_num_threads()}, "
+          f"OMP={os.environ.get('OMP_NUM_THREADS', '-')}; load average {os.getloadavg()[0]:.1f}")
+    if not args.skip_ik:
+        cold, warm = compile_times()
+        print(f"# numba kernels: compile {cold:.1f} s (first process ever, empty cache), load from cache {warm:.2f} s;"
+              f" this process: {ik_numba.warmup(parallel=True):.2f} s (serial + parallel)")
+        print(f"# max_dev={MAX_DEV} tol={TOL} max_iters={MAX_ITERS}; DLS on {n_dls} targets per kind "
+              f"(B=1: {n_dls // 8}), Klampt on the first {n_klampt}; best of {args.rounds}")
+        print("\n| robot | targets | Klampt | numba B=1 | B=16 | B=256 | B=4096 | numba 2 thr. B=256 | B=4096 | "
+              "NumPy B=1 | B=16 | B=256 | B=4096 |")
+        print("|---|---|" + "---|" * 11)
+    batches = (1, 16, 256, 4096)
+    summary = []
     for name in ROBOTS if not args.skip_ik else []:
         robot = make_robot(name)
         for k, kind in enumerate(KINDS):
             q0, tgt = make_targets(robot, kind, n_dls, seed=100 + k)
-            k_rate, k_ok, _ = run_klampt(robot, q0[:n_klampt], tgt[:n_klampt])
-            rates = {}
-            for batch in (1, 16, 256, 4096):
-                n = n_dls // 8 if batch == 1 else n_dls
-                rates[batch] = run_dls(robot, q0[:n], tgt[:n], batch)
-            same = solve_nearby(robot, q0[:n_klampt], tgt[:n_klampt], MAX_DEV, TOL, MAX_ITERS).success.mean()
-            print(f"| {name} | {kind} | {k_rate:,.0f} | {k_ok:.3f} | "
-                  + " | ".join(f"{rates[b][0]:,.0f}" for b in (1, 16, 256, 4096))
-                  + f" | {same:.3f} / {rates[4096][1]:.3f} | {rates[256][0] / k_rate:.1f}x |", flush=True)
+            sub = slice(0, n_klampt)
+            k_rate, k_ok = run_backend(robot, q0[sub], tgt[sub], n_klampt, "klampt", 1)
+            rates, oks = {}, {}
+            for backend in ("numba", "dls"):
+                for batch in batches:
+                    n = n_dls // 8 if batch == 1 else n_dls
+                    rates[backend, batch], oks[backend, batch] = run_backend(robot, q0[:n], tgt[:n], batch, backend,
+                                                                             args.rounds)
+            for batch in (256, 4096):
+                rates["par", batch], _ = run_backend(robot, q0, tgt, batch, "numba", args.rounds, parallel=True)
+            cells = [rates["numba", b] for b in batches] + [rates["par", 256], rates["par", 4096]] + \
+                [rates["dls", b] for b in batches]
+            print(f"| {name} | {kind} | {k_rate:,.0f} | " + " | ".join(f"{c:,.0f}" for c in cells) + " |", flush=True)
+            same_n = oks["numba", 4096][sub]
+            same_d = oks["dls", 4096][sub]
+            summary.append((name, kind, k_ok.mean(), same_n.mean(), same_d.mean(), oks["numba", 4096].mean(),
+                            bool(np.array_equal(oks["numba", 4096], oks["dls", 4096])),
+                            rates["numba", 256] / k_rate, rates["dls", 256] / k_rate))
+    if summary:
+        print("\n| robot | targets | Klampt success | numba success (same targets / all) | NumPy DLS success (same) | "
+              "numba mask = NumPy mask | numba B=256 vs Klampt | NumPy B=256 vs Klampt |")
+        print("|---|---|---|---|---|---|---|---|")
+        for name, kind, k_ok, s_n, s_d, all_n, same, up_n, up_d in summary:
+            print(f"| {name} | {kind} | {k_ok:.3f} | {s_n:.3f} / {all_n:.3f} | {s_d:.3f} | "
+                  f"{'yes' if same else 'NO'} | {up_n:.1f}x | {up_d:.1f}x |")
     if args.env_steps > 0:
-        print("\n| robot | envs | bare hand env step (ms) | follower env step (ms) | ratio |")
-        print("|---|---|---|---|---|")
-        for name, n, bare, follow in follower_overhead(args.env_steps, args.num_envs):
-            print(f"| {name} | {n} | {bare * 1e3:.3f} | {follow * 1e3:.3f} | {follow / bare:.2f} |", flush=True)
+        print("\n| robot | envs | bare hand env step (ms) | follower, numba (ms) | ratio | follower, NumPy DLS (ms) | "
+              "ratio |")
+        print("|---|---|---|---|---|---|---|")
+        for name, n, bare, follow in follower_overhead(args.env_steps, args.num_envs, args.rounds):
+            print(f"| {name} | {n} | {bare * 1e3:.3f} | {follow['numba'] * 1e3:.3f} | {follow['numba'] / bare:.2f} | "
+                  f"{follow['dls'] * 1e3:.3f} | {follow['dls'] / bare:.2f} |", flush=True)
 
 
 if __name__ == "__main__":
