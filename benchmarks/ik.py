@@ -171,7 +171,7 @@ def main() -> None:
         for k, kind in enumerate(KINDS):
             q0, tgt = make_targets(robot, kind, n_dls, seed=100 + k)
             sub = slice(0, n_klampt)
-            k_rate, k_ok = run_backend(robot, q0[sub], tgt[sub], n_klampt, "klampt", 1)
+            k_rate, k_ok = run_backend(robot, q0[sub], tgt[sub], n_klampt, "klampt", args.rounds)
             rates, oks = {}, {}
             for backend in ("numba", "dls"):
                 for batch in batches:

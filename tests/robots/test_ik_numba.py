@@ -260,5 +260,9 @@ def test_auto_picks_numba_and_falls_back_to_numpy(monkeypatch):
         solve_nearby(robot, robot.home, robot.fk(robot.home), backend="numba")
 
 
+def test_constants_match_the_numpy_backend():
+    assert ik_numba._PIN_EPS == ik.PIN_EPS
+
+
 def test_warmup_reports_its_time():
     assert 0.0 <= ik_numba.warmup() < 120.0

@@ -216,6 +216,7 @@ def solve_nearby(
 # ---------------------------------------------------------------------------------------------- DLS backend
 LAMBDA0, LAMBDA_MIN, LAMBDA_MAX = 1e-2, 1e-5, 1e2
 STALL_GAIN = 0.05
+PIN_EPS = 1e-12  # a joint this close to a box face, pushed outward, is pinned (ik_numba._PIN_EPS must match)
 
 
 def _residual(robot: Robot, q, p_t, r_t):
@@ -236,7 +237,7 @@ def _box_step(jac, e, q, lo, hi, lam, eye6):
     face they hit, and the remaining joints are re-solved for what those could not deliver (one projected
     Newton pass). Plain clipping distorts the step and gets it rejected, which costs whole iterations."""
     grad = np.einsum("bij,bi->bj", jac, e)
-    pinned = ((q <= lo + 1e-12) & (grad < 0)) | ((q >= hi - 1e-12) & (grad > 0))
+    pinned = ((q <= lo + PIN_EPS) & (grad < 0)) | ((q >= hi - PIN_EPS) & (grad > 0))
     free = ~pinned
     dq = _damped_solve(jac * free[:, None, :], e, lam, eye6)
     target = q + dq

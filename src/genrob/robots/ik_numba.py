@@ -3,22 +3,25 @@
 Why this exists: the NumPy DLS (``ik._dls``) is batched, so each iteration pays ~250 us of fixed NumPy call
 overhead however few rows are still active, and a batch runs as long as its slowest row. That made it 2.5-10x
 Klampt at B = 256 and ~0.7 ms for a single solve (the follower's case), against goals of >= 10x and a follower
-step within 1.3x of the bare hand env. Compiled, one row costs ~1 us per iteration and a row that is done stops
-costing anything, so throughput no longer depends on the batch size and B = 1 is as cheap per solve as B = 4096
-(measured figures: docs/benchmarks.md ## IK).
+step within 1.3x of the bare hand env. Compiled, an iteration of one row costs ~1-2 us and a row that is done
+stops costing anything, so throughput hardly depends on the batch size (measured: docs/benchmarks.md ## IK).
 
 Semantics are the NumPy backend's, step for step (same projected box step, Levenberg-Marquardt damping schedule,
-accept-only-if-better rule, stall stop and best-iterate output), so the two give the same success mask and q up
-to floating-point rounding: the only differences are the summation order of small dot products and a Cholesky
-instead of an LU solve of the 6x6 damped normal equations (``tests/robots/test_ik_numba.py`` checks the
-agreement). Feasibility is *not* decided here: ``ik.solve_nearby`` judges the result with the one rule,
-``ik.judge``.
+accept-only-if-better rule, stall stop and best-iterate output), so the two give the same success mask and
+iterations and q up to floating-point rounding: the only differences are the summation order of small dot
+products and a Cholesky instead of an LU solve of the 6x6 damped normal equations (``tests/robots/
+test_ik_numba.py`` checks the agreement and its tolerance).
+
+``solve`` (what ``ik.solve_nearby`` calls when there are no restarts) also does the input preparation and the
+feasibility verdict in the same compiled call, because at B = 1 the ~40 NumPy calls of ``ik._prepare`` and
+``ik.judge`` cost several times the solve. The verdict (``_feasible``) is ``ik.judge``'s rule transcribed; the
+tests check the two agree on every boundary. Bad input is never reported here: the kernels return a status and
+``ik`` reruns the NumPy path, which raises the error that names the problem.
 
 Compilation: ``cache=True`` keeps the machine code on disk (``__pycache__`` next to this file, or numba's cache
-dir), so only the first process ever compiles (a few seconds, once); later processes load it in well under a
-second on first use. ``warmup()`` forces that on purpose (the benchmark reports its time). Rows run serially:
-on our 2 shared cores a ``prange`` over rows was measured in the benchmark script and is not the default (see
-``PARALLEL_MIN_ROWS``).
+dir), so only the first process ever compiles (~11 s, once); later processes load it in ~0.2 s on first use.
+``warmup()`` forces that on purpose (the benchmark reports both times). Rows run on one thread by default: the
+``prange`` variants were 3-30x slower on our 2 cores shared with training (see ``PARALLEL_MIN_ROWS``).
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ import time
 import numpy as np
 from numba import njit, prange
 
-# Mirrors of ik.py's constants (ik imports this module lazily, so they are passed in rather than imported).
+#: ik._box_step's "at the face" slack (the other constants come from ik as arguments: one source each).
 _PIN_EPS = 1e-12
 
 
@@ -466,9 +469,9 @@ def prepare(lower, upper, q, target_pose, max_dev, eps):
     return q0, targets, devs, lo, hi, rot_t
 
 
-#: Rows from which ``parallel=None`` (auto) uses the prange kernels. Default: never (see module doc and
-#: docs/benchmarks.md ## IK: on 2 cores shared with training the second thread bought little and made
-#: timings erratic; a thread pool in every env process is also a hazard next to torch's own).
+#: Rows from which ``parallel=None`` (auto) uses the prange kernels. Default: never. Measured on our 2 cores
+#: shared with training (docs/benchmarks.md ## IK), 2 threads were 3-30x slower than one: the threads wait on
+#: each other and on the other processes. A thread pool in every env process is also a hazard next to torch's.
 PARALLEL_MIN_ROWS = None
 
 
