@@ -6,9 +6,10 @@ For each robot, targets come in three kinds, all from random start configuration
   hard   - beyond the deviation box: 40-60 cm and 0.3-0.6 rad (mostly infeasible with max_dev = 0.1)
 Every solver gets the same (q0, target) pairs and the same box (max_dev = 0.1 per joint), tolerance
 (1 mm, 1e-3 rad, Euclidean / geodesic) and iteration budget, and every answer is judged by the same rule
-(genrob.robots.ik.judge). Prints solves/s and success rate per robot x kind x batch size (each timing the best of
+(genrob.robots.ik.judge; the numba backend evaluates it compiled). Prints solves/s and success rate per robot x kind x batch size (each timing the best of
 --rounds interleaved rounds: the machine is shared), the numba kernels' compile and cache-load times, then the
-follower overhead (follower env step time / bare hand env step time) with the numba and the NumPy backend.
+follower overhead (follower env step time / bare hand env step time, median of paired rounds) with the numba and
+the NumPy backend.
 
     python benchmarks/ik.py            # full run (several minutes on 2 cores)
     python benchmarks/ik.py --quick    # smaller target sets
@@ -98,7 +99,8 @@ def compile_times() -> tuple[float, float]:
 def follower_overhead(steps: int, num_envs: int, rounds: int,
                       backends=("numba", "dls")) -> list[tuple[str, int, float, dict[str, float]]]:
     """Step time of the bare hand env and of each robot's follower (per IK backend) on the same actions, single
-    and vectorised; each the best of ``rounds`` interleaved passes (the shared machine's noise hits all alike)."""
+    and vectorised: medians over ``rounds`` rounds, and the median of the per-round ratios follower / bare (a
+    best-of-N bare time was once a lucky 0.19 ms against a usual 0.25 and made one ratio 1.58 instead of ~1.2)."""
     import gymnasium as gym
 
     from genrob.embodiment import FollowerConfig, make_follower_env, make_follower_vec_env
@@ -130,11 +132,13 @@ def follower_overhead(steps: int, num_envs: int, rounds: int,
                 for b in backends:
                     cfg = FollowerConfig(unreachable_start="nearest", backend=b)
                     envs[b] = make_follower_vec_env("genrob/OpenDrawer-v0", name, n, cfg)
-            best = {k: np.inf for k in envs}
-            for _ in range(rounds):
+            times = {k: [] for k in envs}
+            for _ in range(rounds):  # bare and followers back to back in every round: a load spike hits all alike
                 for k, env in envs.items():
-                    best[k] = min(best[k], timed(env, n))
-            out.append((name, n, best.pop("bare"), best))
+                    times[k].append(timed(env, n))
+            bare = np.array(times.pop("bare"))
+            out.append((name, n, float(np.median(bare)),
+                        {k: (float(np.median(v)), float(np.median(np.array(v) / bare))) for k, v in times.items()}))
     return out
 
 
@@ -196,12 +200,16 @@ def main() -> None:
             print(f"| {name} | {kind} | {k_ok:.3f} | {s_n:.3f} / {all_n:.3f} | {s_d:.3f} | "
                   f"{'yes' if same else 'NO'} | {up_n:.1f}x | {up_d:.1f}x |")
     if args.env_steps > 0:
-        print("\n| robot | envs | bare hand env step (ms) | follower, numba (ms) | ratio | follower, NumPy DLS (ms) | "
+        rounds = max(args.rounds, 5)
+        print(f"\n# follower: {args.env_steps} steps per timing, medians of {rounds} rounds; ratio = median of the "
+              "per-round ratios")
+        print("| robot | envs | bare hand env step (ms) | follower, numba (ms) | ratio | follower, NumPy DLS (ms) | "
               "ratio |")
         print("|---|---|---|---|---|---|---|")
-        for name, n, bare, follow in follower_overhead(args.env_steps, args.num_envs, args.rounds):
-            print(f"| {name} | {n} | {bare * 1e3:.3f} | {follow['numba'] * 1e3:.3f} | {follow['numba'] / bare:.2f} | "
-                  f"{follow['dls'] * 1e3:.3f} | {follow['dls'] / bare:.2f} |", flush=True)
+        for name, n, bare, follow in follower_overhead(args.env_steps, args.num_envs, rounds):
+            (t_n, r_n), (t_d, r_d) = follow["numba"], follow["dls"]
+            print(f"| {name} | {n} | {bare * 1e3:.3f} | {t_n * 1e3:.3f} | {r_n:.2f} | {t_d * 1e3:.3f} | {r_d:.2f} |",
+                  flush=True)
 
 
 if __name__ == "__main__":

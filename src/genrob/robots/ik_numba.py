@@ -494,6 +494,9 @@ def dls(packed, q0, p_t, r_t, lo, hi, pos_tol, rot_tol, max_iters, window, stall
     return q_out, iters, err[:, 0], err[:, 1]
 
 
+_PARS: dict[tuple, np.ndarray] = {}
+
+
 def solve(packed, lower, upper, q, target_pose, max_dev, pos_tol, rot_tol, max_iters, window, stall_gain, lam, eps,
           parallel=None):
     """ik.solve_nearby without restarts in one compiled call: prepare, solve and judge every row.
@@ -510,7 +513,12 @@ def solve(packed, lower, upper, q, target_pose, max_dev, pos_tol, rot_tol, max_i
     err = np.empty((b, 2))
     iters = np.empty(b, dtype=np.int64)
     ok = np.empty(b, dtype=np.bool_)
-    par = np.array([pos_tol, rot_tol, stall_gain, lam[0], lam[1], lam[2], *eps], dtype=np.float64)
+    key = (pos_tol, rot_tol, stall_gain, lam, eps)
+    par = _PARS.get(key)
+    if par is None:  # the follower asks with the same settings every step: build the array once
+        par = _PARS[key] = np.array([pos_tol, rot_tol, stall_gain, lam[0], lam[1], lam[2], *eps], dtype=np.float64)
+        if len(_PARS) > 64:
+            _PARS.clear()
     kernel = _fused_parallel if _use_parallel(parallel, b) else _fused_serial
     if kernel(fm, rev, tip, lower, upper, q, tgt, dev, par, int(max_iters), int(window), q_out, err, iters, ok):
         return None
