@@ -69,6 +69,33 @@ class MLP(nn.Module):
         return type(self.head) is nn.Linear and all(type(m) in (nn.Linear, nn.ReLU) for m in self.body)
 
 
+def _linear_relu_mkldnn(x: torch.Tensor, w: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    # oneDNN matmul with ReLU as a post-op (the kernel inductor uses on CPU): the ReLU costs nothing extra,
+    # while a separate bf16 ReLU pass costs ~1/4 of the matmul here. Forward only: FusedMLP has its own backward.
+    return torch.ops.mkldnn._linear_pointwise(x, w, b, "relu", [], "")
+
+
+def _linear_relu_plain(x: torch.Tensor, w: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    return torch.addmm(b, x, w.t()).relu_()
+
+
+def _mkldnn_works() -> bool:
+    try:
+        x, w, b = torch.randn(4, 3), torch.randn(5, 3), torch.randn(5)
+        return bool(torch.allclose(_linear_relu_mkldnn(x, w, b), _linear_relu_plain(x, w, b), atol=1e-5))
+    except (RuntimeError, AttributeError):
+        return False
+
+
+_MKLDNN = _mkldnn_works()
+
+
+def _linear_relu(x: torch.Tensor, w: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    if _MKLDNN and x.dtype in (torch.float32, torch.bfloat16) and x.device.type == "cpu":
+        return _linear_relu_mkldnn(x, w, b)
+    return _linear_relu_plain(x, w, b)
+
+
 class FusedMLP(torch.autograd.Function):
     """Linear-ReLU stack + fp32 head as one autograd node with a hand-written backward.
 
@@ -88,7 +115,7 @@ class FusedMLP(torch.autograd.Function):
         acts, weights = [h], []
         for i in range(n):
             w = params[2 * i].to(dt)
-            h = torch.addmm(params[2 * i + 1].to(dt), h, w.t()).relu_()
+            h = _linear_relu(h, w, params[2 * i + 1].to(dt))
             acts.append(h)
             weights.append(w)
         top = h.to(params[-2].dtype)
