@@ -21,7 +21,7 @@ tests check the two agree on every boundary. Bad input is never reported here: t
 Compilation: ``cache=True`` keeps the machine code on disk (``__pycache__`` next to this file, or numba's cache
 dir), so only the first process ever compiles (~11 s, once); later processes load it in ~0.2 s on first use.
 ``warmup()`` forces that on purpose (the benchmark reports both times). Rows run on one thread by default: the
-``prange`` variants were 3-30x slower on our 2 cores shared with training (see ``PARALLEL_MIN_ROWS``).
+``prange`` variants were 1.4-39x slower on our 2 cores shared with training (see ``PARALLEL_MIN_ROWS``).
 """
 
 from __future__ import annotations
@@ -470,7 +470,7 @@ def prepare(lower, upper, q, target_pose, max_dev, eps):
 
 
 #: Rows from which ``parallel=None`` (auto) uses the prange kernels. Default: never. Measured on our 2 cores
-#: shared with training (docs/benchmarks.md ## IK), 2 threads were 3-30x slower than one: the threads wait on
+#: shared with training (docs/benchmarks.md ## IK), 2 threads were 1.4-39x slower than one: the threads wait on
 #: each other and on the other processes. A thread pool in every env process is also a hazard next to torch's.
 PARALLEL_MIN_ROWS = None
 
