@@ -260,6 +260,20 @@ def test_auto_picks_numba_and_falls_back_to_numpy(monkeypatch):
         solve_nearby(robot, robot.home, robot.fk(robot.home), backend="numba")
 
 
+def test_auto_falls_back_when_numba_does_not_import(monkeypatch):
+    def broken():
+        raise ImportError("numba built for another numpy")
+
+    monkeypatch.setattr(ik, "_IK_NUMBA", None)
+    monkeypatch.setattr(ik, "_numba_module", broken)
+    monkeypatch.setattr(ik, "DEFAULT_BACKEND", "numba")
+    robot = make_robot("hsr")
+    with pytest.warns(UserWarning, match="falls back to the NumPy DLS"):
+        res = solve_nearby(robot, robot.home, robot.fk(robot.home))
+    assert res.backend == "dls" and res.success[0]
+    assert ik.DEFAULT_BACKEND == "dls"
+
+
 def test_constants_match_the_numpy_backend():
     assert ik_numba._PIN_EPS == ik.PIN_EPS
 

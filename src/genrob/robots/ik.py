@@ -43,8 +43,20 @@ DEFAULT_BACKEND = "numba" if importlib.util.find_spec("numba") is not None else 
 
 
 def resolve_backend(backend: str) -> str:
-    """``auto`` -> ``DEFAULT_BACKEND``; an unknown name raises; ``numba`` without numba installed raises."""
+    """``auto`` -> ``DEFAULT_BACKEND``; an unknown name raises; ``numba`` without numba installed raises.
+
+    A numba that is installed but does not import (e.g. built for another NumPy) turns ``auto`` into ``dls`` for
+    the rest of the process, with one warning, instead of failing every solve."""
+    global DEFAULT_BACKEND
     if backend == "auto":
+        if DEFAULT_BACKEND == "numba" and _IK_NUMBA is None:
+            try:
+                _numba_module()
+            except ImportError as err:
+                import warnings
+
+                warnings.warn(f"numba did not import ({err}); the IK falls back to the NumPy DLS", stacklevel=3)
+                DEFAULT_BACKEND = "dls"
         return DEFAULT_BACKEND
     if backend not in BACKENDS:
         raise ValueError(f"unknown IK backend {backend!r}; choose auto or one of {', '.join(BACKENDS)}")
