@@ -1,4 +1,4 @@
-"""IK benchmark: genrob's compiled (numba) and NumPy DLS backends beside Klampt's solve-nearby, identical targets, one run.
+"""IK benchmark: genrob's numba and NumPy DLS backends beside Klampt's solve-nearby, identical targets, one run.
 
 For each robot, targets come in three kinds, all from random start configurations q0 inside the limits:
   small  - a 20 Hz hand step: TCP moved 0.5-3 cm and turned 0.01-0.05 rad from fk(q0)
@@ -6,10 +6,10 @@ For each robot, targets come in three kinds, all from random start configuration
   hard   - beyond the deviation box: 40-60 cm and 0.3-0.6 rad (mostly infeasible with max_dev = 0.1)
 Every solver gets the same (q0, target) pairs and the same box (max_dev = 0.1 per joint), tolerance
 (1 mm, 1e-3 rad, Euclidean / geodesic) and iteration budget, and every answer is judged by the same rule
-(genrob.robots.ik.judge; the numba backend evaluates it compiled). Prints solves/s and success rate per robot x kind x batch size (each timing the best of
---rounds interleaved rounds: the machine is shared), the numba kernels' compile and cache-load times, then the
-follower overhead (follower env step time / bare hand env step time, median of paired rounds) with the numba and
-the NumPy backend.
+(genrob.robots.ik.judge; the numba backend evaluates it compiled). Prints solves/s and success rate per robot x
+kind x batch size (each timing the best of --rounds interleaved rounds: the machine is shared), the numba
+kernels' compile and cache-load times, then the follower overhead (follower env step time / bare hand env step
+time, median of paired rounds) with the numba and the NumPy backend.
 
     python benchmarks/ik.py            # full run (several minutes on 2 cores)
     python benchmarks/ik.py --quick    # smaller target sets

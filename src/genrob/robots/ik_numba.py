@@ -39,8 +39,9 @@ _PIN_EPS = 1e-12
 @njit(cache=True)
 def _fk_jac(fm, rev, tip, q, rot, pos, jac, axes, orgs, want_jac):
     """TCP rotation ``rot`` (3, 3), position ``pos`` (3,), joint axes and origins (n, 3) and, if ``want_jac``, the
-    geometric Jacobian ``jac`` (6, n) of the z-axis-convention chain (``Kinematics.packed``): before joint i the frame is multiplied by the
-    constant ``fm[i]`` (4x4), then turned about / slid along its z axis by ``q[i]``; ``tip`` ends the chain."""
+    geometric Jacobian ``jac`` (6, n) of the z-axis-convention chain (``Kinematics.packed``): before joint i the
+    frame is multiplied by the constant ``fm[i]`` (4x4), then turned about / slid along its z axis by ``q[i]``;
+    ``tip`` ends the chain."""
     n = q.shape[0]
     for r in range(3):
         pos[r] = 0.0
