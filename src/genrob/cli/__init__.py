@@ -12,7 +12,8 @@ import sys
 
 # name -> (module, one-line help). Adding a command is one line here plus its module.
 COMMANDS: dict[str, tuple[str, str]] = {
-    "demo": ("genrob.cli.demo", "run the main job: the scripted expert on the test cabinets, a table and a video"),
+    "demo": ("genrob.cli.demo", "the main job: shipped hand policy -> LoRA on a robot vs Direct-Transfer, with a report"),
+    "expert-demo": ("genrob.cli.expert_demo", "the scripted expert on the test cabinets: a success table and a video"),
     "scenes": ("genrob.cli.scenes", "list and show the procedural cabinets"),
     "render": ("genrob.cli.render", "write an MP4 (and PNG frames) of an episode"),
     "experiment": ("genrob.cli.experiment", "run an experiment grid (local pool or Ray), resuming, then its report"),

@@ -1,72 +1,164 @@
-"""``genrob demo``: the scripted expert on the held-out cabinets: a success table and a video.
+"""``genrob demo``: the main job. From the hand policy genrob ships, adapt the drawer skill to one whole-body robot
+with LoRA on a short budget, compare it with Direct-Transfer on the test cabinets, and write the report.
 
-A stand-in main job that proves the whole stack (procedural scenes, physics, reward, success, rendering) works on
-this machine in a minute.
+It is the built-in experiment grid ``quickstart`` (robots [hsr], methods [direct, lora], one seed, base
+``shipped``) run by the same machinery as the full study (``genrob experiment``), so its run folders, resuming and
+report are those of the paper reproduction, only small. Running it again skips what is finished and rewrites the
+report. ``genrob demo --expert`` is the older learning-free demo (the scripted expert, ``genrob expert-demo``).
+
+Time on a 2-core laptop CPU (the job's parts; ``make demo`` adds the install): Direct-Transfer evaluation, LoRA
+fine-tuning (capped in wall-clock by ``--minutes``), LoRA's evaluation, one rendered episode per run, the report.
 """
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import tyro
 
+GRID = "quickstart"
+
 
 @dataclass
 class DemoArgs:
-    """Run the scripted expert on the test cabinets, print a success table and write a video."""
+    """Fine-tune LoRA from the shipped hand policy on one robot; Direct-Transfer vs LoRA; report with table,
+    training curve and rollout video."""
 
-    episodes: int = 3
-    """Episodes per test cabinet."""
-    out: Path = Path("out/demo")
-    """Output folder (video and table)."""
+    robot: str = "hsr"
+    """Robot to adapt to (`genrob robots list`); hsr is where the shipped policy transfers worst."""
+    budget: int | None = None
+    """LoRA fine-tuning budget in environment steps (default: the quickstart grid's)."""
+    minutes: float | None = None
+    """Wall-clock cap on LoRA training in minutes (default: the grid's); training then stops early, evaluates and
+    says so in the report. 0 = no cap."""
+    eval_episodes: int | None = None
+    """Test episodes per method (default: the grid's)."""
+    base: str = "shipped"
+    """Base hand policy: ``shipped`` (the one genrob ships) or a policy folder from `genrob pretrain`."""
     seed: int = 0
-    """First episode seed."""
-    video: bool = True
-    """Write a video of the first episode of each of a few cabinets."""
+    """Training seed (evaluation uses seed + 10000, as every run)."""
+    runs_dir: Path | None = None
+    """Where the run folders go (default: the grid's, runs/quickstart)."""
+    out: Path = Path("reports/quickstart")
+    """Report folder: report.md, report.html, figures/, media/."""
+    media: bool = True
+    """Render one test episode per run (video + frames, Fig 8 of the report)."""
+    expert: bool = False
+    """Run the learning-free demo instead: the scripted expert on the test cabinets (`genrob expert-demo`)."""
 
 
 def main(argv: list[str], prog: str = "genrob demo") -> int:
     args = tyro.cli(DemoArgs, args=argv, prog=prog)
-    if args.episodes < 1:
-        raise ValueError(f"episodes={args.episodes} must be >= 1")
-    import numpy as np
-    from tqdm import tqdm
+    if args.expert:
+        from genrob.cli import expert_demo
 
-    from genrob.io import atomic_write_text, ensure_writable_dir
-    from genrob.policies import ScriptedPolicy
-    from genrob.rollout import run_episode
-    from genrob.scenes.catalog import cabinet_ids
-    from genrob.sim.video import write_mp4
-    from genrob.tasks.drawer import OpenDrawerEnv
+        return expert_demo.main([], prog=f"{prog} --expert")
+    return run_demo(args, command=" ".join([prog, *argv]))
 
-    out = ensure_writable_dir(args.out)
-    ids = cabinet_ids("test")
-    env = OpenDrawerEnv(split="test", render_mode="rgb_array" if args.video else None, width=480, height=360)
-    policy = ScriptedPolicy()
-    rows, frames = [], []
-    with tqdm(total=len(ids) * args.episodes, desc="demo: scripted expert, test cabinets", unit="ep") as bar:
-        for k, cid in enumerate(ids):
-            eps = []
-            for e in range(args.episodes):
-                keep = args.video and e == 0 and k < 4
-                eps.append(run_episode(env, policy, seed=args.seed + 1000 * k + e, options={"cabinet_id": cid},
-                                       render=keep))
-                if keep:
-                    frames += eps[-1].frames
-                bar.update(1)
-            rows.append((cid, env.scene.spec.handle.kind, np.mean([x.success for x in eps]),
-                         np.mean([x.length for x in eps]), np.mean([x.reward for x in eps])))
-    lines = ["| cabinet | handle | success | length | reward |", "|---|---|---|---|---|"]
-    lines += [f"| {c} | {h} | {s:.0%} | {ln:.1f} | {r:.1f} |" for c, h, s, ln, r in rows]
-    total = np.mean([r[2] for r in rows])
-    lines.append(f"| **all** | | **{total:.0%}** | {np.mean([r[3] for r in rows]):.1f} | "
-                 f"{np.mean([r[4] for r in rows]):.1f} |")
-    table = "\n".join(lines)
-    print(table)
-    atomic_write_text(out / "demo_table.md", table + "\n")
-    if frames:
-        path = write_mp4(frames, out / "demo.mp4")
-        print(f"video: {path}")
-    env.close()
+
+def build_grid(args: DemoArgs):
+    """The quickstart grid with the demo's options applied (validated like any grid file)."""
+    from genrob.experiments import grid as grids
+
+    if args.robot == "hand":
+        raise ValueError("--robot hand: the demo adapts the hand skill to a whole-body robot; pick one of "
+                         f"{', '.join(r for r in grids.known_robots() if r != 'hand')}")
+    if args.budget is not None and args.budget <= 0:
+        raise ValueError(f"--budget must be a positive number of environment steps, got {args.budget}")
+    if args.minutes is not None and args.minutes < 0:
+        raise ValueError(f"--minutes must be >= 0, got {args.minutes}")
+    grid = grids.load_grid(GRID, robots=[args.robot], base=args.base, budget=args.budget,
+                           eval_episodes=args.eval_episodes, seeds=[args.seed],
+                           runs_dir=None if args.runs_dir is None else str(args.runs_dir),
+                           media=None if args.media else False)
+    if args.minutes is not None:
+        for method, extra in grid.method_args.items():
+            extra[:] = _without_option(extra, "--run.max-hours")
+            if args.minutes > 0 and method not in grids.NO_TRAINING:
+                extra += ["--run.max-hours", f"{args.minutes / 60:.6g}"]
+    return grid
+
+
+def _without_option(argv: list[str], flag: str) -> list[str]:
+    out, skip = [], False
+    for a in argv:
+        if skip:
+            skip = False
+        elif a == flag:
+            skip = True
+        elif not a.startswith(flag + "="):
+            out.append(a)
+    return out
+
+
+def _max_minutes(spec) -> float | None:
+    args = list(spec.args)
+    for i, a in enumerate(args[:-1]):
+        if a == "--run.max-hours":
+            return float(args[i + 1]) * 60
+    return None
+
+
+def run_demo(args: DemoArgs, command: str = "genrob demo") -> int:
+    from genrob.experiments import runs as layout
+    from genrob.experiments.commands import base_path
+    from genrob.experiments.report import write_report
+    from genrob.experiments.runner import is_complete, run_local
+
+    start = time.monotonic()
+    grid = build_grid(args)
+    specs = grid.expand()
+    base = base_path(grid.base)
+
+    def say(msg: str) -> None:
+        minutes, seconds = divmod(int(time.monotonic() - start), 60)
+        print(f"[demo {minutes:02d}:{seconds:02d}] {msg}", flush=True)
+
+    say(f"the main job: adapt the drawer skill from the hand to {args.robot} with LoRA")
+    say(f"base: {grid.base} ({base})")
+    for i, spec in enumerate(specs, 1):
+        if spec.method in ("direct", "direct_align"):
+            what = f"Direct-Transfer: the base as it is, driven through {spec.robot}'s IK follower"
+        else:
+            cap = _max_minutes(spec)
+            what = (f"{spec.method}: fine-tune for {spec.budget:,} env steps"
+                    + (f" (at most {cap:.0f} min of training)" if cap else ""))
+        state = "finished, kept" if is_complete(spec) else "to run"
+        say(f"  {i}. {what}; then {spec.eval_episodes} test episodes"
+            + (" and a rollout video" if spec.media else "") + f"  [{state}]")
+    say(f"runs in {grid.runs_dir}/, report in {args.out}/ (run again to resume; delete the runs to start over)")
+
+    results = run_local(specs, "cli", workers=1, log=say)
+    failed = [r for r in results if r.status in ("failed", "busy")]
+    existing = [s.run_dir for s in specs if s.run_dir.exists()]
+    if not existing:
+        say("nothing ran; no report")
+        return 1
+    say("writing the report")
+    html = write_report(existing, args.out, command=command)
+
+    print()
+    print(f"{'method':<18}{'test success':>13}{'episode length':>16}{'reward':>10}{'episodes':>10}")
+    for spec in specs:
+        ev = layout.read_json(spec.run_dir / layout.EVAL) or {}
+        label = {"direct": "Direct-Transfer", "lora": "LoRA"}.get(spec.method, spec.method)
+        if not ev:
+            print(f"{label:<18}{'(no result)':>13}")
+            continue
+        note = ""
+        if ev.get("stopped_by_time"):
+            note = f"  (time cap: trained {ev.get('steps', 0):,} of {spec.budget:,} steps)"
+        print(f"{label:<18}{ev['success_rate']:>12.0%} {ev['episode_length']:>15.1f} {ev['episode_reward']:>10.1f}"
+              f"{ev['episodes']:>10}{note}")
+    print()
+    videos = sorted((args.out / "media").rglob("*.mp4")) if (args.out / "media").is_dir() else []
+    say(f"report: {args.out / 'report.md'} and {html}")
+    for video in videos:
+        say(f"video:  {video}")
+    if failed:
+        for r in failed:
+            say(f"{r.status}: {r.name}: {r.error}")
+        return 1
     return 0

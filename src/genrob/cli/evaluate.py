@@ -15,7 +15,7 @@ class EvaluateArgs:
     """Evaluate a base policy (optionally with adapters) and print success / length / reward."""
 
     base: str
-    """Base policy folder (``runs/.../policy`` of a pre-training run)."""
+    """Base policy folder (``runs/.../policy`` of a pre-training run), or ``shipped`` for the one genrob ships."""
     adapter: tuple[str, ...] = ()
     """Adapter folders to evaluate one after another on the same base (switching adapters at run time)."""
     robot: str = "hand"
@@ -38,6 +38,7 @@ class EvaluateArgs:
 
 def main(argv: list[str], prog: str = "genrob evaluate") -> int:
     args = tyro.cli(EvaluateArgs, args=argv, prog=prog)
+    from genrob.assets import resolve_base
     from genrob.nn import adapters
     from genrob.nn.adapters import ActorCritic
     from genrob.rl import checkpoint as ckpt
@@ -46,7 +47,8 @@ def main(argv: list[str], prog: str = "genrob evaluate") -> int:
     from genrob.rl.evaluate import evaluate_policy
     from genrob.rl.finetune import default_factory
 
-    _, _, _, meta = ckpt.load_base(args.base)
+    base = resolve_base(args.base)
+    _, _, _, meta = ckpt.load_base(base)
     task = args.task or meta["task"]
     kwargs = _json_object(args.env_kwargs, "env_kwargs")
     if not task.startswith("genrob/") and args.env_kwargs == EvaluateArgs.env_kwargs:
@@ -58,13 +60,13 @@ def main(argv: list[str], prog: str = "genrob evaluate") -> int:
     for i, (label, info) in enumerate(jobs):
         family = "base" if info is None else info["method"]
         if family in ("full", "direct") or family not in bases:
-            actor, critic, _, _ = ckpt.load_base(args.base)
+            actor, critic, _, _ = ckpt.load_base(base)
             bases[family] = ActorCritic(actor, critic)
         container = bases[family]
         robot, extra = args.robot, ()
         if info is not None:
             robot, extra = info.get("robot", args.robot), tuple(info.get("extra_obs", ()))
-            adapters.load_adapter(label, container, f"a{i}", base_dir=args.base)
+            adapters.load_adapter(label, container, f"a{i}", base_dir=base)
         factory = default_factory(task, robot, args.follower_kwargs)
         envs = make_vector_env(task, args.num_envs, kwargs, "sync", factory, extra)
         result = evaluate_policy(container.actor, envs, args.episodes, seed=args.seed)

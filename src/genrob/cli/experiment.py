@@ -28,13 +28,15 @@ class ExperimentArgs:
     runs_dir: str | None = None
     """Override the grid's runs_dir."""
     base: str | None = None
-    """Override the grid's base checkpoint."""
+    """Override the grid's base checkpoint (a policy folder, or ``shipped`` for the one genrob ships)."""
     budget: int | None = None
     """Override the grid's budget (environment steps per training run)."""
     eval_episodes: int | None = None
     """Override the grid's number of final test episodes."""
     seeds: list[int] | None = None
     """Override the grid's seeds."""
+    media: bool = True
+    """--no-media: no rollout video and frames per run (Fig 8), whatever the grid's media key says."""
     report: Path | None = None
     """Report folder (default: reports/{grid name}); see also --no-write-report."""
     write_report: bool = True
@@ -51,7 +53,8 @@ def main(argv: list[str], prog: str = "genrob experiment") -> int:
             print(f"{name:<20} {len(g.expand()):>3} runs  {g.description}")
         return 0
     grid = grids.load_grid(args.grid, runs_dir=args.runs_dir, base=args.base, budget=args.budget,
-                           eval_episodes=args.eval_episodes, seeds=args.seeds)
+                           eval_episodes=args.eval_episodes, seeds=args.seeds,
+                           media=None if args.media else False)
     specs = grid.expand()
     if args.dry_run:
         return _dry_run(grid, specs, args.run_fn)
@@ -82,9 +85,13 @@ def _check_base(grid, specs, run_fn: str) -> None:
     """Fail before starting dozens of runs that would each fail for want of the base checkpoint."""
     needs = [s for s in specs if s.base and s.method != "sac"]
     pretrains = any(s.method == "sac" for s in specs)
-    if run_fn == "cli" and needs and not pretrains and not Path(needs[0].base).exists():
-        raise FileNotFoundError(f"grid {grid.name}: base checkpoint {needs[0].base} does not exist; pre-train one "
-                                "(`genrob pretrain`) or point --base at a base policy folder")
+    if run_fn == "cli" and needs and not pretrains:
+        from genrob.experiments.commands import base_path
+
+        try:
+            base_path(needs[0].base)
+        except (ValueError, FileNotFoundError) as err:
+            raise FileNotFoundError(f"grid {grid.name}: {err}") from None
 
 
 def _dry_run(grid, specs, run_fn: str) -> int:

@@ -10,8 +10,10 @@ as well when the run executes in the main process, i.e. ``--workers 1``).
 
 from __future__ import annotations
 
+import io
 import multiprocessing
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -48,17 +50,50 @@ def cross_eval_command(spec: RunSpec, robot: str, out: Path) -> list[str]:
             "--episodes", str(spec.eval_episodes), "--out", str(out)]
 
 
+def media_command(spec: RunSpec) -> list[str]:
+    """The command that renders the finished run's rollout video and frames into ``run_dir/media/`` (Fig 8)."""
+    return [sys.executable, "-m", "genrob.experiments.media", "--run", str(spec.run_dir)]
+
+
+def base_path(base: str) -> Path:
+    """The folder a grid's ``base`` names (``shipped`` = the policy genrob ships); FileNotFoundError if absent."""
+    from genrob.assets import resolve_base
+
+    path = resolve_base(base)
+    if not path.exists():
+        raise FileNotFoundError(f"base checkpoint {base} does not exist (pre-train one with `genrob pretrain`, "
+                                "pass --base PATH, or --base shipped for the policy genrob ships)")
+    return path
+
+
 def cli_run(spec: RunSpec) -> None:
     """Run function for the real learning code (see ``genrob.experiments.runner`` for the contract)."""
     run_dir = spec.run_dir
     run_dir.mkdir(parents=True, exist_ok=True)
-    if spec.base and spec.method != "sac" and not Path(spec.base).exists():
-        raise FileNotFoundError(f"run {spec.name}: base checkpoint {spec.base} does not exist "
-                                "(pre-train one with `genrob pretrain`, or pass --base)")
+    if spec.base and spec.method != "sac":
+        try:
+            base_path(spec.base)
+        except (ValueError, FileNotFoundError) as err:
+            raise FileNotFoundError(f"run {spec.name}: {err}") from None
     if not (run_dir / layout.DONE).exists():
         _call(train_command(spec), run_dir)
+    if spec.media and spec.method != "sac":
+        _media(spec)
     if spec.cross_eval:
         _cross_eval(spec)
+
+
+def _media(spec: RunSpec) -> None:
+    """Best effort: a run whose video cannot be rendered (e.g. no OpenGL here) is still a finished run."""
+    from genrob.experiments.media import media_complete
+
+    if media_complete(spec.run_dir):
+        return
+    try:
+        _call(media_command(spec), spec.run_dir)
+    except RuntimeError as err:
+        with open(spec.run_dir / LOG, "a") as log:
+            log.write(f"warning: no media for {spec.name}: {err}\n")
 
 
 def _cross_eval(spec: RunSpec) -> None:
@@ -84,12 +119,28 @@ def _call(cmd: list[str], run_dir: Path) -> None:
     with open(run_dir / LOG, "a") as log:
         log.write("$ " + " ".join(cmd) + "\n")
         log.flush()
-        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1)
+        # Unbuffered, and as wide as this terminal: the child's output is a pipe, where Python would hold lines
+        # back and tqdm would not know the width.
+        env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+        if echo:
+            env["COLUMNS"] = str(shutil.get_terminal_size().columns)
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env)
         assert proc.stdout is not None
-        for line in proc.stdout:
-            log.write(line)
+        # newline="": keep a progress bar's carriage returns, so the terminal redraws one line instead of
+        # printing every refresh; the log keeps only completed lines and the bar's last state.
+        stream = io.TextIOWrapper(proc.stdout, encoding="utf-8", errors="replace", newline="")
+        pending = ""
+        for line in stream:
             if echo:
                 sys.stdout.write(line)
+                sys.stdout.flush()
+            if line.endswith("\r"):  # a progress refresh: keep only the latest for the log
+                pending = line[:-1] or pending
+                continue
+            log.write(line)
+            pending = ""
+        if pending:
+            log.write(pending + "\n")
         code = proc.wait()
     if code != 0:
         raise RuntimeError(f"`{' '.join(cmd[2:5])} ...` exited with {code}; see {run_dir / LOG}")

@@ -14,23 +14,39 @@ import math
 from pathlib import Path
 
 
+def load_run_actor(run_dir: Path):
+    """(actor, extra observation keys) of a finished run: its ``policy/`` adapter loaded on its base.
+
+    The base may be ``shipped`` (``genrob.assets``); the adapter's fingerprint check guards against a base that
+    changed since the run was trained.
+    """
+    from genrob.assets import resolve_base
+    from genrob.nn import adapters
+    from genrob.rl import checkpoint as ckpt
+
+    run_dir = Path(run_dir)
+    config = ckpt.read_json(run_dir / "config.json")
+    base = resolve_base(config["base"])
+    actor, critic, _, _ = ckpt.load_base(base)
+    container = adapters.ActorCritic(actor, critic)
+    info = adapters.load_adapter(run_dir / "policy", container, "run", base_dir=base)
+    return container.actor, tuple(info.get("extra_obs") or config.get("extra_obs") or ())
+
+
 def evaluate_on(run_dir: Path, robot: str, episodes: int, seed: int, num_envs: int = 5) -> dict:
     """Success / length / reward of ``run_dir``'s policy (its ``policy/`` adapter on its base) on ``robot``."""
-    from genrob.nn import adapters
     from genrob.rl import checkpoint as ckpt
     from genrob.rl.envs import make_vector_env
     from genrob.rl.evaluate import evaluate_policy
     from genrob.rl.finetune import default_factory
 
     config = ckpt.read_json(run_dir / "config.json")
-    base, task = config["base"], config["env"]["task"]
-    actor, critic, _, _ = ckpt.load_base(base)
-    container = adapters.ActorCritic(actor, critic)
-    adapters.load_adapter(run_dir / "policy", container, "cross", base_dir=base)
+    actor, extra = load_run_actor(run_dir)
+    task = config["env"]["task"]
     factory = default_factory(task, robot, config.get("follower_kwargs", "{}"))
-    envs = make_vector_env(task, num_envs, {"split": "test"}, "sync", factory)
+    envs = make_vector_env(task, num_envs, {"split": "test"}, "sync", factory, extra)
     try:
-        result = evaluate_policy(container.actor, envs, episodes, seed=seed)
+        result = evaluate_policy(actor, envs, episodes, seed=seed)
     finally:
         envs.close()
     result.pop("per_episode", None)

@@ -17,10 +17,12 @@ Format (every key optional except ``robots`` and ``methods``; see docs/experimen
     cross_eval = ["lora"]                 # these methods are also evaluated on the grid's other robots (Fig 11)
     runs_dir = "runs"
     cores_per_run = 1
+    media = true                          # a rollout video + frames per run after its final evaluation (Fig 8)
     args = []                             # extra arguments for every run command
     [method_args]                         # extra arguments per method
     lora = ["--adapter.rank", "8"]
 
+``base = "shipped"`` names the hand policy that comes with genrob (``genrob.assets.resolve_base``).
 Relative paths (``base``, ``runs_dir``) are relative to the working directory the experiment is started from.
 """
 
@@ -47,7 +49,7 @@ DEFAULT_TASK = "genrob/OpenDrawer-v0"
 DEFAULT_BASE = "runs/OpenDrawer-v0__hand__sac__s0/policy"
 
 _KEYS = ("name", "description", "task", "base", "robots", "methods", "seeds", "budget", "eval_episodes",
-         "cross_eval", "runs_dir", "cores_per_run", "args", "method_args")
+         "cross_eval", "runs_dir", "cores_per_run", "media", "args", "method_args")
 
 
 class GridError(ValueError):
@@ -78,6 +80,8 @@ class RunSpec:
     """Extra command-line arguments for this run (grid ``args`` then ``method_args[method]``)."""
     grid: str = ""
     """Name of the grid this spec came from (provenance)."""
+    media: bool = True
+    """Write a rollout video and frames into ``run_dir/media/`` after the final evaluation (Fig 8)."""
 
     @property
     def run_dir(self) -> Path:
@@ -109,6 +113,7 @@ class Grid:
     cross_eval: list[str] = field(default_factory=list)
     runs_dir: str = "runs"
     cores_per_run: int = 1
+    media: bool = True
     args: list[str] = field(default_factory=list)
     method_args: dict[str, list[str]] = field(default_factory=dict)
     description: str = ""
@@ -137,6 +142,7 @@ class Grid:
                     base=None if method == "sac" else self.base, eval_episodes=self.eval_episodes,
                     runs_dir=self.runs_dir, cross_eval=cross,
                     args=tuple(self.args) + tuple(self.method_args.get(method, ())), grid=self.name,
+                    media=self.media,
                 ))
         return list(specs.values())
 
@@ -242,6 +248,9 @@ def parse_grid(data: dict, source: str = "<grid>", default_name: str = "grid") -
     base = data.get("base", DEFAULT_BASE)
     if base is not None and not (isinstance(base, str) and base):
         raise fail(f"'base' must be a path string, got {base!r}")
+    media = data.get("media", True)
+    if not isinstance(media, bool):
+        raise fail(f"'media' must be true or false, got {media!r}")
     for key in ("name", "runs_dir", "description"):
         if key in data and not isinstance(data[key], str):
             raise fail(f"{key!r} must be a string, got {data[key]!r}")
@@ -249,7 +258,7 @@ def parse_grid(data: dict, source: str = "<grid>", default_name: str = "grid") -
     return Grid(
         name=data.get("name", default_name), robots=robots, methods=methods, tasks=tasks, seeds=list(seeds),
         budget=budget, base=base, eval_episodes=eval_episodes, cross_eval=cross,
-        runs_dir=data.get("runs_dir", "runs"), cores_per_run=cores, args=args,
+        runs_dir=data.get("runs_dir", "runs"), cores_per_run=cores, media=media, args=args,
         method_args={m: list(a) for m, a in method_args.items()}, description=data.get("description", ""),
         source=source,
     )

@@ -3,6 +3,7 @@ short episodes), per-episode success, length and reward."""
 
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
 import torch
 
@@ -14,7 +15,7 @@ def evaluate_policy(actor, envs, episodes: int, seed: int = 12345) -> dict:
     episodes does not depend on which ones finish first (successful drawer episodes end early).
     """
     n = envs.num_envs
-    quota = [episodes // n + (1 if i < episodes % n else 0) for i in range(n)]
+    quota = episode_quota(episodes, n)
     results: list[list[dict]] = [[] for _ in range(n)]
     ret = np.zeros(n)
     length = np.zeros(n, dtype=int)
@@ -48,6 +49,58 @@ def evaluate_policy(actor, envs, episodes: int, seed: int = 12345) -> dict:
             "reward": [r["reward"] for r in flat],
         },
     }
+
+
+def episode_quota(episodes: int, num_envs: int) -> list[int]:
+    """Episodes each env copy runs: ``episodes`` split evenly, the first copies taking one more."""
+    return [episodes // num_envs + (1 if i < episodes % num_envs else 0) for i in range(num_envs)]
+
+
+class EvalProgress(gym.vector.VectorWrapper):
+    """A progress bar (episodes, successes so far) over each evaluation run on the wrapped vector env.
+
+    ``evaluate_policy`` resets once per evaluation and counts each copy's first ``quota`` episodes; this wrapper
+    counts the same ones, so the bar ends exactly when the evaluation does. ``plan()`` is asked at each reset for
+    (episodes, description, leave the finished bar on screen): the trainer's periodic and final evaluations
+    differ in length, and only the final one is worth keeping on screen.
+    """
+
+    def __init__(self, envs, plan):
+        super().__init__(envs)
+        self._plan = plan
+        self._bar = None
+
+    def reset(self, **kwargs):
+        from tqdm import tqdm
+
+        self._close_bar()
+        episodes, desc, leave = self._plan()
+        self._quota = episode_quota(int(episodes), self.num_envs)
+        self._counts, self._success = [0] * self.num_envs, 0
+        self._bar = tqdm(total=sum(self._quota), desc=desc, unit="ep", dynamic_ncols=True, leave=leave)
+        return self.env.reset(**kwargs)
+
+    def step(self, actions):
+        obs, rew, term, trunc, info = self.env.step(actions)
+        if self._bar is not None:
+            for i in np.flatnonzero(term | trunc):
+                if self._counts[i] < self._quota[i]:
+                    self._counts[i] += 1
+                    self._success += bool(_final_success(info, i))
+                    self._bar.update(1)
+                    self._bar.set_postfix(success=f"{self._success}/{self._bar.n}")
+            if self._bar.n >= self._bar.total:
+                self._close_bar()
+        return obs, rew, term, trunc, info
+
+    def _close_bar(self):
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+
+    def close(self, **kwargs):
+        self._close_bar()
+        return self.env.close(**kwargs)
 
 
 def _final_success(info: dict, i: int) -> bool | None:

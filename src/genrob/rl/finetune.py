@@ -14,12 +14,13 @@ from pathlib import Path
 
 import torch
 
+from genrob.assets import resolve_base
 from genrob.nn import adapters
 from genrob.nn.adapters import ActorCritic, AdapterConfig
 from genrob.rl import checkpoint as ckpt
 from genrob.rl.config import EnvConfig, RunConfig, TrainConfig
 from genrob.rl.envs import EnvFactory, make_vector_env, task_short_name
-from genrob.rl.evaluate import evaluate_policy
+from genrob.rl.evaluate import EvalProgress, evaluate_policy
 from genrob.rl.pretrain import git_commit
 from genrob.rl.sac import SACAgent, SACConfig
 from genrob.rl.trainer import Trainer, _json_safe
@@ -38,7 +39,8 @@ class FinetuneConfig:
     method: str
     """Adapter method: direct, full, lora, dora, ia3, loha, lokr, resadapter, gated_resadapter."""
     base: str
-    """Folder of the base policy (``runs/.../policy`` of a pre-training run)."""
+    """Folder of the base policy (``runs/.../policy`` of a pre-training run), or ``shipped`` for the hand policy
+    that comes with genrob (``genrob.assets``)."""
     adapter: AdapterConfig = field(default_factory=AdapterConfig)
     adapter_name: str | None = None
     """Name of the adapter inside the model; None = ``{task}__{robot}``."""
@@ -76,7 +78,7 @@ def extra_obs_keys(cfg: FinetuneConfig) -> tuple[str, ...]:
 def build_agent(cfg: FinetuneConfig, obs_dim: int | None = None):
     """Load the base, inject the adapter into actor and critic, then build SAC (targets + optimizers) on top."""
     adapters.check_method(cfg.method)
-    actor, critic, log_alpha, meta = ckpt.load_base(cfg.base)
+    actor, critic, log_alpha, meta = ckpt.load_base(resolve_base(cfg.base))
     container = ActorCritic(actor, critic)
     if obs_dim is not None:
         extra = cfg.adapter.extra_obs_dim if cfg.method == "gated_resadapter" else 0
@@ -101,8 +103,15 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
     def make_envs():
         return make_vector_env(env_cfg.task, env_cfg.num_envs, train_kwargs, env_cfg.vectorization, factory, extra)
 
+    final = [False]  # set when the final policy is saved: the evaluation that follows is the final one
+
     def make_eval_envs():
-        return make_vector_env(env_cfg.task, env_cfg.eval_num_envs, eval_kwargs, "sync", factory, extra)
+        envs = make_vector_env(env_cfg.task, env_cfg.eval_num_envs, eval_kwargs, "sync", factory, extra)
+        if not cfg.run.progress:
+            return envs
+        return EvalProgress(envs, lambda: (cfg.run.final_eval_episodes if final[0] else cfg.run.eval_episodes,
+                                           f"{'final ' if final[0] else ''}evaluation ({cfg.robot}, test cabinets)",
+                                           final[0]))
 
     probe = make_vector_env(env_cfg.task, 1, train_kwargs, "sync", factory, extra)
     obs_dim = int(probe.single_observation_space.shape[0])
@@ -112,11 +121,12 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
     run_dir = Path(cfg.run.runs_dir) / (cfg.run.name or
                                          f"{task_short_name(env_cfg.task)}__{cfg.robot}__{cfg.method}__s{cfg.train.seed}")
     info = {"robot": cfg.robot, "task": env_cfg.task, "adapter_name": name, "base": str(cfg.base),
-            "base_sha256": adapters.base_fingerprint(cfg.base), "obs_dim": obs_dim, "parameters": counts,
+            "base_sha256": adapters.base_fingerprint(resolve_base(cfg.base)), "obs_dim": obs_dim, "parameters": counts,
             "extra_obs": list(extra)}
 
     def save_policy(directory: Path) -> None:
         adapters.save_adapter(directory, container, cfg.method, mcfg, name, info)
+        final[0] = final[0] or Path(directory) == run_dir / "policy"
 
     config = {"command": "finetune", **dataclasses.asdict(cfg), "obs_dim": obs_dim, "parameters": counts,
               "commit": git_commit()}
