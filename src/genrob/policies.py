@@ -90,10 +90,10 @@ def make_policy(name: str, seed: int = 0) -> Policy:
     if name == "random":
         return RandomPolicy(seed)
     path = Path(name)
-    if not path.exists():
-        raise ValueError(f"unknown policy {name!r}: expected 'scripted', 'random' or a checkpoint path")
+    if not path.exists() and not name.startswith("shipped"):
+        raise ValueError(f"unknown policy {name!r}: expected 'scripted', 'random', 'shipped' or a checkpoint path")
     try:
-        from genrob.rl.checkpoint import load_policy
+        from genrob.rl.policy import load_policy
     except ImportError as err:
         raise ValueError(f"cannot load checkpoint {name!r}: the learning module is unavailable ({err})") from err
-    return CallablePolicy(load_policy(path))
+    return CallablePolicy(load_policy(name))
