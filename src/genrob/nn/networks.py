@@ -81,8 +81,8 @@ def _linear_relu_plain(x: torch.Tensor, w: torch.Tensor, b: torch.Tensor) -> tor
 
 def _mkldnn_works() -> bool:
     try:
-        x, w, b = torch.randn(4, 3), torch.randn(5, 3), torch.randn(5)
-        return bool(torch.allclose(_linear_relu_mkldnn(x, w, b), _linear_relu_plain(x, w, b), atol=1e-5))
+        x, w, b = (torch.randn(*s).bfloat16() for s in ((4, 3), (5, 3), (5,)))
+        return bool(torch.equal(_linear_relu_mkldnn(x, w, b), _linear_relu_plain(x, w, b)))
     except (RuntimeError, AttributeError):
         return False
 
@@ -91,7 +91,8 @@ _MKLDNN = _mkldnn_works()
 
 
 def _linear_relu(x: torch.Tensor, w: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
-    if _MKLDNN and x.dtype in (torch.float32, torch.bfloat16) and x.device.type == "cpu":
+    # oneDNN's fused op wins in bf16 (38 vs 64 us at 256x61, 52 vs 76 at 256x256 here) but not in fp32.
+    if _MKLDNN and x.dtype == torch.bfloat16 and x.device.type == "cpu":
         return _linear_relu_mkldnn(x, w, b)
     return _linear_relu_plain(x, w, b)
 

@@ -18,6 +18,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from genrob.nn.networks import Actor, TwinCritic
+from genrob.rl.optim import FastAdam
 
 
 @dataclass
@@ -45,7 +46,7 @@ class SACConfig:
     actor_update_interval: int = 1
     """Update actor and temperature once every this many critic updates (TD3-style delay; 1 = every update)."""
     fused_adam: bool = True
-    """Use PyTorch's fused Adam kernel (one kernel per step for all parameters)."""
+    """Use PyTorch's fused Adam kernel (one kernel per step for all parameters), via ``genrob.rl.optim.FastAdam``."""
 
 
 class SACAgent(nn.Module):
@@ -76,7 +77,9 @@ class SACAgent(nn.Module):
             params = [p for p in params if p.requires_grad]
             if not params:
                 return None
-            return torch.optim.Adam(params, lr=lr, fused=cfg.fused_adam or None, foreach=None if cfg.fused_adam else True)
+            if cfg.fused_adam:
+                return FastAdam(params, lr=lr)
+            return torch.optim.Adam(params, lr=lr, foreach=True)
 
         self.actor_opt = adam(actor.parameters(), cfg.actor_lr)
         self.critic_opt = adam(critic.parameters(), cfg.critic_lr)

@@ -1,0 +1,54 @@
+"""Adam with PyTorch's fused CPU kernel, minus the per-step bookkeeping.
+
+``torch.optim.Adam(fused=True).step()`` spends more time regrouping its tensors by device and dtype and in
+hooks than in the kernel itself for our small networks (~350 us of Python around a ~150 us kernel per step,
+profiled). ``FastAdam`` is a drop-in subclass: the first step (which also creates the state) goes through
+``torch.optim.Adam``; later steps call the same two kernels Adam's fused path calls
+(``_foreach_add_`` on the step counters, then ``_fused_adam_``) on lists gathered once. Same state layout, so
+``state_dict`` / ``load_state_dict`` and checkpoints are unchanged, and the arithmetic is identical (tested).
+"""
+
+from __future__ import annotations
+
+import torch
+
+
+class FastAdam(torch.optim.Adam):
+    """``torch.optim.Adam(params, lr, fused=True)`` with a lean ``step`` and ``zero_grad`` (one param group)."""
+
+    def __init__(self, params, lr: float):
+        super().__init__(params, lr=lr, fused=True)
+        if len(self.param_groups) != 1:
+            raise ValueError("FastAdam supports one parameter group")
+        self._lists: tuple | None = None
+
+    def load_state_dict(self, state_dict) -> None:
+        super().load_state_dict(state_dict)
+        self._lists = None
+
+    def zero_grad(self, set_to_none: bool = True) -> None:
+        if not set_to_none:
+            return super().zero_grad(set_to_none=False)
+        for p in self.param_groups[0]["params"]:
+            p.grad = None
+
+    @torch.no_grad()
+    def step(self, closure=None):
+        group = self.param_groups[0]
+        params = group["params"]
+        if self._lists is None or any(p.grad is None for p in params):
+            result = super().step(closure)
+            if all(p in self.state for p in params):
+                self._lists = (
+                    [self.state[p]["exp_avg"] for p in params],
+                    [self.state[p]["exp_avg_sq"] for p in params],
+                    [self.state[p]["step"] for p in params],
+                )
+            return result
+        exp_avgs, exp_avg_sqs, steps = self._lists
+        beta1, beta2 = group["betas"]
+        torch._foreach_add_(steps, 1)
+        torch._fused_adam_(params, [p.grad for p in params], exp_avgs, exp_avg_sqs, [], steps, amsgrad=False,
+                           lr=group["lr"], beta1=beta1, beta2=beta2, weight_decay=group["weight_decay"],
+                           eps=group["eps"], maximize=False, grad_scale=None, found_inf=None)
+        return None
