@@ -12,6 +12,7 @@ fine-tuning (capped in wall-clock by ``--minutes``), LoRA's evaluation, one rend
 
 from __future__ import annotations
 
+import shlex
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -45,6 +46,9 @@ class DemoArgs:
     """Report folder: report.md, report.html, figures/, media/."""
     media: bool = True
     """Render one test episode per run (video + frames, Fig 8 of the report)."""
+    run_args: str = ""
+    """Extra `genrob finetune` arguments for both runs, as one string after '=' (they win over the grid's), e.g.
+    --run-args='--env.num-envs 4 --adapter.rank 8'."""
     expert: bool = False
     """Run the learning-free demo instead: the scripted expert on the test cabinets (`genrob expert-demo`)."""
 
@@ -73,11 +77,16 @@ def build_grid(args: DemoArgs):
                            eval_episodes=args.eval_episodes, seeds=[args.seed],
                            runs_dir=None if args.runs_dir is None else str(args.runs_dir),
                            media=None if args.media else False)
+    extra_args = shlex.split(args.run_args)
+    if extra_args and not extra_args[0].startswith("--"):
+        raise ValueError(f"--run-args must be finetune options (starting with --), got {args.run_args!r}")
     if args.minutes is not None:
         for method, extra in grid.method_args.items():
             extra[:] = _without_option(extra, "--run.max-hours")
             if args.minutes > 0 and method not in grids.NO_TRAINING:
                 extra += ["--run.max-hours", f"{args.minutes / 60:.6g}"]
+    for method in grid.methods:  # after the grid's own per-method arguments, so they take precedence
+        grid.method_args.setdefault(method, []).extend(extra_args)
     return grid
 
 

@@ -1,0 +1,118 @@
+"""The main job (`genrob demo`) end to end on a tiny budget, `--base shipped` everywhere a base is taken, media."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import pytest
+
+from genrob.assets import resolve_base, shipped_base
+from genrob.experiments import grid as grids
+from genrob.experiments.commands import _call, base_path, train_command
+from genrob.experiments.media import replay_seed
+
+
+def test_shipped_base_resolves_and_bad_names_are_clear(tmp_path):
+    path = shipped_base()
+    assert (path / "model.safetensors").is_file() and (path / "PROVENANCE.md").is_file()
+    assert resolve_base("shipped") == path == resolve_base("shipped:drawer") == base_path("shipped")
+    assert resolve_base(tmp_path) == tmp_path  # anything else is a path
+    with pytest.raises(ValueError, match="ships no base"):
+        resolve_base("shipped:genrob/OpenDoor-v0")
+    with pytest.raises(FileNotFoundError, match="--base shipped"):
+        base_path(str(tmp_path / "missing"))
+
+
+def test_quickstart_grid_fine_tunes_from_the_shipped_base_with_its_gamma():
+    grid = grids.load_grid("quickstart")
+    specs = grid.expand()
+    assert [(s.robot, s.method) for s in specs] == [("hsr", "direct"), ("hsr", "lora")]
+    assert all(s.base == "shipped" and s.media for s in specs)
+    for spec in specs:
+        cmd = train_command(spec)
+        assert cmd[cmd.index("--base") + 1] == "shipped"
+        # The base was pre-trained with gamma 0.95 and its checkpoint does not record it.
+        assert cmd[cmd.index("--sac.gamma") + 1] == "0.95"
+    assert not grids.load_grid("quickstart", media=False).expand()[0].media
+
+
+def test_media_key_must_be_boolean():
+    with pytest.raises(grids.GridError, match="'media' must be true or false"):
+        grids.parse_grid({"robots": ["hsr"], "methods": ["lora"], "media": "yes"}, source="g.toml")
+
+
+def test_finetune_and_evaluate_take_base_shipped(tmp_path, capsys):
+    from genrob.cli import main
+    from genrob.rl.finetune import FinetuneConfig, build_agent
+
+    _, _, _, _, meta = build_agent(FinetuneConfig(robot="hsr", method="direct", base="shipped"))
+    assert meta["task"] == "genrob/OpenDrawer-v0" and meta["obs_dim"] == 53
+    assert main(["evaluate", "--base", "shipped", "--episodes", "1", "--num-envs", "1",
+                 "--out", str(tmp_path / "e.json")]) == 0
+    assert json.loads(capsys.readouterr().out.splitlines()[-1])["episodes"] == 1
+
+
+def test_replay_seed_follows_the_evaluation_split():
+    config = {"train": {"seed": 3}, "env": {"eval_num_envs": 2}}
+    # 5 episodes on 2 copies: copy 0 runs episodes 0-2, copy 1 episodes 3-4; copy 1's first succeeded.
+    ev = {"per_episode": {"success": [False, True, False, True, False]}}
+    assert replay_seed(config, ev) == (10_004, True)
+    assert replay_seed(config, {"per_episode": {"success": [False] * 5}}) == (10_003, False)
+    assert replay_seed(config, None) == (10_003, None)
+
+
+def test_run_output_log_keeps_lines_and_the_last_progress_state(tmp_path):
+    code = "import sys; print('a'); sys.stdout.write('\\r1\\r2\\r3\\n'); print('b')"
+    _call([sys.executable, "-c", code], tmp_path)
+    assert (tmp_path / "runner.log").read_text().splitlines()[1:] == ["a", "3", "b"]
+
+
+def test_demo_end_to_end_tiny(tmp_path, capsys):
+    """The main job's code path on a few hundred steps: runs, media, report with table, curve and video."""
+    from genrob.cli import main
+
+    runs, out = tmp_path / "runs", tmp_path / "report"
+    small = ("--env.num-envs 2 --env.vectorization sync --env.eval-num-envs 2 --train.learning-starts 100 "
+             "--sac.batch-size 64 --run.log-every 100 --run.no-tensorboard")
+    assert main(["demo", "--budget", "300", "--eval-episodes", "2", "--minutes", "0", "--runs-dir", str(runs),
+                 "--out", str(out), f"--run-args={small}"]) == 0
+    printed = capsys.readouterr().out
+    assert "Direct-Transfer" in printed and "LoRA" in printed and str(out / "report.md") in printed
+
+    lora = runs / "OpenDrawer-v0__hsr__lora__s0"
+    config = json.loads((lora / "config.json").read_text())
+    assert config["base"] == "shipped" and config["sac"]["gamma"] == 0.95
+    assert json.loads((lora / "eval.json").read_text())["episodes"] == 2
+    adapter = json.loads((lora / "policy" / "genrob_adapter.json").read_text())
+    from genrob.nn import adapters
+
+    assert adapter["base_sha256"] == adapters.base_fingerprint(shipped_base())
+    for run in (lora, runs / "OpenDrawer-v0__hsr__direct__s0"):
+        info = json.loads((run / "media" / "info.json").read_text())
+        assert info["files"][0] == "rollout.mp4" and info["size"] == [320, 240]
+        assert (run / "media" / "rollout.mp4").stat().st_size > 1000 and (run / "media" / "frame_0.png").is_file()
+
+    md = (out / "report.md").read_text()
+    assert "Table I" in md and "Direct-Transfer" in md and "LoRA" in md and "Fig 8" in md and "Fig 9" in md
+    assert (out / "media" / lora.name / "rollout.mp4").is_file()
+    assert (out / "figures" / "fig9_training_curves.png").is_file()
+    html = (out / "report.html").read_text()
+    assert "<table" in html and "rollout.mp4" in html
+
+    # Again: everything is finished, so nothing reruns and the report is rewritten.
+    assert main(["demo", "--budget", "300", "--eval-episodes", "2", "--minutes", "0", "--runs-dir", str(runs),
+                 "--out", str(out), f"--run-args={small}", "--no-media"]) == 0
+    assert "skipping 2 finished run(s)" in capsys.readouterr().out
+
+
+def test_demo_rejects_bad_options(tmp_path, capsys):
+    from genrob.cli import main
+
+    assert main(["demo", "--robot", "hand", "--runs-dir", str(tmp_path)]) == 2
+    assert "whole-body robot" in capsys.readouterr().err
+    assert main(["demo", "--robot", "r2d2", "--runs-dir", str(tmp_path)]) == 2
+    assert "unknown robot 'r2d2'" in capsys.readouterr().err
+    assert main(["demo", "--budget", "0", "--runs-dir", str(tmp_path)]) == 2
+    assert main(["demo", "--base", str(tmp_path / "nope"), "--runs-dir", str(tmp_path)]) == 2
+    assert "does not exist" in capsys.readouterr().err
