@@ -8,6 +8,7 @@ feasibility-aware success); callers may pass any other factory.
 from __future__ import annotations
 
 import dataclasses
+import sys
 import functools
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -129,7 +130,7 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
         final[0] = final[0] or Path(directory) == run_dir / "policy"
 
     config = {"command": "finetune", **dataclasses.asdict(cfg), "obs_dim": obs_dim, "parameters": counts,
-              "commit": git_commit()}
+              "commit": git_commit(), "argv": sys.argv}
     if cfg.method == "direct":  # Direct-Transfer: nothing to train, evaluate the base as it is
         return run_dir, _evaluate_only(run_dir, agent, make_eval_envs, cfg, config, save_policy)
     trainer = Trainer(agent, make_envs, make_eval_envs, cfg.train, cfg.run, run_dir, save_policy, config)

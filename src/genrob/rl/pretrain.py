@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import sys
 import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -79,6 +80,6 @@ def pretrain(cfg: PretrainConfig) -> tuple[Path, dict | None]:
         ckpt.save_base(directory, agent.actor, agent.critic, agent.log_alpha, meta)
 
     config = {"command": "pretrain", "method": "sac", "robot": "hand", **dataclasses.asdict(cfg),
-              "obs_dim": obs_dim, "act_dim": act_dim, "commit": git_commit()}
+              "obs_dim": obs_dim, "act_dim": act_dim, "commit": git_commit(), "argv": sys.argv}
     trainer = Trainer(agent, make_envs, make_eval_envs, cfg.train, cfg.run, run_dir, save_policy, config)
     return run_dir, trainer.run()

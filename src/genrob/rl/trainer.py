@@ -270,7 +270,7 @@ def _next_multiple(step: int, every: int) -> int:
 
 
 #: Run-control fields that may change between a run and its resume.
-_RESUME_FREE = {"run.stop_after", "run.progress", "run.max_hours", "run.resume_any_config", "commit"}
+_RESUME_FREE = {"run.stop_after", "run.progress", "run.max_hours", "run.resume_any_config", "commit", "argv"}
 
 
 def _config_diff(saved: dict, current: dict, prefix: str = "") -> list[str]:
