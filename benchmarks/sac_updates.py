@@ -94,15 +94,17 @@ class RefSAC:
         return q_loss.item(), pi_loss.item()
 
 
-def time_updates(step, batches, seconds: float) -> float:
+def time_updates(step, batches, seconds: float) -> tuple[float, float]:
+    """(updates per wall-clock second, updates per CPU second of this process). On a shared machine the second
+    is the steadier figure: it does not count time the scheduler gave to other processes."""
     for _ in range(20):  # warm-up: allocator, oneDNN kernels
         step(next(batches))
-    n, t0 = 0, time.perf_counter()
+    n, t0, c0 = 0, time.perf_counter(), time.process_time()
     while time.perf_counter() - t0 < seconds:
         for _ in range(10):
             step(next(batches))
         n += 10
-    return n / (time.perf_counter() - t0)
+    return n / (time.perf_counter() - t0), n / (time.process_time() - c0)
 
 
 def bench_reference(seconds):
@@ -149,11 +151,11 @@ def bench_sb3(seconds):
     model._logger = __import__("stable_baselines3.common.logger", fromlist=["x"]).configure(None, [""])
     chunk = 50
     model.train(gradient_steps=20, batch_size=BATCH)
-    n, t0 = 0, time.perf_counter()
+    n, t0, c0 = 0, time.perf_counter(), time.process_time()
     while time.perf_counter() - t0 < seconds:
         model.train(gradient_steps=chunk, batch_size=BATCH)
         n += chunk
-    return n / (time.perf_counter() - t0)
+    return n / (time.perf_counter() - t0), n / (time.process_time() - c0)
 
 
 def main():
@@ -173,10 +175,11 @@ def main():
         rows.append(("genrob, bf16, actor every update", bench_genrob(args.seconds)))
         rows.append(("genrob, bf16, unfused Adam, actor/2", bench_genrob(args.seconds, fused_adam=False, actor_update_interval=2)))
     rows.append(("genrob SAC (bf16, fused Adam, actor every 2)", bench_genrob(args.seconds, actor_update_interval=2)))
-    ref = rows[0][1]
-    sb3 = rows[1][1]
-    for name, ups in rows:
-        print(f"{name:<48} {ups:8.1f} updates/s  {ups / ref:5.2f}x ref  {ups / sb3:5.2f}x SB3")
+    (ref, ref_cpu), (sb3, sb3_cpu) = rows[0][1], rows[1][1]
+    print(f"{'':<48} {'wall-clock':>31}   {'per CPU-second':>31}")
+    for name, (ups, cpu) in rows:
+        print(f"{name:<48} {ups:7.1f}/s {ups / ref:5.2f}x ref {ups / sb3:5.2f}x SB3   "
+              f"{cpu:7.1f}/s {cpu / ref_cpu:5.2f}x ref {cpu / sb3_cpu:5.2f}x SB3")
 
 
 if __name__ == "__main__":
