@@ -74,10 +74,7 @@ class Trainer:
         logger = MetricsLogger(self.run_dir, rc.tensorboard, resume_step=self.step if resume_from else None)
         obs = self._reseed(envs)
         ep_ret, ep_len = np.zeros(self.num_envs), np.zeros(self.num_envs, dtype=int)
-        window = {"return": [], "length": [], "success": []}
-        loss_sums: dict[str, torch.Tensor] = {}
-        loss_counts: dict[str, int] = {}
-        n_updates_window, t_window, step_window = 0, time.perf_counter(), self.step
+        window = _Window(self.step)
         next_log = _next_multiple(self.step, rc.log_every)
         next_eval = _next_multiple(self.step, rc.eval_every) if rc.eval_every else None
         next_ckpt = _next_multiple(self.step, rc.checkpoint_every) if rc.checkpoint_every else None
@@ -103,10 +100,7 @@ class Trainer:
                 n = int(self.update_credit)
                 self.update_credit -= n
                 for _ in range(n):
-                    for key, value in agent.update(self.buffer.sample(agent.cfg.batch_size)).items():
-                        loss_sums[key] = loss_sums.get(key, 0.0) + value
-                        loss_counts[key] = loss_counts.get(key, 0) + 1
-                n_updates_window += n
+                    window.add_losses(agent.update(self.buffer.sample(agent.cfg.batch_size)))
             # 3. store
             next_obs, rew, term, trunc, info = envs.step_wait() if overlap else envs.step(act)
             done = term | trunc
@@ -115,11 +109,8 @@ class Trainer:
             ep_len += 1
             for i in np.flatnonzero(done):
                 real_next[i] = info["final_obs"][i]
-                window["return"].append(float(ep_ret[i]))
-                window["length"].append(int(ep_len[i]))
                 final = info.get("final_info", {})
-                if "success" in final:
-                    window["success"].append(bool(final["success"][i]))
+                window.add_episode(ep_ret[i], ep_len[i], bool(final["success"][i]) if "success" in final else None)
                 ep_ret[i], ep_len[i] = 0.0, 0
                 self.episodes += 1
             self.buffer.add(obs, act, rew, real_next, term)
@@ -130,29 +121,16 @@ class Trainer:
 
             # 4. log / evaluate / checkpoint
             if self.step >= next_log:
-                elapsed = time.perf_counter() - t_window
-                row = {
-                    "charts/SPS": (self.step - step_window) / elapsed if elapsed > 0 else float("nan"),
-                    "charts/updates_per_s": n_updates_window / elapsed if elapsed > 0 else float("nan"),
-                    "charts/episodes": self.episodes,
-                    "charts/updates": agent.n_updates,
-                    "charts/elapsed_s": round(self._elapsed(), 1),
-                }
-                if window["return"]:
-                    row["charts/episodic_return"] = float(np.mean(window["return"]))
-                    row["charts/episodic_length"] = float(np.mean(window["length"]))
-                if window["success"]:
-                    row["charts/success_rate"] = float(np.mean(window["success"]))
-                row.update({k: float(v / loss_counts[k]) for k, v in loss_sums.items()})
+                row = window.summary(self.step)
+                row.update({"charts/episodes": self.episodes, "charts/updates": agent.n_updates,
+                            "charts/elapsed_s": round(self._elapsed(), 1)})
                 logger.log(self.step, row)
                 if bar is not None:
                     shown.update({k: row[k] for k in ("charts/success_rate", "charts/episodic_return") if k in row})
                     bar.set_postfix(success=f"{shown.get('charts/success_rate', float('nan')):.2f}",
                                     ret=f"{shown.get('charts/episodic_return', float('nan')):.1f}",
                                     ups=f"{row['charts/updates_per_s']:.0f}")
-                window = {"return": [], "length": [], "success": []}
-                loss_sums, loss_counts = {}, {}
-                n_updates_window, t_window, step_window = 0, time.perf_counter(), self.step
+                window = _Window(self.step)
                 next_log = _next_multiple(self.step, rc.log_every)
             if next_eval is not None and self.step >= next_eval and self.step < tc.total_steps:
                 result = self._evaluate(rc.eval_episodes)
@@ -252,6 +230,41 @@ class Trainer:
         np.random.set_state(_np_state_back(rng["numpy_global"]))
         self.np_rng.bit_generator.state = json.loads(rng["numpy"])
         random.setstate(rng["python"])
+
+
+class _Window:
+    """What happened since the last log row: finished episodes, losses (kept as tensors: no sync per update)."""
+
+    def __init__(self, step: int):
+        self.step0, self.t0 = step, time.perf_counter()
+        self.returns, self.lengths, self.successes = [], [], []
+        self.loss_sums: dict[str, torch.Tensor] = {}
+        self.loss_counts: dict[str, int] = {}
+        self.updates = 0
+
+    def add_losses(self, metrics: dict[str, torch.Tensor]) -> None:
+        self.updates += 1
+        for key, value in metrics.items():
+            self.loss_sums[key] = self.loss_sums.get(key, 0.0) + value
+            self.loss_counts[key] = self.loss_counts.get(key, 0) + 1
+
+    def add_episode(self, ret: float, length: int, success: bool | None) -> None:
+        self.returns.append(float(ret))
+        self.lengths.append(int(length))
+        if success is not None:
+            self.successes.append(success)
+
+    def summary(self, step: int) -> dict[str, float]:
+        elapsed = time.perf_counter() - self.t0
+        row = {"charts/SPS": (step - self.step0) / elapsed if elapsed > 0 else float("nan"),
+               "charts/updates_per_s": self.updates / elapsed if elapsed > 0 else float("nan")}
+        if self.returns:
+            row["charts/episodic_return"] = float(np.mean(self.returns))
+            row["charts/episodic_length"] = float(np.mean(self.lengths))
+        if self.successes:
+            row["charts/success_rate"] = float(np.mean(self.successes))
+        row.update({k: float(v / self.loss_counts[k]) for k, v in self.loss_sums.items()})
+        return row
 
 
 def _json_safe(obj):
