@@ -26,6 +26,9 @@ def test_tiny_env_is_solved_in_a_few_hundred_steps(tmp_path):
     assert any("losses/qf_loss" in r for r in rows) and any("charts/episodic_return" in r for r in rows)
     assert (run_dir / "done").exists() and (run_dir / "eval.json").exists()
     assert json.loads((run_dir / "eval.json").read_text())["episodes"] == 8
+    prov = json.loads((run_dir / "policy" / "provenance.json").read_text())
+    assert prov["seed"] == 0 and prov["final_eval"]["success_rate"] == result["success_rate"]
+    assert prov["eval_curve"][-1]["step"] == 600 and prov["train_curve"]
 
 
 def test_same_seed_same_result(tmp_path):

@@ -87,8 +87,8 @@ class EvalProgress(gym.vector.VectorWrapper):
                 if self._counts[i] < self._quota[i]:
                     self._counts[i] += 1
                     self._success += bool(_final_success(info, i))
+                    self._bar.set_postfix_str(f"success={self._success}/{self._bar.n + 1}", refresh=False)
                     self._bar.update(1)
-                    self._bar.set_postfix(success=f"{self._success}/{self._bar.n}")
             if self._bar.n >= self._bar.total:
                 self._close_bar()
         return obs, rew, term, trunc, info

@@ -157,6 +157,9 @@ class Trainer:
         logger.close()
         ckpt.atomic_write_json(self.run_dir / "eval.json", _json_safe(
             {**result, "steps": self.step, "wall_clock_s": round(self._elapsed(), 1), "stopped_by_time": out_of_time}))
+        from genrob.rl.provenance import write_provenance
+
+        write_provenance(self.run_dir)
         ckpt.atomic_write_bytes(self.run_dir / "done", b"")
         if self.eval_envs is not None:
             self.eval_envs.close()
