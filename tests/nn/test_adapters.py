@@ -169,11 +169,17 @@ def test_unknown_method_is_refused():
         adapters.inject(_base(), "qlora9000", CFG)
 
 
-@pytest.mark.parametrize("method", ["lora", "resadapter"])
+@pytest.mark.parametrize("method", ["lora", "resadapter", "gated_resadapter"])
 def test_targets_mirror_the_adapted_critic(method):
     model = _base()
     adapters.inject(model, method, CFG, "r")
     agent = SACAgent(model.actor, model.critic, SACConfig())
+    obs, act = _inputs(method)
+    assert torch.allclose(agent.critic_target(obs, act), agent.critic(obs, act))
+    if method == "gated_resadapter":  # the deep-copied target has its own context, fed by its own hook
+        assert agent.critic_target._gate_ctx is not agent.critic._gate_ctx
+        layer = next(m for m in agent.critic_target.modules() if hasattr(m, "ctx"))
+        assert layer.ctx is agent.critic_target._gate_ctx and layer.ctx.extra is not None
     online = dict(agent.critic.named_parameters())
     target = dict(agent.critic_target.named_parameters())
     assert online.keys() == target.keys()
