@@ -99,4 +99,9 @@ def test_replay_buffer_wraps_and_round_trips():
     other.load_state_dict(state)
     assert torch.equal(other.sample(4)["rew"], buf.sample(4)["rew"])
     with pytest.raises(ValueError, match="capacity"):
-        ReplayBuffer(6, 2, 1).load_state_dict(state)
+        ReplayBuffer(4, 2, 1).load_state_dict(state)  # 5 stored transitions do not fit
+    with pytest.raises(ValueError, match="obs"):
+        ReplayBuffer(5, 3, 1).load_state_dict(state)
+    bigger = ReplayBuffer(8, 2, 1)
+    bigger.load_state_dict(state)
+    assert len(bigger) == 5 and bigger.pos == 5

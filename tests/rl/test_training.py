@@ -84,3 +84,14 @@ def test_wall_clock_budget_ends_the_run_cleanly(tmp_path):
     assert result is not None and (run_dir / "done").exists()
     info = json.loads((run_dir / "eval.json").read_text())
     assert info["stopped_by_time"] and info["steps"] < 10_000
+
+
+def test_stopping_a_killed_run_early_still_finishes_it(tmp_path):
+    """Kill a long run, then finish it at its last checkpoint: final evaluation, policy, done."""
+    cfg = tiny_config(tmp_path, total_steps=1000, checkpoint_every=100)
+    pretrain(dataclasses.replace(cfg, run=dataclasses.replace(cfg.run, stop_after=250)))
+    short = dataclasses.replace(cfg, train=dataclasses.replace(cfg.train, total_steps=200),
+                                run=dataclasses.replace(cfg.run, resume_any_config=True))
+    run_dir, result = pretrain(short)
+    assert result is not None and (run_dir / "done").exists()
+    assert json.loads((run_dir / "eval.json").read_text())["steps"] == 200

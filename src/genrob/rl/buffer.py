@@ -49,13 +49,15 @@ class ReplayBuffer:
         return state
 
     def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
+        """Restore a buffer. A different capacity is accepted when the stored transitions fit (a resume with a
+        changed configuration); the ring then continues after them."""
         capacity, obs_dim, act_dim, pos, size = (int(v) for v in state["meta"])
-        if (capacity, obs_dim, act_dim) != (self.capacity, self.obs_dim, self.act_dim):
+        if (obs_dim, act_dim) != (self.obs_dim, self.act_dim) or size > self.capacity:
             raise ValueError(
-                f"replay buffer checkpoint has capacity/obs/act {capacity}/{obs_dim}/{act_dim}, "
-                f"this run expects {self.capacity}/{self.obs_dim}/{self.act_dim}"
+                f"replay buffer checkpoint has capacity/obs/act/size {capacity}/{obs_dim}/{act_dim}/{size}, "
+                f"this run expects capacity {self.capacity}, obs {self.obs_dim}, act {self.act_dim}"
             )
         for key in FIELDS:
             self.data[key][:size] = state[key]
-        self.pos, self.size = pos, size
+        self.pos, self.size = (pos, size) if capacity == self.capacity else (size % self.capacity, size)
         self.generator.set_state(state["generator"])

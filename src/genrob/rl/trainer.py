@@ -65,7 +65,7 @@ class Trainer:
         obs_dim = int(np.prod(envs.single_observation_space.shape))
         act_dim = int(np.prod(envs.single_action_space.shape))
         low, high = envs.single_action_space.low, envs.single_action_space.high
-        self.buffer = ReplayBuffer(min(tc.buffer_size, max(tc.total_steps, 1)), obs_dim, act_dim, seed=tc.seed)
+        self.buffer = ReplayBuffer(tc.buffer_size, obs_dim, act_dim, seed=tc.seed)  # zero pages: lazily resident
         self.step, self.update_credit, self.episodes, self.elapsed = 0, 0.0, 0, 0.0
 
         resume_from = self._prepare_run_dir()
