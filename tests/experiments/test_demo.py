@@ -10,7 +10,7 @@ import pytest
 from genrob.assets import resolve_base, shipped_base
 from genrob.experiments import grid as grids
 from genrob.experiments.commands import _call, base_path, train_command
-from genrob.experiments.media import replay_seed
+from genrob.experiments.media import replay_plan
 
 
 def test_shipped_base_resolves_and_bad_names_are_clear(tmp_path):
@@ -53,13 +53,17 @@ def test_finetune_and_evaluate_take_base_shipped(tmp_path, capsys):
     assert json.loads(capsys.readouterr().out.splitlines()[-1])["episodes"] == 1
 
 
-def test_replay_seed_follows_the_evaluation_split():
+def test_replay_plan_follows_the_evaluation_split():
     config = {"train": {"seed": 3}, "env": {"eval_num_envs": 2}}
-    # 5 episodes on 2 copies: copy 0 runs episodes 0-2, copy 1 episodes 3-4; copy 1's first succeeded.
-    ev = {"per_episode": {"success": [False, True, False, True, False]}}
-    assert replay_seed(config, ev) == (10_004, True)
-    assert replay_seed(config, {"per_episode": {"success": [False] * 5}}) == (10_003, False)
-    assert replay_seed(config, None) == (10_003, None)
+    # 5 episodes on 2 copies: copy 0 runs episodes 0-2, copy 1 episodes 3-4.
+    ev = {"per_episode": {"success": [False, False, True, False, True], "length": [9, 8, 7, 6, 5]}}
+    # Copy 1's second episode (one to skip) beats copy 0's third (two to skip).
+    assert replay_plan(config, ev) == {"seed": 10_004, "skip": 1, "success": True, "length": 5}
+    ev["per_episode"]["success"][3] = True
+    assert replay_plan(config, ev) == {"seed": 10_004, "skip": 0, "success": True, "length": 6}
+    none = {"per_episode": {"success": [False] * 5, "length": [1] * 5}}
+    assert replay_plan(config, none) == {"seed": 10_003, "skip": 0, "success": False, "length": 1}
+    assert replay_plan(config, None)["seed"] == 10_003
 
 
 def test_run_output_log_keeps_lines_and_the_last_progress_state(tmp_path):

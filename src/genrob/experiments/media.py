@@ -5,10 +5,9 @@ run's policy (its adapter on its base, or the base alone for Direct-Transfer) op
 at 320x240 costs about as much as one evaluation episode plus rendering, so it runs after every fine-tuning run by
 default and can be switched off (grid key ``media = false``, ``genrob experiment --no-media``).
 
-Which episode: the final evaluation resets env copy ``i`` with seed ``seed0 + i`` (``genrob.rl.evaluate``), so the
-first episode of each copy can be replayed alone with the same seed and deterministic action. We replay the first
-of those whose evaluation succeeded (a picture of the skill working), else copy 0's. ``media/info.json`` records
-the seed, cabinet and outcome; it is written last and marks the media as complete.
+Which episode: one the final evaluation counted, replayed alone with the same seeds and the deterministic action
+(see ``replay_plan``): a successful one if there was any, else the first. ``media/info.json`` records the seed,
+cabinet, outcome and whether it matched the evaluation's record; it is written last and marks the media complete.
 
 Run as ``python -m genrob.experiments.media --run RUN_DIR`` (the experiment run function does so, in a subprocess).
 """
@@ -31,28 +30,32 @@ def media_complete(run_dir: Path) -> bool:
     return (Path(run_dir) / layout.MEDIA / INFO).is_file()
 
 
-def replay_seed(config: dict, evaluation: dict | None) -> tuple[int, bool | None]:
-    """(seed, success the evaluation recorded for it or None) of the episode worth replaying.
+def replay_plan(config: dict, evaluation: dict | None) -> dict:
+    """Which evaluated episode to replay: ``{"seed", "skip", "success", "length"}``.
 
-    Mirrors ``evaluate_policy``'s split of episodes over env copies: copy ``i`` runs ``quota[i]`` episodes, listed
-    after those of the copies before it, and its first one starts from ``seed0 + i``.
+    ``evaluate_policy`` splits the episodes over its env copies: copy ``i`` runs ``quota[i]`` of them, listed after
+    those of the copies before it; it starts from seed ``seed0 + i`` and later episodes continue that env's random
+    stream. So the ``k``-th episode of copy ``i`` replays alone as: reset with ``seed0 + i``, run ``skip = k``
+    episodes unrendered (each next reset unseeded), then render one. We take the successful episode that needs the
+    fewest skipped episodes (a picture of the skill working), else copy 0's first episode.
     """
+    from genrob.rl.evaluate import episode_quota
+
     seed0 = int(config.get("train", {}).get("seed", 0)) + 10_000
     n = int(config.get("env", {}).get("eval_num_envs", 1)) or 1
-    per = (evaluation or {}).get("per_episode", {}).get("success") or []
-    episodes = len(per)
-    if not episodes:
-        return seed0, None
-    quota = [episodes // n + (1 if i < episodes % n else 0) for i in range(n)]
-    first, index = [], 0
-    for q in quota:
-        if q:
-            first.append(index)
-        index += q
-    for i, idx in enumerate(first):
-        if per[idx]:
-            return seed0 + i, True
-    return seed0, bool(per[0]) if per[0] is not None else None
+    per = (evaluation or {}).get("per_episode", {})
+    success, length = per.get("success") or [], per.get("length") or []
+    if not success:
+        return {"seed": seed0, "skip": 0, "success": None, "length": None}
+    start, best = 0, None
+    for i, q in enumerate(episode_quota(len(success), n)):
+        for k in range(q):
+            if success[start + k] and (best is None or k < best[2]):
+                best = (start + k, i, k)
+        start += q
+    index, copy, skip = best if best is not None else (0, 0, 0)
+    return {"seed": seed0 + copy, "skip": skip, "success": success[index],
+            "length": length[index] if index < len(length) else None}
 
 
 def write_media(run_dir: Path | str, width: int = WIDTH, height: int = HEIGHT, frames: int = 3,
@@ -73,8 +76,9 @@ def write_media(run_dir: Path | str, width: int = WIDTH, height: int = HEIGHT, f
     if config is None:
         raise FileNotFoundError(f"{run_dir} has no {layout.CONFIG}: not a run folder")
     actor, extra = load_run_actor(run_dir)
-    chosen, expected = replay_seed(config, layout.read_json(run_dir / layout.EVAL))
-    seed = chosen if seed is None else seed
+    plan = replay_plan(config, layout.read_json(run_dir / layout.EVAL))
+    if seed is not None:
+        plan = {"seed": seed, "skip": 0, "success": None, "length": None}
     env = _render_env(config, extra, width, height)
     torch.set_num_threads(1)
 
@@ -84,7 +88,9 @@ def write_media(run_dir: Path | str, width: int = WIDTH, height: int = HEIGHT, f
 
     actor.eval()
     try:
-        ep = run_episode(env, CallablePolicy(act), seed=seed, render=True)
+        policy = CallablePolicy(act)
+        for k in range(plan["skip"] + 1):  # the episodes before the chosen one, unrendered, then that one
+            ep = run_episode(env, policy, seed=plan["seed"] if k == 0 else None, render=k == plan["skip"])
         fps = int(env.metadata.get("render_fps", 20))
     finally:
         env.close()
@@ -99,9 +105,12 @@ def write_media(run_dir: Path | str, width: int = WIDTH, height: int = HEIGHT, f
         path = out / f"frame_{k}.png"
         imageio.imwrite(path, ep.frames[i])
         written.append(path)
+    # Success is what must agree; lengths after an autoreset may differ by a step in the evaluation's count.
+    matches = None if plan["success"] is None else bool(ep.success) == bool(plan["success"])
     layout.write_json(out / INFO, {
-        "seed": seed, "cabinet_id": ep.cabinet_id, "success": bool(ep.success), "length": ep.length,
-        "reward": round(float(ep.reward), 2), "evaluation_success": expected, "robot": config.get("robot"),
+        "seed": plan["seed"], "episode_after_seed": plan["skip"], "cabinet_id": ep.cabinet_id,
+        "success": bool(ep.success), "length": ep.length, "reward": round(float(ep.reward), 2),
+        "matches_evaluation": matches, "evaluation_length": plan["length"], "robot": config.get("robot"),
         "method": config.get("method"), "size": [width, height], "files": [p.name for p in written],
     })
     return written
@@ -143,8 +152,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     files = write_media(args.run, args.width, args.height, args.frames, args.seed)
     info = json.loads((args.run / layout.MEDIA / INFO).read_text())
-    print(f"media: {len(files)} files in {args.run / layout.MEDIA} ({info['cabinet_id']}, seed {info['seed']}, "
-          f"success={info['success']}, {info['length']} steps)")
+    print(f"media: {len(files)} files in {args.run / layout.MEDIA} ({info['cabinet_id']}, seed {info['seed']} + "
+          f"{info['episode_after_seed']} episodes, success={info['success']}, {info['length']} steps)")
     return 0
 
 
