@@ -49,7 +49,10 @@ def run_ray(specs: list[RunSpec], run_fn: str | Callable = "cli", address: str |
     if not ray.is_initialized():
         ray.init(address=address, log_to_driver=False)
     # Run folders are paths on the shared filesystem: make them absolute so a worker's working directory is moot.
-    todo = [RunSpec.from_dict({**s.to_dict(), "runs_dir": str(Path(s.runs_dir).resolve())}) for s in todo]
+    # The same for a base given as a path (``shipped`` is resolved by each worker's own genrob install).
+    todo = [RunSpec.from_dict({**s.to_dict(), "runs_dir": str(Path(s.runs_dir).resolve()),
+                               "base": s.base if not s.base or s.base.startswith("shipped")
+                               else str(Path(s.base).resolve())}) for s in todo]
     task = ray.remote(num_cpus=cores_per_run, max_retries=0)(_remote_execute)
     log(f"running {len(todo)} run(s) on Ray ({int(ray.cluster_resources().get('CPU', 0))} CPUs) with {ref}")
     progress = Progress(len(todo), log)
