@@ -120,3 +120,22 @@ def test_demo_rejects_bad_options(tmp_path, capsys):
     assert main(["demo", "--budget", "0", "--runs-dir", str(tmp_path)]) == 2
     assert main(["demo", "--base", str(tmp_path / "nope"), "--runs-dir", str(tmp_path)]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_eval_progress_bar_counts_the_episodes_the_evaluation_counts(capsys):
+    import gymnasium as gym
+    import torch
+
+    from genrob.rl.evaluate import EvalProgress, evaluate_policy
+
+    class Zero(torch.nn.Module):
+        def act(self, obs, deterministic=False):
+            return torch.zeros(obs.shape[0], 1)
+
+    envs = EvalProgress(gym.make_vec("Pendulum-v1", num_envs=2, vectorization_mode="sync",
+                                     vector_kwargs={"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}),
+                        lambda: (3, "evaluation", True))
+    result = evaluate_policy(Zero(), envs, 3, seed=0)
+    assert result["episodes"] == 3 and envs._bar is None  # closed itself when the evaluation's count was reached
+    envs.close()
+    assert "3/3" in capsys.readouterr().err
