@@ -29,11 +29,13 @@ def test_quickstart_grid_fine_tunes_from_the_shipped_base_with_its_gamma():
     specs = grid.expand()
     assert [(s.robot, s.method) for s in specs] == [("hsr", "direct"), ("hsr", "lora")]
     assert all(s.base == "shipped" and s.media for s in specs)
+    recorded = json.loads((shipped_base() / "config.json").read_text()).get("sac_gamma")
     for spec in specs:
         cmd = train_command(spec)
         assert cmd[cmd.index("--base") + 1] == "shipped"
-        # The base was pre-trained with gamma 0.95 and its checkpoint does not record it.
-        assert cmd[cmd.index("--sac.gamma") + 1] == "0.95"
+        # The base was pre-trained with gamma 0.95: the run must get it, from the grid or from the base's config.
+        gamma = float(cmd[cmd.index("--sac.gamma") + 1]) if "--sac.gamma" in cmd else recorded
+        assert gamma == 0.95
     assert not grids.load_grid("quickstart", media=False).expand()[0].media
 
 
