@@ -101,3 +101,16 @@ def test_gated_resadapter_finetunes_with_a_task_supplied_distance(base, tmp_path
     assert result["episodes"] == 4
     info = json.loads((run_dir / "policy" / "genrob_adapter.json").read_text())
     assert info["obs_dim"] == 3 and info["method"] == "gated_resadapter"
+
+
+def test_finetune_takes_the_base_discount_unless_given():
+    import tyro
+
+    from genrob.rl.finetune import FinetuneConfig, with_base_gamma
+
+    cfg = tyro.cli(FinetuneConfig, args=["--robot", "hsr", "--method", "lora", "--base", "shipped"])
+    assert cfg.sac.gamma is None and with_base_gamma(cfg).sac.gamma == 0.95  # the shipped base's sac_gamma
+    assert with_base_gamma(cfg, {"obs_dim": 53}).sac.gamma == 0.99  # a base that records none
+    given = tyro.cli(FinetuneConfig, args=["--robot", "hsr", "--method", "lora", "--base", "shipped",
+                                           "--sac.gamma", "0.9"])
+    assert with_base_gamma(given).sac.gamma == 0.9

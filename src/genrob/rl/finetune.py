@@ -23,7 +23,7 @@ from genrob.rl.config import EnvConfig, RunConfig, TrainConfig
 from genrob.rl.envs import EnvFactory, make_vector_env, task_short_name
 from genrob.rl.evaluate import EvalProgress, evaluate_policy
 from genrob.rl.pretrain import git_commit
-from genrob.rl.sac import SACAgent, SACConfig
+from genrob.rl.sac import DEFAULT_GAMMA, SACAgent, SACConfig
 from genrob.rl.trainer import Trainer, _json_safe
 
 
@@ -76,10 +76,21 @@ def extra_obs_keys(cfg: FinetuneConfig) -> tuple[str, ...]:
     return ("handle_distance",) if cfg.method == "gated_resadapter" else ()
 
 
+def with_base_gamma(cfg: FinetuneConfig, meta: dict | None = None) -> FinetuneConfig:
+    """Fill an unset discount with the base's own (its critic's values only fit that discount)."""
+    if cfg.sac.gamma is not None:
+        return cfg
+    if meta is None:
+        meta = ckpt.read_json(resolve_base(cfg.base) / "config.json")
+    gamma = float(meta.get("sac_gamma", DEFAULT_GAMMA))
+    return dataclasses.replace(cfg, sac=dataclasses.replace(cfg.sac, gamma=gamma))
+
+
 def build_agent(cfg: FinetuneConfig, obs_dim: int | None = None):
     """Load the base, inject the adapter into actor and critic, then build SAC (targets + optimizers) on top."""
     adapters.check_method(cfg.method)
     actor, critic, log_alpha, meta = ckpt.load_base(resolve_base(cfg.base))
+    cfg = with_base_gamma(cfg, meta)
     container = ActorCritic(actor, critic)
     if obs_dim is not None:
         extra = cfg.adapter.extra_obs_dim if cfg.method == "gated_resadapter" else 0
@@ -95,6 +106,8 @@ def build_agent(cfg: FinetuneConfig, obs_dim: int | None = None):
 
 def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default_factory: bool = True):
     """Run (or resume) a fine-tuning run; returns (run folder, final evaluation or None if stopped early)."""
+    adapters.check_method(cfg.method)  # the cheapest mistake is reported first
+    cfg = with_base_gamma(cfg)
     env_cfg = cfg.env
     if factory is None and use_default_factory:
         factory = default_factory(env_cfg.task, cfg.robot, cfg.follower_kwargs)

@@ -14,7 +14,7 @@ from genrob.nn.networks import Actor, NetConfig, TwinCritic
 from genrob.rl import checkpoint as ckpt
 from genrob.rl.config import EnvConfig, RunConfig, TrainConfig
 from genrob.rl.envs import make_vector_env, task_short_name
-from genrob.rl.sac import SACAgent, SACConfig
+from genrob.rl.sac import DEFAULT_GAMMA, SACAgent, SACConfig
 from genrob.rl.trainer import Trainer
 
 
@@ -38,8 +38,9 @@ def git_commit() -> str:
         return "unknown"
 
 
-def base_meta(actor: Actor, net: NetConfig, task: str) -> dict:
+def base_meta(actor: Actor, net: NetConfig, task: str, gamma: float) -> dict:
     return {
+        "sac_gamma": gamma,
         "obs_dim": actor.obs_dim,
         "act_dim": actor.act_dim,
         "net": dataclasses.asdict(net),
@@ -51,6 +52,8 @@ def base_meta(actor: Actor, net: NetConfig, task: str) -> dict:
 
 def pretrain(cfg: PretrainConfig) -> tuple[Path, dict | None]:
     """Run (or resume) a pre-training run; returns (run folder, final evaluation or None if stopped early)."""
+    if cfg.sac.gamma is None:
+        cfg = dataclasses.replace(cfg, sac=dataclasses.replace(cfg.sac, gamma=DEFAULT_GAMMA))
     env_cfg = cfg.env
     train_kwargs, eval_kwargs = env_cfg.train_kwargs(), env_cfg.eval_kwargs()
 
@@ -74,7 +77,7 @@ def pretrain(cfg: PretrainConfig) -> tuple[Path, dict | None]:
 
     name = cfg.run.name or f"{task_short_name(env_cfg.task)}__hand__sac__s{cfg.train.seed}"
     run_dir = Path(cfg.run.runs_dir) / name
-    meta = base_meta(actor, cfg.net, env_cfg.task)
+    meta = base_meta(actor, cfg.net, env_cfg.task, cfg.sac.gamma)
 
     def save_policy(directory: Path) -> None:
         ckpt.save_base(directory, agent.actor, agent.critic, agent.log_alpha, meta)

@@ -11,6 +11,7 @@ optimizers (see ``genrob.rl.agent.build_agent``); the optimizers see only parame
 from __future__ import annotations
 
 import copy
+import dataclasses
 from dataclasses import dataclass
 
 import torch
@@ -21,12 +22,17 @@ from genrob.nn.networks import Actor, TwinCritic
 from genrob.rl.optim import FastAdam
 
 
+#: Discount when none is given (pre-training) and a base records none (fine-tuning).
+DEFAULT_GAMMA = 0.99
+
+
 @dataclass
 class SACConfig:
     """Learning hyper-parameters of SAC."""
 
-    gamma: float = 0.99
-    """Discount factor."""
+    gamma: float | None = None
+    """Discount factor. None: 0.99 for pre-training; for fine-tuning, the base's own discount (recorded in its
+    config.json as ``sac_gamma``), since the base critic's values only fit the discount it was trained with."""
     tau: float = 0.005
     """Polyak factor of the target critic (fraction of the online weights mixed in per update)."""
     batch_size: int = 256
@@ -54,6 +60,8 @@ class SACAgent(nn.Module):
 
     def __init__(self, actor: Actor, critic: TwinCritic, cfg: SACConfig, log_alpha: float | None = None):
         super().__init__()
+        if cfg.gamma is None:  # pretrain/finetune resolve it first; a bare agent gets the usual default
+            cfg = dataclasses.replace(cfg, gamma=DEFAULT_GAMMA)
         self.cfg = cfg
         self.actor, self.critic = actor, critic
         # The target mirrors the critic *including* any injected adapters: it is copied after injection.
