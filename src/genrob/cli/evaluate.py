@@ -38,6 +38,11 @@ class EvaluateArgs:
 
 def main(argv: list[str], prog: str = "genrob evaluate") -> int:
     args = tyro.cli(EvaluateArgs, args=argv, prog=prog)
+    import torch
+
+    # Evaluation runs the actor on a handful of observations at a time: one intra-op thread is fastest, and a
+    # second one spinning against other jobs on a 2-core machine made evaluation several times slower.
+    torch.set_num_threads(1)
     from genrob.assets import resolve_base
     from genrob.nn import adapters
     from genrob.nn.adapters import ActorCritic

@@ -61,6 +61,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=None, help="evaluation seed (default: the run's seed + 10000)")
     parser.add_argument("--out", type=Path, required=True, help="JSON file to write")
     args = parser.parse_args(argv)
+    import torch
+
+    torch.set_num_threads(1)  # small-batch inference: one thread is fastest (see genrob.cli.evaluate)
     from genrob.experiments.runs import read_json, write_json
 
     config = read_json(args.run / "config.json") or {}
