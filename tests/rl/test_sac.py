@@ -105,3 +105,16 @@ def test_replay_buffer_wraps_and_round_trips():
     bigger = ReplayBuffer(8, 2, 1)
     bigger.load_state_dict(state)
     assert len(bigger) == 5 and bigger.pos == 5
+
+
+def test_actor_delay_keeps_the_actor_still_while_the_critic_learns():
+    torch.manual_seed(0)
+    agent = _agent(actor_delay=3)
+    before = [p.detach().clone() for p in agent.actor.parameters()]
+    critic_before = [p.detach().clone() for p in agent.critic.parameters()]
+    for _ in range(3):
+        agent.update(_batch())
+    assert all(torch.equal(a, b) for a, b in zip(before, agent.actor.parameters()))
+    assert not all(torch.equal(a, b) for a, b in zip(critic_before, agent.critic.parameters()))
+    agent.update(_batch())
+    assert not all(torch.equal(a, b) for a, b in zip(before, agent.actor.parameters()))

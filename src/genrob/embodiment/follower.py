@@ -38,7 +38,13 @@ class FollowerConfig:
     w_ms: float = 1.0
     """weight of the hand task's reward R_ms (eq. 9)"""
     w_ik: float = 1.0
-    """weight of the feasibility reward R_ik = +-1 (eq. 9)"""
+    """weight of the feasibility reward R_ik (eq. 9)"""
+    r_feasible: float = 1.0
+    """R_ik of a feasible step (the paper's eq. 8: +1)"""
+    r_infeasible: float = -1.0
+    """R_ik of an infeasible step (the paper's eq. 8: -1). (0, -2) keeps the paper's spread between the two but
+    adds nothing to feasible steps, so a base critic's values stay right for feasible behaviour and finishing
+    the task early is never worth less than hovering feasibly (with +1, w_ms R_ms + w_ik can turn positive)"""
     max_dev: float | str = "velocity"
     """per-joint deviation box per step: a number (the paper's k_maxdev, same for every joint) or 'velocity'
     (each joint's velocity limit x the control period; joints without a limit get 0.1)"""
@@ -147,8 +153,11 @@ class FollowerCore:
             move = res.success if hold else np.ones(len(rows), dtype=bool)
             self.q[rows[move]] = res.q[move]
             self.infeasible[rows] += ~res.success
-        return {"ik_feasible": res.success, "r_ik": np.where(res.success, 1.0, -1.0), "ik_pos_err": res.pos_err,
+        return {"ik_feasible": res.success, "r_ik": self.r_ik(res.success), "ik_pos_err": res.pos_err,
                 "ik_rot_err": res.rot_err, "ik_iterations": res.iterations}
+
+    def r_ik(self, feasible) -> np.ndarray:
+        return np.where(feasible, self.cfg.r_feasible, self.cfg.r_infeasible)
 
     def trajectory_feasible(self, rows) -> np.ndarray:
         return self.infeasible[rows] <= self.cfg.max_infeasible_steps
@@ -182,7 +191,7 @@ class RobotFollower(gym.Wrapper):
         info = dict(info)
         traj = bool(self.core.trajectory_feasible([0])[0])
         task_success = bool(info.get("success", False))
-        info.update(ik_feasible=reached, r_ik=1.0 if reached else -1.0, robot_q=self.robot_q,
+        info.update(ik_feasible=reached, r_ik=float(self.core.r_ik(reached)), robot_q=self.robot_q,
                     infeasible_steps=int(self.core.infeasible[0]), trajectory_feasible=traj,
                     task_success=task_success, success=task_success and traj)
         return obs, info
@@ -243,7 +252,7 @@ class VecRobotFollower(gym.vector.VectorWrapper):
         self._ended[:] = False
         task_success = np.asarray(infos.get("success", np.zeros(self.num_envs, bool)), dtype=bool)
         traj = self.core.trajectory_feasible(np.arange(self.num_envs))
-        infos.update(ik_feasible=reached, r_ik=np.where(reached, 1.0, -1.0), robot_q=self.core.q.copy(),
+        infos.update(ik_feasible=reached, r_ik=self.core.r_ik(reached), robot_q=self.core.q.copy(),
                      infeasible_steps=self.core.infeasible.copy(), trajectory_feasible=traj,
                      task_success=task_success, success=task_success & traj)
         return obs, infos

@@ -51,6 +51,9 @@ class SACConfig:
     """Entropy target; None means -|A| (the SAC paper's heuristic)."""
     actor_update_interval: int = 1
     """Update actor and temperature once every this many critic updates (TD3-style delay; 1 = every update)."""
+    actor_delay: int = 0
+    """Critic-only updates before the actor and temperature start learning. For fine-tuning: the adapted critic
+    first fits the new reward (R_ik), so its early, still-wrong gradients do not undo the base skill."""
     fused_adam: bool = True
     """Use PyTorch's fused Adam kernel (one kernel per step for all parameters), via ``genrob.rl.optim.FastAdam``."""
 
@@ -123,7 +126,8 @@ class SACAgent(nn.Module):
             metrics["losses/qf_loss"] = qf_loss.detach()
 
         self.n_updates += 1
-        if self.actor_opt is not None and self.n_updates % self.cfg.actor_update_interval == 0:
+        actor_turn = self.n_updates % self.cfg.actor_update_interval == 0 and self.n_updates > self.cfg.actor_delay
+        if self.actor_opt is not None and actor_turn:
             # The critic must not collect gradients from the actor loss: freeze it for this step.
             trainable = [p for p in self.critic.parameters() if p.requires_grad]
             for p in trainable:
