@@ -23,25 +23,12 @@ from typing import Any
 
 import torch
 
+from genrob.io import atomic_write_bytes  # the one atomic writer, re-exported for callers of this module
+
 FORMAT = "genrob-sac-base/1"
 
 
-# ---- atomic primitives ---------------------------------------------------------------------------------
-def atomic_write_bytes(path: str | Path, data: bytes) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
+# ---- atomic primitives (bytes: genrob.io.atomic_write_bytes, re-exported here) ---------------------------
 def atomic_write_json(path: str | Path, obj: Any) -> None:
     atomic_write_bytes(path, (json.dumps(obj, indent=2, sort_keys=True) + "\n").encode())
 
