@@ -93,38 +93,19 @@ class PushChairEnv(HandTaskEnv):
         self,
         split: str = "train",
         chairs: list[str] | None = None,
-        physics_hz: float = 500.0,
-        control_hz: float = 20.0,
-        max_episode_steps: int = 200,
-        reward_mode: str = "dense",
-        terminate_on_success: bool = True,
-        randomize: bool = True,
-        clip_actions: bool = False,
-        render_mode: str | None = None,
-        width: int = 320,
-        height: int = 240,
-        camera: str = "front",
-        extra_worldbody_xml: str = "",
         specs: list[ChairSpec] | None = None,
+        **hand_options,
     ):
         """
         Args:
             split: 'train' (15 chairs), 'test' (10 held-out chairs) or 'all'.
             chairs: explicit chair ids (overrides ``split``).
             specs: explicit chair specs (e.g. freshly sampled ones) instead of named ids.
-            The other arguments are :class:`genrob.tasks.drawer.OpenDrawerEnv`'s.
+            hand_options: the options every hand task shares (:class:`genrob.tasks.hand_task.HandTaskEnv`).
         """
-        super().__init__(physics_hz=physics_hz, control_hz=control_hz, max_episode_steps=max_episode_steps,
-                         reward_mode=reward_mode, terminate_on_success=terminate_on_success, randomize=randomize,
-                         clip_actions=clip_actions, render_mode=render_mode, width=width, height=height,
-                         camera=camera, extra_worldbody_xml=extra_worldbody_xml)
-        if specs is not None:
-            self._specs = {f"seed-{s.seed}": s for s in specs}
-        else:
-            ids = list(chairs) if chairs is not None else chair_ids(split)
-            self._specs = {cid: get_chair(cid) for cid in ids}
-        if not self._specs:
-            raise ValueError("no chairs selected")
+        super().__init__(**hand_options)
+        ids = chairs if chairs is not None else chair_ids(split)
+        self._specs = self._select_specs(specs, ids, get_chair, "chairs")
         self.split = split
         self._scenes: dict[str, ChairScene] = {}
         self._base_friction: dict[str, np.ndarray] = {}

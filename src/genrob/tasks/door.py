@@ -90,38 +90,19 @@ class OpenDoorEnv(HandTaskEnv):
         self,
         split: str = "train",
         doors: list[str] | None = None,
-        physics_hz: float = 500.0,
-        control_hz: float = 20.0,
-        max_episode_steps: int = 200,
-        reward_mode: str = "dense",
-        terminate_on_success: bool = True,
-        randomize: bool = True,
-        clip_actions: bool = False,
-        render_mode: str | None = None,
-        width: int = 320,
-        height: int = 240,
-        camera: str = "front",
-        extra_worldbody_xml: str = "",
         specs: list[DoorSpec] | None = None,
+        **hand_options,
     ):
         """
         Args:
             split: 'train' (15 doors), 'test' (10 held-out doors) or 'all'.
             doors: explicit door ids (overrides ``split``).
             specs: explicit door specs (e.g. freshly sampled ones) instead of named ids.
-            The other arguments are :class:`genrob.tasks.drawer.OpenDrawerEnv`'s.
+            hand_options: the options every hand task shares (:class:`genrob.tasks.hand_task.HandTaskEnv`).
         """
-        super().__init__(physics_hz=physics_hz, control_hz=control_hz, max_episode_steps=max_episode_steps,
-                         reward_mode=reward_mode, terminate_on_success=terminate_on_success, randomize=randomize,
-                         clip_actions=clip_actions, render_mode=render_mode, width=width, height=height,
-                         camera=camera, extra_worldbody_xml=extra_worldbody_xml)
-        if specs is not None:
-            self._specs = {f"seed-{s.seed}": s for s in specs}
-        else:
-            ids = list(doors) if doors is not None else door_ids(split)
-            self._specs = {did: get_door(did) for did in ids}
-        if not self._specs:
-            raise ValueError("no doors selected")
+        super().__init__(**hand_options)
+        ids = doors if doors is not None else door_ids(split)
+        self._specs = self._select_specs(specs, ids, get_door, "doors")
         self.split = split
         self._scenes: dict[str, DoorScene] = {}
         self.scene: DoorScene | None = None

@@ -86,43 +86,20 @@ class OpenDrawerEnv(HandTaskEnv):
         self,
         split: str = "train",
         cabinets: list[str] | None = None,
-        physics_hz: float = 500.0,
-        control_hz: float = 20.0,
-        max_episode_steps: int = 200,
-        reward_mode: str = "dense",
-        terminate_on_success: bool = True,
-        randomize: bool = True,
-        clip_actions: bool = False,
-        render_mode: str | None = None,
-        width: int = 320,
-        height: int = 240,
-        camera: str = "front",
-        extra_worldbody_xml: str = "",
         specs: list[CabinetSpec] | None = None,
+        **hand_options,
     ):
         """
         Args:
             split: 'train' (15 cabinets), 'test' (10 held-out cabinets) or 'all'.
             cabinets: explicit cabinet ids (overrides ``split``).
-            physics_hz, control_hz: simulation and control rates; physics must be a multiple of control.
-            reward_mode: 'dense' (ManiSkill's staged reward), 'normalized_dense' (mapped to [0, 1]) or 'sparse'.
-            terminate_on_success: end the episode at success (episode length = steps to success).
-            randomize: randomise cabinet pose, hand start and joint friction/damping per episode.
-            clip_actions: clip actions outside [-1, 1] instead of rejecting them.
-            extra_worldbody_xml: MJCF fragments added to the world (visual-only bodies for videos).
             specs: explicit cabinet specs (e.g. freshly sampled ones) instead of named ids.
+            hand_options: the options every hand task shares (physics_hz, control_hz, reward_mode, randomize,
+                render_mode, ...; see :class:`genrob.tasks.hand_task.HandTaskEnv`).
         """
-        super().__init__(physics_hz=physics_hz, control_hz=control_hz, max_episode_steps=max_episode_steps,
-                         reward_mode=reward_mode, terminate_on_success=terminate_on_success, randomize=randomize,
-                         clip_actions=clip_actions, render_mode=render_mode, width=width, height=height,
-                         camera=camera, extra_worldbody_xml=extra_worldbody_xml)
-        if specs is not None:
-            self._specs = {f"seed-{s.seed}": s for s in specs}
-        else:
-            ids = list(cabinets) if cabinets is not None else cabinet_ids(split)
-            self._specs = {cid: get_cabinet(cid) for cid in ids}
-        if not self._specs:
-            raise ValueError("no cabinets selected")
+        super().__init__(**hand_options)
+        ids = cabinets if cabinets is not None else cabinet_ids(split)
+        self._specs = self._select_specs(specs, ids, get_cabinet, "cabinets")
         self.split = split
         self._scenes: dict[str, CabinetScene] = {}
         self._grasp_cache: dict[str, np.ndarray] = {}

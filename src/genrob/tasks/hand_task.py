@@ -64,6 +64,18 @@ class HandTaskEnv(gym.Env):
         camera: str = "front",
         extra_worldbody_xml: str = "",
     ):
+        """Options every hand task shares (subclasses take them as keyword arguments):
+
+        Args:
+            physics_hz, control_hz: simulation and control rates; physics must be a multiple of control.
+            max_episode_steps: episode limit (truncation).
+            reward_mode: 'dense' (the task's staged reward), 'normalized_dense' (mapped to [0, 1]) or 'sparse'.
+            terminate_on_success: end the episode at success (episode length = steps to success).
+            randomize: randomise object pose, hand start and joint friction/damping per episode.
+            clip_actions: clip actions outside [-1, 1] instead of rejecting them.
+            render_mode: None or 'rgb_array'; width, height, camera: the rendered view.
+            extra_worldbody_xml: MJCF fragments added to the world (visual-only bodies for videos).
+        """
         if reward_mode not in REWARD_MODES:
             raise ValueError(f"unknown reward_mode {reward_mode!r}; expected one of {REWARD_MODES}")
         if render_mode not in (None, "rgb_array"):
@@ -90,6 +102,14 @@ class HandTaskEnv(gym.Env):
         self.scene = None
         self.cabinet_id: str | None = None
         self._t = 0
+
+    @staticmethod
+    def _select_specs(specs, ids, get, what: str) -> dict:
+        """The task's objects by id: explicit specs (keyed ``seed-N``) or the named ids; an error if none."""
+        selected = {f"seed-{s.seed}": s for s in specs} if specs is not None else {i: get(i) for i in ids}
+        if not selected:
+            raise ValueError(f"no {what} selected")
+        return selected
 
     # ---- episode start ----------------------------------------------------------------------------------
     def _bind_hand(self, sc) -> None:
