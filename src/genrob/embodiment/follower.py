@@ -191,6 +191,8 @@ class RobotFollower(gym.Wrapper):
         info = dict(info)
         traj = bool(self.core.trajectory_feasible([0])[0])
         task_success = bool(info.get("success", False))
+        # The step-only keys too (zero at the start), so every info has the same keys (extra-observation columns).
+        info.update(ik_pos_err=0.0, ik_rot_err=0.0, ik_iterations=0)
         info.update(ik_feasible=reached, r_ik=float(self.core.r_ik(reached)), robot_q=self.robot_q,
                     infeasible_steps=int(self.core.infeasible[0]), trajectory_feasible=traj,
                     task_success=task_success, success=task_success and traj)
@@ -252,6 +254,8 @@ class VecRobotFollower(gym.vector.VectorWrapper):
         self._ended[:] = False
         task_success = np.asarray(infos.get("success", np.zeros(self.num_envs, bool)), dtype=bool)
         traj = self.core.trajectory_feasible(np.arange(self.num_envs))
+        n = self.num_envs
+        infos.update(ik_pos_err=np.zeros(n), ik_rot_err=np.zeros(n), ik_iterations=np.zeros(n, dtype=int))
         infos.update(ik_feasible=reached, r_ik=self.core.r_ik(reached), robot_q=self.core.q.copy(),
                      infeasible_steps=self.core.infeasible.copy(), trajectory_feasible=traj,
                      task_success=task_success, success=task_success & traj)
