@@ -82,15 +82,12 @@ class DrawerIds:
 
 
 @dataclass
-class CabinetScene:
-    """A compiled cabinet scene and everything looked up in it."""
+class HandScene:
+    """A compiled scene with the floating hand: the part every hand task shares."""
 
-    spec: CabinetSpec
     model: mujoco.MjModel
     data: mujoco.MjData
     hand: HandIds
-    cabinet_body: int
-    drawers: list[DrawerIds]
     xml: str
 
     def __post_init__(self) -> None:
@@ -100,6 +97,7 @@ class CabinetScene:
         self.qpos, self.qvel, self.ctrl = d.qpos, d.qvel, d.ctrl
         self.xpos, self.xquat, self.xmat = d.xpos, d.xquat, d.xmat
         self.site_xpos, self.site_xmat = d.site_xpos, d.site_xmat
+        self.xanchor, self.xaxis = d.xanchor, d.xaxis
 
     def reset(self) -> None:
         mujoco.mj_resetData(self.model, self.data)
@@ -123,17 +121,32 @@ class CabinetScene:
         return mid
 
 
-def build_cabinet_scene(spec: CabinetSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "") -> CabinetScene:
-    """Compile the hand + cabinet scene for ``spec`` at the given physics rate."""
+def compile_hand_scene(object_xml: str, name: str, physics_hz: float, extra_worldbody_xml: str = ""):
+    """(model, data, xml) of the hand beside ``object_xml`` at ``physics_hz``; errors name the object."""
     if not (np.isfinite(physics_hz) and 20 <= physics_hz <= 5000):
         raise ValueError(f"physics_hz={physics_hz!r} must be within [20, 5000]")
-    xml = scene_xml(hand_xml() + "\n    " + cabinet_xml(spec), hand_actuators_xml(), timestep=1.0 / physics_hz,
-                    extra_worldbody_xml=extra_worldbody_xml, model_name=f"cabinet_{spec.seed}")
+    xml = scene_xml(hand_xml() + "\n    " + object_xml, hand_actuators_xml(), timestep=1.0 / physics_hz,
+                    extra_worldbody_xml=extra_worldbody_xml, model_name=name)
     try:
         model = mujoco.MjModel.from_xml_string(xml)
-    except ValueError as err:  # MuJoCo's compile errors are ValueErrors; say which cabinet failed.
-        raise ValueError(f"could not build the scene for cabinet seed {spec.seed}: {err}") from err
-    data = mujoco.MjData(model)
+    except ValueError as err:  # MuJoCo's compile errors are ValueErrors; say which object failed.
+        raise ValueError(f"could not build the scene {name}: {err}") from err
+    return model, mujoco.MjData(model), xml
+
+
+@dataclass
+class CabinetScene(HandScene):
+    """The hand in front of a cabinet, with its drawers looked up."""
+
+    spec: CabinetSpec
+    cabinet_body: int
+    drawers: list[DrawerIds]
+
+
+def build_cabinet_scene(spec: CabinetSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "") -> CabinetScene:
+    """Compile the hand + cabinet scene for ``spec`` at the given physics rate."""
+    model, data, xml = compile_hand_scene(cabinet_xml(spec), f"cabinet_{spec.seed}", physics_hz,
+                                          extra_worldbody_xml)
     drawers = []
     for i in range(spec.n_drawers):
         j = model.joint(f"drawer{i}_slide")
