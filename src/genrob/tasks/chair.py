@@ -88,6 +88,8 @@ class PushChairEnv(HandTaskEnv):
     """Push a chair onto a target with the floating hand. See the module docstring."""
 
     OBS_DIM = CHAIR_OBS_DIM
+    dense_reward_fn = staticmethod(dense_reward)
+    normalized_reward_fn = staticmethod(normalized_reward)
 
     def __init__(
         self,
@@ -245,12 +247,6 @@ class PushChairEnv(HandTaskEnv):
             "chair_id": self.cabinet_id,
             "elapsed_steps": self._t,
         }
-
-    def _reward(self, info: dict[str, Any]) -> float:
-        if self.reward_mode == "sparse":
-            return float(info["success"])
-        fn = dense_reward if self.reward_mode == "dense" else normalized_reward
-        return fn(info["reward_input"], info["stage"])[0]
 
     def _observation(self) -> np.ndarray:
         sc = self.scene

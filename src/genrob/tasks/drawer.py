@@ -81,6 +81,8 @@ class OpenDrawerEnv(HandTaskEnv):
     """
 
     OBS_DIM = OBS_DIM
+    dense_reward_fn = staticmethod(dense_reward)
+    normalized_reward_fn = staticmethod(normalized_reward)
 
     def __init__(
         self,
@@ -244,12 +246,6 @@ class OpenDrawerEnv(HandTaskEnv):
             "drawer": self.drawer,
             "elapsed_steps": self._t,
         }
-
-    def _reward(self, info: dict[str, Any]) -> float:
-        if self.reward_mode == "sparse":
-            return float(info["success"])
-        fn = dense_reward if self.reward_mode == "dense" else normalized_reward
-        return fn(info["reward_input"], info["stage"])[0]
 
     def _observation(self) -> np.ndarray:
         sc = self.scene

@@ -168,8 +168,16 @@ class HandTaskEnv(gym.Env):
         """Measure the state once: the info dict that reward, success and observation all read."""
         raise NotImplementedError
 
+    #: The task's staged reward functions, ``(reward_input, stage) -> (reward, stage)``; set by each task as
+    #: ``staticmethod``s. ``reward_mode`` picks one of them (or the sparse success reward).
+    dense_reward_fn = None
+    normalized_reward_fn = None
+
     def _reward(self, info: dict[str, Any]) -> float:
-        raise NotImplementedError
+        if self.reward_mode == "sparse":
+            return float(info["success"])
+        fn = self.dense_reward_fn if self.reward_mode == "dense" else self.normalized_reward_fn
+        return fn(info["reward_input"], info["stage"])[0]
 
     def _observation(self) -> np.ndarray:
         raise NotImplementedError
