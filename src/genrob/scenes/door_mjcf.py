@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from genrob.scenes.cabinet import PANEL
 from genrob.scenes.door import DoorSpec
-from genrob.scenes.mjcf import FURNITURE, _box, _rgba
+from genrob.scenes.mjcf import FURNITURE, _box, _rgba, shell_geoms
 
 #: Light wood-like panels (kg/m^3), as the drawers: a door of a kilogram or two, not MuJoCo's water density.
 WOOD_DENSITY = 400
@@ -20,20 +20,9 @@ HANDLE_RGBA = "0.75 0.75 0.78 1"
 
 def door_cabinet_xml(spec: DoorSpec, prefix: str = "") -> str:
     """The door cabinet as MJCF bodies (a fixed shell with one hinged door)."""
-    body = _rgba(spec.rgb)
     w, h, d, p0 = spec.width, spec.height, spec.depth, spec.plinth
     t = PANEL
-    zc = p0 + h / 2
-    geoms = [
-        _box(f"{prefix}top", (-d / 2, 0, p0 + h - t / 2), (d / 2, w / 2, t / 2), body),
-        _box(f"{prefix}bottom", (-d / 2, 0, p0 + t / 2), (d / 2, w / 2, t / 2), body),
-        _box(f"{prefix}left", (-d / 2, w / 2 - t / 2, zc), (d / 2, t / 2, h / 2 - t), body),
-        _box(f"{prefix}right", (-d / 2, -w / 2 + t / 2, zc), (d / 2, t / 2, h / 2 - t), body),
-        _box(f"{prefix}back", (-d + t / 2, 0, zc), (t / 2, w / 2 - t, h / 2 - t), body),
-    ]
-    if p0 > 0:
-        geoms.append(_box(f"{prefix}plinth", (-d / 2, 0, p0 / 2), (d / 2 - 0.02, w / 2 - 0.02, p0 / 2),
-                          _rgba(spec.rgb, -0.2)))
+    geoms = shell_geoms(spec, prefix)
     inner_h = h - 2 * t
     for k in range(1, spec.shelves + 1):
         z = p0 + t + k * inner_h / (spec.shelves + 1)

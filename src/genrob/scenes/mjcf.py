@@ -101,6 +101,28 @@ def _rgba(rgb, lighten: float = 0.0) -> str:
     return f"{r:.3f} {g:.3f} {b:.3f} 1"
 
 
+def shell_geoms(spec, prefix: str = "") -> list[str]:
+    """The open-fronted carcass every cabinet-like object shares: top, bottom, sides, back and plinth.
+
+    ``spec`` needs ``width``, ``height``, ``depth``, ``plinth`` and ``rgb`` (CabinetSpec and DoorSpec have them).
+    """
+    body = _rgba(spec.rgb)
+    w, h, d, p0 = spec.width, spec.height, spec.depth, spec.plinth
+    t = PANEL
+    zc = p0 + h / 2
+    geoms = [
+        _box(f"{prefix}top", (-d / 2, 0, p0 + h - t / 2), (d / 2, w / 2, t / 2), body),
+        _box(f"{prefix}bottom", (-d / 2, 0, p0 + t / 2), (d / 2, w / 2, t / 2), body),
+        _box(f"{prefix}left", (-d / 2, w / 2 - t / 2, zc), (d / 2, t / 2, h / 2 - t), body),
+        _box(f"{prefix}right", (-d / 2, -w / 2 + t / 2, zc), (d / 2, t / 2, h / 2 - t), body),
+        _box(f"{prefix}back", (-d + t / 2, 0, zc), (t / 2, w / 2 - t, h / 2 - t), body),
+    ]
+    if p0 > 0:
+        geoms.append(_box(f"{prefix}plinth", (-d / 2, 0, p0 / 2), (d / 2 - 0.02, w / 2 - 0.02, p0 / 2),
+                          _rgba(spec.rgb, -0.2)))
+    return geoms
+
+
 def cabinet_xml(spec: CabinetSpec, prefix: str = "") -> str:
     """The cabinet as a fixed body named ``{prefix}cabinet`` with one slide-jointed body per drawer.
 
@@ -114,15 +136,7 @@ def cabinet_xml(spec: CabinetSpec, prefix: str = "") -> str:
     cw, ch = spec.compartment_size()
     t = PANEL
     zc = p0 + h / 2
-    geoms = [
-        _box(f"{prefix}top", (-d / 2, 0, p0 + h - t / 2), (d / 2, w / 2, t / 2), body),
-        _box(f"{prefix}bottom", (-d / 2, 0, p0 + t / 2), (d / 2, w / 2, t / 2), body),
-        _box(f"{prefix}left", (-d / 2, w / 2 - t / 2, zc), (d / 2, t / 2, h / 2 - t), body),
-        _box(f"{prefix}right", (-d / 2, -w / 2 + t / 2, zc), (d / 2, t / 2, h / 2 - t), body),
-        _box(f"{prefix}back", (-d + t / 2, 0, zc), (t / 2, w / 2 - t, h / 2 - t), body),
-    ]
-    if p0 > 0:
-        geoms.append(_box(f"{prefix}plinth", (-d / 2, 0, p0 / 2), (d / 2 - 0.02, w / 2 - 0.02, p0 / 2), _rgba(spec.rgb, -0.2)))
+    geoms = shell_geoms(spec, prefix)
     for r in range(1, rows):
         z = p0 + h - t - r * (ch + t) + t / 2
         geoms.append(_box(f"{prefix}shelf{r}", (-d / 2, 0, z), (d / 2, w / 2 - t, t / 2), body))
