@@ -118,3 +118,30 @@ def test_actor_delay_keeps_the_actor_still_while_the_critic_learns():
     assert not all(torch.equal(a, b) for a, b in zip(critic_before, agent.critic.parameters()))
     agent.update(_batch())
     assert not all(torch.equal(a, b) for a, b in zip(before, agent.actor.parameters()))
+
+
+def test_anchor_is_the_initial_actor_and_pulls_back_to_it():
+    """anchor_weight > 0: a frozen copy of the starting actor; its penalty is zero at the start and, dominating
+    the loss, drags a perturbed actor's mean action back toward the anchor's."""
+    agent = _agent(anchor_weight=1e4, autotune_alpha=False, actor_lr=3e-3)
+    obs = torch.randn(B, OBS)
+    assert all(not p.requires_grad for p in agent.anchor_actor.parameters())
+    plain = _agent()
+    assert plain.anchor_actor is None
+    torch.manual_seed(1)
+    loss_anchor, _ = agent.actor_loss(obs)
+    torch.manual_seed(1)
+    loss_plain, _ = plain.actor_loss(obs)
+    assert torch.allclose(loss_anchor, loss_plain)  # identical actors: no drift, no penalty
+    with torch.no_grad():
+        for p in agent.actor.parameters():
+            p.add_(0.3 * torch.randn_like(p))
+
+    def drift():
+        with torch.no_grad():
+            return (agent.actor.act(obs, True) - agent.anchor_actor.act(obs, True)).pow(2).sum(-1).mean().item()
+
+    before = drift()
+    for i in range(30):
+        agent.update({**_batch(i), "obs": obs})
+    assert drift() < 0.5 * before

@@ -180,6 +180,11 @@ class Actor(nn.Module):
 
     def sample(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Reparameterised action and its log-probability (summed over action dimensions)."""
+        act, log_prob, _ = self.sample_with_mean(obs)
+        return act, log_prob
+
+    def sample_with_mean(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """``sample`` plus the pre-squash mean of the same forward pass (the anchor term of fine-tuning reads it)."""
         mean, log_std = self(obs)
         std = log_std.exp()
         noise = torch.randn_like(mean)
@@ -188,7 +193,7 @@ class Actor(nn.Module):
         log_prob = (-0.5 * noise.pow(2) - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
         log_prob = log_prob - (2 * (math.log(2) - u - F.softplus(-2 * u))).sum(-1)
         log_prob = log_prob - torch.log(self.action_scale).sum()
-        return torch.tanh(u) * self.action_scale + self.action_bias, log_prob
+        return torch.tanh(u) * self.action_scale + self.action_bias, log_prob, mean
 
     def act(self, obs: torch.Tensor, deterministic: bool = False) -> torch.Tensor:
         """Action for the environment: the squashed mean when deterministic (evaluation), else a sample."""

@@ -54,6 +54,12 @@ class SACConfig:
     actor_delay: int = 0
     """Critic-only updates before the actor and temperature start learning. For fine-tuning: the adapted critic
     first fits the new reward (R_ik), so its early, still-wrong gradients do not undo the base skill."""
+    anchor_weight: float = 0.0
+    """Fine-tuning: weight of a penalty keeping the actor's mean action near the initial (base) actor's, in units
+    of the batch's mean |Q| (scale-free, as TD3+BC normalises): actor loss += w * mean|Q| * ||tanh(mu) -
+    tanh(mu_base)||^2. Measured: without it every fine-tune from the shipped base first loses the skill (episode
+    length 68 -> 130 in 10k steps, even with the pre-training reward) while the fresh critic is wrong off the
+    base's actions; 0 = plain SAC (the paper)."""
     fused_adam: bool = True
     """Use PyTorch's fused Adam kernel (one kernel per step for all parameters), via ``genrob.rl.optim.FastAdam``."""
 
@@ -74,6 +80,11 @@ class SACAgent(nn.Module):
         self.log_alpha = nn.Parameter(init, requires_grad=cfg.autotune_alpha)
         self.target_entropy = float(cfg.target_entropy if cfg.target_entropy is not None else -actor.act_dim)
         self.n_updates = 0
+        # The anchor is the actor as it starts (base weights, adapters at their identity init), frozen.
+        self.anchor_actor = None
+        if cfg.anchor_weight > 0:
+            self.anchor_actor = copy.deepcopy(actor)
+            self.anchor_actor.requires_grad_(False)
 
         # Polyak averaging only needs the parameters that can move (a frozen base stays equal to its copy).
         pairs = [
@@ -110,9 +121,16 @@ class SACAgent(nn.Module):
         return F.mse_loss(q, target.expand_as(q)) * 2  # sum over the two critics, as in the SAC paper
 
     def actor_loss(self, obs) -> tuple[torch.Tensor, torch.Tensor]:
-        act, logp = self.actor.sample(obs)
+        act, logp, mean = self.actor.sample_with_mean(obs)
         q = self.critic(obs, act).min(0).values
-        return (self.alpha * logp - q).mean(), logp.detach()
+        loss = (self.alpha * logp - q).mean()
+        if self.anchor_actor is not None:
+            with torch.no_grad():
+                base_mean, _ = self.anchor_actor(obs)
+                scale = q.abs().mean()
+            drift = (torch.tanh(mean) - torch.tanh(base_mean)).pow(2).sum(-1).mean()
+            loss = loss + self.cfg.anchor_weight * scale * drift
+        return loss, logp.detach()
 
     def update(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
         """One SAC gradient step on ``batch`` (keys obs, act, rew, next_obs, term). Returns detached metrics."""
