@@ -114,3 +114,27 @@ def test_finetune_takes_the_base_discount_unless_given():
     given = tyro.cli(FinetuneConfig, args=["--robot", "hsr", "--method", "lora", "--base", "shipped",
                                            "--sac.gamma", "0.9"])
     assert with_base_gamma(given).sac.gamma == 0.9
+
+
+@pytest.mark.parametrize("task", ["genrob/OpenDoor-v0", "genrob/PushChair-v0"])
+def test_cross_task_runs_read_aligned_observations(task, tmp_path):
+    """The shipped drawer base on doors and chairs: Direct-Align evaluates it on aligned inputs; the gated adapter
+    reads the task's extra block (its last column is d) and records the alignment, which cross evaluation reuses."""
+    from genrob.experiments.cross_eval import evaluate_on
+    from genrob.tasks.alignment import extra_dim
+
+    run = dict(runs_dir=str(tmp_path), log_every=50, eval_every=0, checkpoint_every=0, final_eval_episodes=1,
+               progress=False, tensorboard=False)
+    common = dict(robot="hand", base="shipped", env=EnvConfig(task=task, num_envs=2, eval_num_envs=1),
+                  sac=SACConfig(batch_size=16), run=RunConfig(**run),
+                  train=TrainConfig(total_steps=48, learning_starts=32, utd=0.5, buffer_size=500))
+    run_dir, result = finetune(FinetuneConfig(method="direct_align", **common))
+    config = json.loads((run_dir / "config.json").read_text())
+    assert config["alignment"] == "obs" and config["obs_dim"] == 53 and result["episodes"] == 1
+    run_dir, _ = finetune(FinetuneConfig(method="gated_resadapter", **common))
+    config = json.loads((run_dir / "config.json").read_text())
+    assert config["alignment"] == "obs+extra" and config["obs_dim"] == 53 + extra_dim(task)
+    assert config["adapter"]["extra_obs_dim"] == extra_dim(task)
+    info = adapters.read_adapter_info(run_dir / "policy")
+    assert info["alignment"] == "obs+extra" and info["extra_obs"] == []
+    assert evaluate_on(run_dir, "hand", episodes=1, seed=0, num_envs=1)["episodes"] == 1

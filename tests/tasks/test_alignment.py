@@ -168,3 +168,43 @@ def test_aligned_real_episodes_read_like_a_drawer():
         if isinstance(env, PushChairEnv):
             # pushed towards -x in the world, the aligned chair moved towards +x, like a drawer being opened
             assert last[D["link"]][0] > first[D["link"]][0] + 0.2
+
+
+def test_alignment_mode_rules():
+    from genrob.tasks.alignment import alignment_mode
+
+    assert alignment_mode("drawer", OBS_DIM, "lora") == "none"  # the drawer already speaks its own layout
+    assert alignment_mode("genrob/OpenDoor-v0", OBS_DIM, "lora") == "obs"
+    assert alignment_mode("door", OBS_DIM, "direct_align") == "obs"
+    assert alignment_mode("chair", OBS_DIM, "gated_resadapter") == "obs+extra"
+    assert alignment_mode("door", DOOR_OBS_DIM, "lora") == "none"  # a policy trained on doors reads doors
+
+
+@pytest.mark.parametrize("env_cls, align, task, n_extra", [
+    (OpenDoorEnv, align_door_obs, "door", DOOR_EXTRA_DIM), (PushChairEnv, align_chair_obs, "chair", CHAIR_EXTRA_DIM)])
+def test_aligned_observation_wrapper(env_cls, align, task, n_extra):
+    """The wrapper's observations are exactly the aligner's output of the task's own observation, on reset and step,
+    and its space says so; the extra block follows in 'obs+extra'."""
+    from genrob.tasks.alignment import AlignedObservation
+
+    for mode, dim in (("obs", OBS_DIM), ("obs+extra", OBS_DIM + n_extra)):
+        inner, wrapped = env_cls(), AlignedObservation(env_cls(), task, mode)
+        assert wrapped.observation_space.shape == (dim,)
+        raw, _ = inner.reset(seed=3)
+        obs, _ = wrapped.reset(seed=3)
+        a, e = align(raw)
+        np.testing.assert_array_equal(obs, np.concatenate([a, e]) if mode == "obs+extra" else a)
+        act = np.full(inner.action_space.shape, 0.3, dtype=np.float32)
+        raw = inner.step(act)[0]
+        obs = wrapped.step(act)[0]
+        assert obs.shape == (dim,) and wrapped.observation_space.contains(obs)
+        np.testing.assert_array_equal(obs[:OBS_DIM], align(raw)[0])
+
+
+def test_aligned_observation_refuses_unknown_task_and_mode():
+    from genrob.tasks.alignment import AlignedObservation
+
+    with pytest.raises(ValueError, match="no input alignment"):
+        AlignedObservation(OpenDoorEnv(), "drawer")
+    with pytest.raises(ValueError, match="alignment mode"):
+        AlignedObservation(OpenDoorEnv(), "door", "both")

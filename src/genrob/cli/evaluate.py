@@ -51,6 +51,7 @@ def main(argv: list[str], prog: str = "genrob evaluate") -> int:
     from genrob.rl.envs import make_vector_env
     from genrob.rl.evaluate import evaluate_policy
     from genrob.rl.finetune import default_factory
+    from genrob.tasks.alignment import alignment_mode
 
     base = resolve_base(args.base)
     _, _, _, meta = ckpt.load_base(base)
@@ -64,15 +65,18 @@ def main(argv: list[str], prog: str = "genrob evaluate") -> int:
     jobs = [(str(a), adapters.read_adapter_info(a)) for a in args.adapter] or [("base", None)]
     for i, (label, info) in enumerate(jobs):
         family = "base" if info is None else info["method"]
-        if family in ("full", "direct") or family not in bases:
+        if family in ("full", "direct", "direct_align") or family not in bases:
             actor, critic, _, _ = ckpt.load_base(base)
             bases[family] = ActorCritic(actor, critic)
         container = bases[family]
         robot, extra = args.robot, ()
+        # A drawer policy on a door or chair reads aligned observations (Direct-Align; adapters record theirs).
+        alignment = alignment_mode(task, int(meta["obs_dim"]), "direct_align")
         if info is not None:
             robot, extra = info.get("robot", args.robot), tuple(info.get("extra_obs", ()))
+            alignment = info.get("alignment", "none")
             adapters.load_adapter(label, container, f"a{i}", base_dir=base)
-        factory = default_factory(task, robot, args.follower_kwargs)
+        factory = default_factory(task, robot, args.follower_kwargs, alignment)
         envs = make_vector_env(task, args.num_envs, kwargs, "sync", factory, extra)
         result = evaluate_policy(container.actor, envs, args.episodes, seed=args.seed)
         envs.close()

@@ -135,6 +135,11 @@ def _render_env(config: dict, extra: tuple[str, ...], width: int, height: int):
 
         follower = FollowerConfig(**_json_object(config.get("follower_kwargs", "{}"), "follower_kwargs"))
         env = make_follower_env(task, robot, follower, visualize=True, camera="overview", **kwargs)
+    alignment = config.get("alignment", "none")
+    if alignment != "none":
+        from genrob.tasks.alignment import AlignedObservation
+
+        env = AlignedObservation(env, task, alignment)
     if extra:
         from genrob.rl.envs import InfoToObservation
 

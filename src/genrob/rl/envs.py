@@ -82,5 +82,11 @@ def _build(factory: EnvFactory, kwargs: dict, extra_obs: tuple[str, ...]) -> gym
 
 
 def task_short_name(task: str) -> str:
-    """``genrob/OpenDrawer-v0`` -> ``OpenDrawer-v0`` (the run-folder prefix)."""
+    """``genrob/OpenDrawer-v0`` (or its alias ``drawer``) -> ``OpenDrawer-v0`` (the run-folder prefix)."""
+    from genrob.tasks.registry import resolve_task
+
+    try:
+        task = resolve_task(task)
+    except ValueError:
+        pass  # any other Gymnasium id, e.g. Pendulum-v1
     return task.split("/")[-1]

@@ -57,23 +57,57 @@ class FinetuneConfig:
     run: RunConfig = field(default_factory=RunConfig)
 
 
-def default_factory(task: str, robot: str, follower_kwargs: str = "{}") -> EnvFactory | None:
-    """The follower for a robot; None (plain hand task) for ``hand``."""
+def default_factory(task: str, robot: str, follower_kwargs: str = "{}", alignment: str = "none") -> EnvFactory | None:
+    """The follower for a robot (None, the plain hand task, for ``hand``), its observations aligned to the
+    drawer's layout when ``alignment`` is 'obs' or 'obs+extra' (cross-task, ``genrob.tasks.alignment``)."""
     from genrob.rl.config import _json_object
-
-    kwargs = _json_object(follower_kwargs, "follower_kwargs")
-    if robot == "hand":
-        return None
-    from genrob.embodiment.follower import FollowerConfig, make_follower_env
     from genrob.tasks.registry import resolve_task
 
-    return functools.partial(make_follower_env, resolve_task(task), robot, FollowerConfig(**kwargs))
+    kwargs = _json_object(follower_kwargs, "follower_kwargs")
+    if alignment not in ("none", "obs", "obs+extra"):
+        raise ValueError(f"alignment must be 'none', 'obs' or 'obs+extra', got {alignment!r}")
+    factory = None
+    if robot != "hand":
+        from genrob.embodiment.follower import FollowerConfig, make_follower_env
+
+        factory = functools.partial(make_follower_env, resolve_task(task), robot, FollowerConfig(**kwargs))
+    if alignment == "none":
+        return factory
+    return functools.partial(_aligned_env, resolve_task(task), factory, alignment)
 
 
-def extra_obs_keys(cfg: FinetuneConfig) -> tuple[str, ...]:
+def _aligned_env(task: str, factory: EnvFactory | None, alignment: str, **env_kwargs):
+    import gymnasium as gym
+
+    import genrob  # noqa: F401  (registers the tasks)
+    from genrob.tasks.alignment import AlignedObservation
+
+    env = factory(**env_kwargs) if factory is not None else gym.make(task, **env_kwargs)
+    return AlignedObservation(env, task, alignment)
+
+
+def run_alignment(cfg: "FinetuneConfig", meta: dict) -> str:
+    """How this run's policy reads its task (``genrob.tasks.alignment.alignment_mode``)."""
+    from genrob.tasks.alignment import alignment_mode
+
+    return alignment_mode(cfg.env.task, int(meta["obs_dim"]), cfg.method)
+
+
+def extra_obs_keys(cfg: FinetuneConfig, alignment: str = "none") -> tuple[str, ...]:
+    """Info keys appended to the observation; an aligned gated run reads its extras from the alignment instead."""
     if cfg.extra_obs:
         return tuple(cfg.extra_obs)
-    return ("handle_distance",) if cfg.method == "gated_resadapter" else ()
+    return ("handle_distance",) if cfg.method == "gated_resadapter" and alignment == "none" else ()
+
+
+def with_alignment(cfg: FinetuneConfig, alignment: str) -> FinetuneConfig:
+    """An aligned gated run: the adapter's extra block is the task's (door 18, chair 15 columns; d is the last)."""
+    if alignment != "obs+extra":
+        return cfg
+    from genrob.tasks.alignment import extra_dim
+
+    n = extra_dim(cfg.env.task) + len(cfg.extra_obs)
+    return dataclasses.replace(cfg, adapter=dataclasses.replace(cfg.adapter, extra_obs_dim=n))
 
 
 def with_base_gamma(cfg: FinetuneConfig, meta: dict | None = None) -> FinetuneConfig:
@@ -108,11 +142,13 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
     """Run (or resume) a fine-tuning run; returns (run folder, final evaluation or None if stopped early)."""
     adapters.check_method(cfg.method)  # the cheapest mistake is reported first
     cfg = with_base_gamma(cfg)
+    alignment = run_alignment(cfg, ckpt.read_json(resolve_base(cfg.base) / "config.json"))
+    cfg = with_alignment(cfg, alignment)
     env_cfg = cfg.env
     if factory is None and use_default_factory:
-        factory = default_factory(env_cfg.task, cfg.robot, cfg.follower_kwargs)
+        factory = default_factory(env_cfg.task, cfg.robot, cfg.follower_kwargs, alignment)
     train_kwargs, eval_kwargs = env_cfg.train_kwargs(), env_cfg.eval_kwargs()
-    extra = extra_obs_keys(cfg)
+    extra = extra_obs_keys(cfg, alignment)
 
     def make_envs():
         return make_vector_env(env_cfg.task, env_cfg.num_envs, train_kwargs, env_cfg.vectorization, factory, extra)
@@ -136,15 +172,16 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
                                          f"{task_short_name(env_cfg.task)}__{cfg.robot}__{cfg.method}__s{cfg.train.seed}")
     info = {"robot": cfg.robot, "task": env_cfg.task, "adapter_name": name, "base": str(cfg.base),
             "base_sha256": adapters.base_fingerprint(resolve_base(cfg.base)), "obs_dim": obs_dim, "parameters": counts,
-            "extra_obs": list(extra)}
+            "extra_obs": list(extra), "alignment": alignment}
 
     def save_policy(directory: Path) -> None:
         adapters.save_adapter(directory, container, cfg.method, mcfg, name, info)
         final[0] = final[0] or Path(directory) == run_dir / "policy"
 
-    config = {"command": "finetune", **dataclasses.asdict(cfg), "obs_dim": obs_dim, "parameters": counts,
+    config = {"command": "finetune", **dataclasses.asdict(cfg), "obs_dim": obs_dim, "alignment": alignment,
+              "parameters": counts,
               "commit": git_commit(), "argv": sys.argv}
-    if cfg.method == "direct":  # Direct-Transfer: nothing to train, evaluate the base as it is
+    if cfg.method in adapters.NO_ADAPTER:  # Direct-Transfer / -Align: nothing to train, evaluate the base as it is
         return run_dir, _evaluate_only(run_dir, agent, make_eval_envs, cfg, config, save_policy)
     trainer = Trainer(agent, make_envs, make_eval_envs, cfg.train, cfg.run, run_dir, save_policy, config)
     return run_dir, trainer.run()

@@ -25,6 +25,7 @@ to a point, where ``info["handle_distance"]`` measures to the part's surface.
 
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
 
 from genrob.scenes.mjcf import TCP_OFFSET
@@ -142,3 +143,54 @@ def align_chair_obs(obs) -> tuple[np.ndarray, np.ndarray]:
     extra = np.concatenate([o[..., L["chair_linvel"]], o[..., L["chair_angvel"]], o[..., L["tilt"]], part,
                             d[..., None]], axis=-1)
     return out.astype(np.float32), extra.astype(np.float32)
+
+
+#: Tasks whose observations can be aligned to the drawer's layout: (aligner, extra columns).
+ALIGNERS = {
+    "genrob/OpenDoor-v0": (align_door_obs, DOOR_EXTRA_DIM),
+    "genrob/PushChair-v0": (align_chair_obs, CHAIR_EXTRA_DIM),
+}
+#: How a policy reads an aligned task: not at all, the 53 drawer-layout floats, or those plus the extra block.
+ALIGNMENT_MODES = ("none", "obs", "obs+extra")
+
+
+def alignment_mode(task: str, policy_obs_dim: int, method: str) -> str:
+    """How a drawer-layout policy (``policy_obs_dim`` = 53) reads ``task``: 'none' where the task already speaks
+    its layout (or the policy is not a drawer policy); 'obs+extra' for the gated adapter, which reads the extra
+    block (its last column, ``tcp_to_part``, is the gate's d); 'obs' for every other method."""
+    from genrob.tasks.registry import resolve_task
+
+    task = resolve_task(task)
+    if task not in ALIGNERS or policy_obs_dim != DRAWER_OBS_DIM:
+        return "none"
+    return "obs+extra" if method == "gated_resadapter" else "obs"
+
+
+def extra_dim(task: str) -> int:
+    """Columns of ``task``'s extra block (DOOR_EXTRA_DIM, CHAIR_EXTRA_DIM)."""
+    from genrob.tasks.registry import resolve_task
+
+    return ALIGNERS[resolve_task(task)][1]
+
+
+class AlignedObservation(gym.ObservationWrapper):
+    """A door or chair env whose observations are the drawer's 53 floats (mode 'obs') or those followed by the
+    task's extra block (mode 'obs+extra'), so a drawer policy and its adapters can act in it (paper §III-E)."""
+
+    def __init__(self, env: gym.Env, task: str, mode: str = "obs"):
+        from genrob.tasks.registry import resolve_task
+
+        super().__init__(env)
+        if mode not in ("obs", "obs+extra"):
+            raise ValueError(f"alignment mode must be 'obs' or 'obs+extra', got {mode!r}")
+        task = resolve_task(task)
+        if task not in ALIGNERS:
+            raise ValueError(f"no input alignment for task {task!r}; aligned tasks: {', '.join(ALIGNERS)}")
+        self.align, n_extra = ALIGNERS[task]
+        self.keep_extra = mode == "obs+extra"
+        dim = DRAWER_OBS_DIM + (n_extra if self.keep_extra else 0)
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (dim,), dtype=np.float32)
+
+    def observation(self, observation):
+        aligned, extra = self.align(observation)
+        return np.concatenate([aligned, extra], axis=-1) if self.keep_extra else aligned

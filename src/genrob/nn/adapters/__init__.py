@@ -4,6 +4,7 @@
 method                 what trains                                                  implementation
 =====================  ===========================================================  ===========================
 ``direct``             nothing (the base as it is: Direct-Transfer)                 -
+``direct_align``       nothing, on another task's aligned inputs (Direct-Align)     ``genrob.tasks.alignment``
 ``full``               every base parameter (Full-FineTune)                         -
 ``lora``               low-rank A, B parallel to every linear (B = 0 at init)       PEFT ``LoraConfig``
 ``dora``               LoRA + learned column magnitudes                             PEFT ``LoraConfig(use_dora)``
@@ -36,6 +37,7 @@ from genrob.nn.adapters.peft_methods import PEFT_METHODS
 
 METHODS: dict[str, str] = {
     "direct": "no training: the pre-trained hand policy as it is",
+    "direct_align": "no training: the drawer policy on another task's observations aligned to its layout",
     "full": "fine-tune every parameter of actor and critics",
     "lora": "LoRA (PEFT) in every linear, base frozen",
     "dora": "DoRA (PEFT) in every linear, base frozen",
@@ -46,6 +48,8 @@ METHODS: dict[str, str] = {
     "gated_resadapter": "ResAdapter with extra inputs and a d < d_ths gate (cross-task), base frozen unless train_base",
 }
 ADAPTER_FORMAT = "genrob-adapter/1"
+#: Methods that train nothing: the base as it is (Direct-Transfer, Table III's Direct-Align).
+NO_ADAPTER = ("direct", "direct_align")
 
 
 @dataclass
@@ -116,7 +120,7 @@ def inject(container: ActorCritic, method: str, cfg: AdapterConfig, adapter_name
     Call before building optimizers and the target critic (the target is a deep copy and so mirrors it).
     Returns the method config that :func:`save_adapter` writes.
     """
-    if method in ("direct", "full"):
+    if method in ("full", *NO_ADAPTER):
         mark_trainable(container, method, cfg.train_base)
         return None
     _refuse_mixing(container, method)
@@ -148,7 +152,7 @@ def mark_trainable(container: nn.Module, method: str, train_base: bool = False) 
     for name, param in container.named_parameters():
         if method == "full":
             param.requires_grad_(True)
-        elif method == "direct":
+        elif method in NO_ADAPTER:
             param.requires_grad_(False)
         else:
             parts = name.split(".")
@@ -322,7 +326,7 @@ def load_adapter(directory: str | Path, container: ActorCritic, adapter_name: st
         raise ValueError(f"adapter {directory} was trained on another base policy (sha256 mismatch with {base_dir})")
     state = ckpt.load_safetensors(directory / "adapter_model.safetensors")
     raw = ckpt.read_json(directory / "adapter_config.json")
-    if method not in ("full", "direct"):
+    if method not in ("full", *NO_ADAPTER):
         _refuse_mixing(container, method)
     if method in PEFT_METHODS:
         from genrob.nn.adapters import peft_methods
@@ -352,7 +356,7 @@ def load_adapter(directory: str | Path, container: ActorCritic, adapter_name: st
             params[live].data.copy_(value)
     elif method == "full":
         ckpt.load_state_strict(container, state, f"full fine-tune weights in {directory}")
-    if method not in ("full", "direct"):
+    if method not in ("full", *NO_ADAPTER):
         set_active(container, adapter_name)
     return info
 
