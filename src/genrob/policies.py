@@ -27,15 +27,18 @@ EXPERTS: dict[str, tuple[str, str]] = {
 }
 
 
-def expert_for(env):
-    """A fresh scripted expert for ``env``'s task (wrappers are looked through); a clear error if none exists."""
+def expert_for(env, **kwargs):
+    """A fresh scripted expert for ``env``'s task (wrappers are looked through); a clear error if none exists.
+
+    ``kwargs`` go to the expert, e.g. ``gain`` (the fraction of the remaining joint error servoed per step: lower
+    is slower)."""
     import importlib
 
     base = getattr(env, "unwrapped", env)
     for cls in type(base).__mro__:
         if cls.__name__ in EXPERTS:
             module, name = EXPERTS[cls.__name__]
-            return getattr(importlib.import_module(module), name)()
+            return getattr(importlib.import_module(module), name)(**kwargs)
     raise ValueError(f"no scripted expert for {type(base).__name__}; experts exist for {sorted(EXPERTS)}")
 
 
@@ -45,9 +48,11 @@ class ScriptedPolicy:
     The expert is re-chosen when the policy is used on a different task's env.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, **expert_kwargs) -> None:
+        """``expert_kwargs`` go to the expert (e.g. ``gain``)."""
         self.expert = None
         self._for: type | None = None
+        self.expert_kwargs = expert_kwargs
 
     def reset(self) -> None:
         if self.expert is not None:
@@ -56,7 +61,7 @@ class ScriptedPolicy:
     def __call__(self, env, obs):
         kind = type(getattr(env, "unwrapped", env))
         if self.expert is None or kind is not self._for:
-            self.expert, self._for = expert_for(env), kind
+            self.expert, self._for = expert_for(env, **self.expert_kwargs), kind
         return self.expert.act(env)
 
 

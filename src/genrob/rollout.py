@@ -21,8 +21,10 @@ class EpisodeResult:
 
 
 def run_episode(env, policy, seed: int | None = None, options: dict | None = None, render: bool = False,
-                progress=None) -> EpisodeResult:
-    """Roll out one episode; ``policy(env, obs)`` gives actions. Frames are kept when ``render`` is set."""
+                progress=None, infeasible=None) -> EpisodeResult:
+    """Roll out one episode; ``policy(env, obs)`` gives actions. Frames are kept when ``render`` is set.
+
+    ``infeasible``: a ``collections.Counter`` that counts the follower's infeasible steps by reward stage."""
     obs, info = env.reset(seed=seed, options=options)
     policy.reset()
     frames = [env.render()] if render else []
@@ -33,6 +35,8 @@ def run_episode(env, policy, seed: int | None = None, options: dict | None = Non
         t += 1
         total += float(reward)
         stages.append(int(info.get("stage", 0)))
+        if infeasible is not None and not info.get("ik_feasible", True):
+            infeasible[stages[-1]] += 1
         success = success or bool(info.get("success", False))
         if render:
             frames.append(env.render())

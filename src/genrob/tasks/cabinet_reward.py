@@ -21,6 +21,8 @@ STATIC_LIN, STATIC_ANG = 0.1, 1.0
 DENSE_MIN, DENSE_MAX = -15.0, -3.5
 
 STAGE_FAR, STAGE_CLOSE, STAGE_OPEN, STAGE_STATIC = 0, 1, 2, 3
+#: Stage names for tables and logs.
+STAGE_NAMES = {STAGE_FAR: "far", STAGE_CLOSE: "close", STAGE_OPEN: "open", STAGE_STATIC: "static"}
 
 
 def clip_norm(x: float, lo: float, hi: float) -> float:
