@@ -6,6 +6,7 @@ import dataclasses
 import json
 
 import pytest
+import torch
 
 from genrob.rl.pretrain import pretrain
 
@@ -95,3 +96,20 @@ def test_stopping_a_killed_run_early_still_finishes_it(tmp_path):
     run_dir, result = pretrain(short)
     assert result is not None and (run_dir / "done").exists()
     assert json.loads((run_dir / "eval.json").read_text())["steps"] == 200
+
+
+def test_action_noise_perturbs_collected_actions_inside_the_box(tmp_path):
+    """train.action_noise: the replayed actions are the policy's plus noise, clipped to the action box; the run
+    stays deterministic given its seed."""
+    from genrob.rl import checkpoint as ckpt
+
+    def run(name, noise):
+        cfg = tiny_config(tmp_path / name, total_steps=300, checkpoint_every=200, stop_after=250)  # keeps step 200
+        cfg = dataclasses.replace(cfg, train=dataclasses.replace(cfg.train, random_warmup=False, action_noise=noise))
+        run_dir, _ = pretrain(cfg)
+        return ckpt.load_safetensors(next((run_dir / "checkpoints").glob("step_*")) / "replay.safetensors")["act"]
+
+    plain, noisy, again = run("plain", 0.0), run("noisy", 0.5), run("again", 0.5)
+    n = 200
+    assert not torch.equal(plain[:n], noisy[:n]) and torch.equal(noisy[:n], again[:n])
+    assert noisy[:n].abs().max() <= 1.0 and (noisy[:n].abs() == 1.0).any()  # clipped at the bounds

@@ -47,6 +47,11 @@ class TrainConfig:
     """Environment steps collected before the first gradient update."""
     random_warmup: bool = True
     """Act uniformly at random until ``learning_starts`` (pre-training); fine-tuning acts with the policy instead."""
+    action_noise: float = 0.0
+    """Std of Gaussian noise added to the policy's action while collecting data (in units of half the action
+    range, then clipped to the box). The policy's own noise acts before tanh and vanishes where tanh saturates:
+    the shipped base's approach action is saturated (|tanh mu| > 0.95) on 99 % of approach steps, so its samples
+    never show the critic a slower approach. 0 = plain SAC."""
     utd: float = 0.5
     """Update-to-data ratio: gradient updates per environment step."""
     buffer_size: int = 1_000_000

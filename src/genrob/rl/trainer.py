@@ -91,6 +91,9 @@ class Trainer:
             else:
                 with torch.no_grad():
                     act = agent.actor.act(torch.as_tensor(obs, dtype=torch.float32)).numpy()
+                if tc.action_noise > 0:
+                    noise = self.np_rng.normal(0.0, tc.action_noise, size=act.shape) * (high - low) / 2
+                    act = np.clip(act + noise, low, high).astype(np.float32)
             overlap = hasattr(envs, "step_async")  # AsyncVectorEnv; SyncVectorEnv steps in step() below
             if overlap:
                 envs.step_async(act)
