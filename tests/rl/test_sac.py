@@ -145,3 +145,15 @@ def test_anchor_is_the_initial_actor_and_pulls_back_to_it():
     for i in range(30):
         agent.update({**_batch(i), "obs": obs})
     assert drift() < 0.5 * before
+
+
+def test_anchor_weight_decays_linearly_to_zero():
+    agent = _agent(anchor_weight=2.0, anchor_decay=10)
+    assert agent.anchor_weight_now() == 2.0
+    for _ in range(5):
+        agent.update(_batch())
+    assert agent.anchor_weight_now() == pytest.approx(1.0)
+    for _ in range(10):
+        agent.update(_batch())
+    assert agent.anchor_weight_now() == 0.0
+    assert _agent(anchor_weight=2.0).anchor_weight_now() == 2.0  # no decay: constant

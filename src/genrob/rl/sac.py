@@ -60,6 +60,11 @@ class SACConfig:
     tanh(mu_base)||^2. Measured: without it every fine-tune from the shipped base first loses the skill (episode
     length 68 -> 130 in 10k steps, even with the pre-training reward) while the fresh critic is wrong off the
     base's actions; 0 = plain SAC (the paper)."""
+    anchor_decay: int = 0
+    """Updates over which the anchor weight falls linearly from ``anchor_weight`` to 0 (0 = constant): protection
+    while the new critic is wrong, freedom once it has caught up (a constant anchor also holds back the change the
+    robot needs: at w = 0.3 its pull balances the HSR critic's preference for a slower approach at ~0.03 of
+    action)."""
     fused_adam: bool = True
     """Use PyTorch's fused Adam kernel (one kernel per step for all parameters), via ``genrob.rl.optim.FastAdam``."""
 
@@ -129,8 +134,14 @@ class SACAgent(nn.Module):
                 base_mean, _ = self.anchor_actor(obs)
                 scale = q.abs().mean()
             drift = (torch.tanh(mean) - torch.tanh(base_mean)).pow(2).sum(-1).mean()
-            loss = loss + self.cfg.anchor_weight * scale * drift
+            loss = loss + self.anchor_weight_now() * scale * drift
         return loss, logp.detach()
+
+    def anchor_weight_now(self) -> float:
+        """The anchor weight at this update (``anchor_decay``: linear decay to 0)."""
+        if self.cfg.anchor_decay <= 0:
+            return self.cfg.anchor_weight
+        return self.cfg.anchor_weight * max(0.0, 1.0 - self.n_updates / self.cfg.anchor_decay)
 
     def update(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
         """One SAC gradient step on ``batch`` (keys obs, act, rew, next_obs, term). Returns detached metrics."""
