@@ -33,7 +33,9 @@ def runs_dir(tmp_path, make_run):
     make_run(root, f"{D}__hsr__lora__s0", 0.8, 130, -1200, episodes=50,
              cross={"trained_on": "hsr", "method": "lora", "results": {"a2single": {"success_rate": 0.25}}})
     make_run(root, "OpenDoor-v0__hand__full__s0", 0.2, 180, -1800)
-    make_run(root, "OpenDoor-v0__hand__gated_resadapter__s0", 0.5, 160, -1600)
+    make_run(root, "OpenDoor-v0__hand__gated_resadapter__s0", 0.5, 160, -1600,
+             media={"frame_0.png": png_bytes((1, 0, 0))})
+    make_run(root, "OpenDoor-v0__hand__lora__s0", 0.1, 195, -1950, media={"frame_0.png": png_bytes((0, 1, 1))})
     make_run(root, "OpenDoor-v0__hand__direct_align__s0", 0.0, 200, -2000, metrics=[])
     make_run(root, "PushChair-v0__hand__gated_resadapter__s0", 0.6, 150, -1900, done=False)
     (root / "notes").mkdir()  # not a run: ignored
@@ -55,7 +57,7 @@ def row(table: doc.Table, first: str, method: str) -> dict[str, str]:
 
 def test_tables_from_known_metrics(runs_dir, tmp_path):
     runs, warnings = load_runs([runs_dir])
-    assert len(runs) == 17 and not warnings
+    assert len(runs) == 18 and not warnings
     t = tables(build(runs, tmp_path / "out", "genrob report runs"))
 
     t1 = t["table1"]
@@ -105,6 +107,9 @@ def test_cross_robot_matrix_and_figures(runs_dir, tmp_path):
         assert f"figures/{fig}" in md
     frames = sorted((out / "media" / f"{D}__a2single__lora__s0").iterdir())
     assert [f.name for f in frames] == ["frame_000.png", "frame_010.png"]
+    # Fig 13: one rollout per task, the gated adapter's run preferred over LoRA's.
+    assert "Fig 13" in md and "media/OpenDoor-v0__hand__gated_resadapter__s0/frame_0.png" in md
+    assert not (out / "media" / "OpenDoor-v0__hand__lora__s0").exists()
     text = html.read_text()
     assert text.count("<table>") >= 6 and text.count("data:image/png;base64,") >= 6
     assert "/work/" not in text and str(tmp_path) not in text.replace(str(runs_dir), "").replace(str(out), "")

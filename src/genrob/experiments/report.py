@@ -483,14 +483,23 @@ def figure_overview(groups: dict, robots: list[str], methods: list[str], budget,
 
 
 # ---- media ------------------------------------------------------------------------------------------------
-def pick_media(groups: dict, robots: list[str], budget, out: Path, per_robot: int = 4) -> list[tuple[str, list[str]]]:
-    """Fig 8: per robot, up to ``per_robot`` images/videos, preferring the LoRA run of the lowest seed; copied
-    under ``out/media/`` so the report folder stands alone."""
-    preference = ("lora", "resadapter", "gated_resadapter", "full", "direct", "sac")
+#: Which run's rollout a figure shows, most preferred first: Fig 8 (robots) and Fig 13 (tasks).
+ROBOT_MEDIA_PREFERENCE = ("lora", "resadapter", "gated_resadapter", "full", "direct", "sac")
+TASK_MEDIA_PREFERENCE = ("gated_resadapter", "lora", "full", "direct_align", "resadapter", "direct", "sac")
+
+
+def pick_media(groups: dict, robots: list[str], budget, out: Path, per_robot: int = 4,
+               panels: list[tuple[str, str, str]] | None = None,
+               preference: tuple[str, ...] = ROBOT_MEDIA_PREFERENCE) -> list[tuple[str, list[str]]]:
+    """Fig 8 / Fig 13: per panel (label, task, robot; default: each robot on the drawer), up to ``per_robot``
+    images/videos, preferring methods in ``preference`` order and then the lowest seed; copied under
+    ``out/media/`` so the report folder stands alone."""
+    if panels is None:
+        panels = [(label_robot(r), DRAWER, r) for r in robots]
     result = []
-    for robot in robots:
+    for label, task, robot in panels:
         candidates = [(preference.index(m) if m in preference else len(preference), run.seed, run)
-                      for (t, r, m, b), rs in groups.items() if t == DRAWER and r == robot and b in (budget, None)
+                      for (t, r, m, b), rs in groups.items() if t == task and r == robot and b in (budget, None)
                       for run in rs if run.media]
         if not candidates:
             continue
@@ -503,7 +512,7 @@ def pick_media(groups: dict, robots: list[str], budget, out: Path, per_robot: in
             (out / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(src, out / rel)
             copied.append(rel.as_posix())
-        result.append((f"{label_robot(robot)} ({label_method(run.method)}, seed {run.seed})", copied))
+        result.append((f"{label} ({label_method(run.method)}, seed {run.seed})", copied))
     return result
 
 
@@ -619,6 +628,11 @@ def _cross_task(groups: dict, budget, suffix: str, tag: str, out: Path) -> list[
     if fig12:
         blocks.append(doc.Figure("Fig 12: training curves per task", fig12.relative_to(out).as_posix(),
                                  "Mean over seeds (band: ±1 std).", id="fig12"))
+    media = pick_media(groups, [], budget, out, panels=panels, preference=TASK_MEDIA_PREFERENCE)
+    if media:
+        blocks.append(doc.Media("Fig 13: rollouts of each task", media,
+                                "From each run's `media/` folder (the gated adapter's run where there is one).",
+                                id="fig13"))
     return [doc.Section("Cross-task transfer (§IV-D)" + suffix, blocks)] if blocks else []
 
 
