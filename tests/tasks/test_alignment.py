@@ -178,6 +178,7 @@ def test_alignment_mode_rules():
     assert alignment_mode("door", OBS_DIM, "direct_align") == "obs"
     assert alignment_mode("chair", OBS_DIM, "gated_resadapter") == "obs+extra"
     assert alignment_mode("door", DOOR_OBS_DIM, "lora") == "none"  # a policy trained on doors reads doors
+    assert alignment_mode("Pendulum-v1", 3, "lora") == "none"  # any other Gymnasium task
 
 
 @pytest.mark.parametrize("env_cls, align, task, n_extra", [

@@ -160,7 +160,10 @@ def alignment_mode(task: str, policy_obs_dim: int, method: str) -> str:
     block (its last column, ``tcp_to_part``, is the gate's d); 'obs' for every other method."""
     from genrob.tasks.registry import resolve_task
 
-    task = resolve_task(task)
+    try:
+        task = resolve_task(task)
+    except ValueError:
+        return "none"  # not a genrob task (any Gymnasium id): nothing to align
     if task not in ALIGNERS or policy_obs_dim != DRAWER_OBS_DIM:
         return "none"
     return "obs+extra" if method == "gated_resadapter" else "obs"
