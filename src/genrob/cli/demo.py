@@ -113,6 +113,7 @@ def _max_minutes(spec) -> float | None:
 def run_demo(args: DemoArgs, command: str = "genrob demo") -> int:
     from genrob.experiments import runs as layout
     from genrob.experiments.commands import base_path
+    from genrob.experiments.grid import NO_TRAINING
     from genrob.experiments.report import write_report
     from genrob.experiments.runner import is_complete, run_local
 
@@ -128,7 +129,7 @@ def run_demo(args: DemoArgs, command: str = "genrob demo") -> int:
     say(f"the main job: adapt the drawer skill from the hand to {args.robot} with LoRA")
     say(f"base: {grid.base} ({base})")
     for i, spec in enumerate(specs, 1):
-        if spec.method in ("direct", "direct_align"):
+        if spec.method in NO_TRAINING:
             what = f"Direct-Transfer: the base as it is, driven through {spec.robot}'s IK follower"
         else:
             cap = _max_minutes(spec)

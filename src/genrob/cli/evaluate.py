@@ -60,18 +60,18 @@ def main(argv: list[str], prog: str = "genrob evaluate") -> int:
     if not task.startswith("genrob/") and args.env_kwargs == EvaluateArgs.env_kwargs:
         kwargs = {}
     results = {}
+    # A drawer policy on a door or chair reads aligned observations (Direct-Align; adapters record their own).
+    base_alignment = alignment_mode(task, int(meta["obs_dim"]), "direct_align")
     # Adapters of one method share one copy of the base and are switched by name; each method gets its own copy.
     bases: dict[str, ActorCritic] = {}
     jobs = [(str(a), adapters.read_adapter_info(a)) for a in args.adapter] or [("base", None)]
     for i, (label, info) in enumerate(jobs):
         family = "base" if info is None else info["method"]
-        if family in ("full", "direct", "direct_align") or family not in bases:
+        if family in ("full", *adapters.NO_ADAPTER) or family not in bases:
             actor, critic, _, _ = ckpt.load_base(base)
             bases[family] = ActorCritic(actor, critic)
         container = bases[family]
-        robot, extra = args.robot, ()
-        # A drawer policy on a door or chair reads aligned observations (Direct-Align; adapters record theirs).
-        alignment = alignment_mode(task, int(meta["obs_dim"]), "direct_align")
+        robot, extra, alignment = args.robot, (), base_alignment
         if info is not None:
             robot, extra = info.get("robot", args.robot), tuple(info.get("extra_obs", ()))
             alignment = info.get("alignment", "none")

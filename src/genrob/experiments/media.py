@@ -117,29 +117,22 @@ def write_media(run_dir: Path | str, width: int = WIDTH, height: int = HEIGHT, f
 
 
 def _render_env(config: dict, extra: tuple[str, ...], width: int, height: int):
-    """The run's task on the test cabinets, rendering; for a robot the follower draws the robot too."""
+    """The run's env (``genrob.rl.finetune.default_factory``: follower, alignment) on the test split, rendering;
+    for a robot the follower draws the robot too."""
+    import functools
+
     import gymnasium as gym
 
     import genrob  # noqa: F401  (registers the tasks)
-    from genrob.rl.config import _json_object
+    from genrob.rl.finetune import default_factory
     from genrob.tasks.registry import resolve_task
 
     task = resolve_task(config["env"]["task"])
     robot = config.get("robot", "hand")
-    kwargs = dict(split="test", render_mode="rgb_array", width=width, height=height)
-    if robot == "hand":
-        env = gym.make(task, camera="front", **kwargs)
-    else:
-        from genrob.embodiment import make_follower_env
-        from genrob.embodiment.follower import FollowerConfig
-
-        follower = FollowerConfig(**_json_object(config.get("follower_kwargs", "{}"), "follower_kwargs"))
-        env = make_follower_env(task, robot, follower, visualize=True, camera="overview", **kwargs)
-    alignment = config.get("alignment", "none")
-    if alignment != "none":
-        from genrob.tasks.alignment import AlignedObservation
-
-        env = AlignedObservation(env, task, alignment)
+    factory = default_factory(task, robot, config.get("follower_kwargs", "{}"), config.get("alignment", "none"))
+    view = dict(camera="front") if robot == "hand" else dict(camera="overview", visualize=True)
+    env = (factory or functools.partial(gym.make, task))(split="test", render_mode="rgb_array", width=width,
+                                                          height=height, **view)
     if extra:
         from genrob.rl.envs import InfoToObservation
 

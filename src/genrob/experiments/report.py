@@ -488,14 +488,10 @@ ROBOT_MEDIA_PREFERENCE = ("lora", "resadapter", "gated_resadapter", "full", "dir
 TASK_MEDIA_PREFERENCE = ("gated_resadapter", "lora", "full", "direct_align", "resadapter", "direct", "sac")
 
 
-def pick_media(groups: dict, robots: list[str], budget, out: Path, per_robot: int = 4,
-               panels: list[tuple[str, str, str]] | None = None,
-               preference: tuple[str, ...] = ROBOT_MEDIA_PREFERENCE) -> list[tuple[str, list[str]]]:
-    """Fig 8 / Fig 13: per panel (label, task, robot; default: each robot on the drawer), up to ``per_robot``
-    images/videos, preferring methods in ``preference`` order and then the lowest seed; copied under
-    ``out/media/`` so the report folder stands alone."""
-    if panels is None:
-        panels = [(label_robot(r), DRAWER, r) for r in robots]
+def pick_media(groups: dict, panels: list[tuple[str, str, str]], budget, out: Path,
+               preference: tuple[str, ...], per_panel: int = 4) -> list[tuple[str, list[str]]]:
+    """Fig 8 / Fig 13: per panel (label, task, robot), up to ``per_panel`` images/videos, preferring methods in
+    ``preference`` order and then the lowest seed; copied under ``out/media/`` so the report folder stands alone."""
     result = []
     for label, task, robot in panels:
         candidates = [(preference.index(m) if m in preference else len(preference), run.seed, run)
@@ -505,7 +501,7 @@ def pick_media(groups: dict, robots: list[str], budget, out: Path, per_robot: in
             continue
         run = min(candidates, key=lambda c: c[:2])[2]
         files = [p for p in run.media if doc.is_video(p.name)][:1] + [p for p in run.media if doc.is_image(p.name)]
-        files = _evenly(files, per_robot)
+        files = _evenly(files, per_panel)
         copied = []
         for src in files:
             rel = Path("media") / run.name / src.relative_to(run.path / layout.MEDIA)
@@ -574,7 +570,7 @@ def _cross_robot(groups: dict, budget, suffix: str, tag: str, out: Path) -> list
                           "table_other") if others else None
     blocks += [t for t in (t1, t2, extra, claims_table(groups, robots, budget)) if t is not None]
 
-    media = pick_media(groups, robots, budget, out)
+    media = pick_media(groups, [(label_robot(r), DRAWER, r) for r in robots], budget, out, ROBOT_MEDIA_PREFERENCE)
     if media:
         blocks.append(doc.Media("Fig 8: rollouts of each robot", media, "From each run's `media/` folder.", id="fig8"))
     fig9 = figure_curves(groups, [(label_robot(r), DRAWER, r) for r in robots], methods, budget,
@@ -628,7 +624,7 @@ def _cross_task(groups: dict, budget, suffix: str, tag: str, out: Path) -> list[
     if fig12:
         blocks.append(doc.Figure("Fig 12: training curves per task", fig12.relative_to(out).as_posix(),
                                  "Mean over seeds (band: ±1 std).", id="fig12"))
-    media = pick_media(groups, [], budget, out, panels=panels, preference=TASK_MEDIA_PREFERENCE)
+    media = pick_media(groups, panels, budget, out, TASK_MEDIA_PREFERENCE)
     if media:
         blocks.append(doc.Media("Fig 13: rollouts of each task", media,
                                 "From each run's `media/` folder (the gated adapter's run where there is one).",

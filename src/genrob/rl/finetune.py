@@ -61,16 +61,18 @@ def default_factory(task: str, robot: str, follower_kwargs: str = "{}", alignmen
     """The follower for a robot (None, the plain hand task, for ``hand``), its observations aligned to the
     drawer's layout when ``alignment`` is 'obs' or 'obs+extra' (cross-task, ``genrob.tasks.alignment``)."""
     from genrob.rl.config import _json_object
+    from genrob.tasks.alignment import ALIGNMENT_MODES
     from genrob.tasks.registry import resolve_task
 
     kwargs = _json_object(follower_kwargs, "follower_kwargs")
-    if alignment not in ("none", "obs", "obs+extra"):
-        raise ValueError(f"alignment must be 'none', 'obs' or 'obs+extra', got {alignment!r}")
+    if alignment not in ALIGNMENT_MODES:
+        raise ValueError(f"alignment must be one of {', '.join(ALIGNMENT_MODES)}, got {alignment!r}")
     factory = None
     if robot != "hand":
         from genrob.embodiment.follower import FollowerConfig, make_follower_env
 
-        factory = functools.partial(make_follower_env, resolve_task(task), robot, FollowerConfig(**kwargs))
+        task = resolve_task(task)
+        factory = functools.partial(make_follower_env, task, robot, FollowerConfig(**kwargs))
     if alignment == "none":
         return factory
     return functools.partial(_aligned_env, resolve_task(task), factory, alignment)
@@ -84,13 +86,6 @@ def _aligned_env(task: str, factory: EnvFactory | None, alignment: str, **env_kw
 
     env = factory(**env_kwargs) if factory is not None else gym.make(task, **env_kwargs)
     return AlignedObservation(env, task, alignment)
-
-
-def run_alignment(cfg: "FinetuneConfig", meta: dict) -> str:
-    """How this run's policy reads its task (``genrob.tasks.alignment.alignment_mode``)."""
-    from genrob.tasks.alignment import alignment_mode
-
-    return alignment_mode(cfg.env.task, int(meta["obs_dim"]), cfg.method)
 
 
 def extra_obs_keys(cfg: FinetuneConfig, alignment: str = "none") -> tuple[str, ...]:
@@ -141,8 +136,11 @@ def build_agent(cfg: FinetuneConfig, obs_dim: int | None = None):
 def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default_factory: bool = True):
     """Run (or resume) a fine-tuning run; returns (run folder, final evaluation or None if stopped early)."""
     adapters.check_method(cfg.method)  # the cheapest mistake is reported first
-    cfg = with_base_gamma(cfg)
-    alignment = run_alignment(cfg, ckpt.read_json(resolve_base(cfg.base) / "config.json"))
+    from genrob.tasks.alignment import alignment_mode
+
+    meta = ckpt.read_json(resolve_base(cfg.base) / "config.json")
+    cfg = with_base_gamma(cfg, meta)
+    alignment = alignment_mode(cfg.env.task, int(meta["obs_dim"]), cfg.method)  # how the policy reads the task
     cfg = with_alignment(cfg, alignment)
     env_cfg = cfg.env
     if factory is None and use_default_factory:
