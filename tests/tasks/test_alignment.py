@@ -12,11 +12,12 @@ from genrob.tasks.alignment import (
     align_chair_obs,
     align_door_obs,
     hand_tcp_position,
-    reverse_xy_quat,
+    quat_x_axis,
 )
 from genrob.tasks.chair import CHAIR_OBS_DIM, CHAIR_OBS_LAYOUT, PushChairEnv
 from genrob.tasks.door import DOOR_OBS_DIM, DOOR_OBS_LAYOUT, OpenDoorEnv
-from genrob.tasks.drawer import OBS_DIM, OBS_LAYOUT as D
+from genrob.scenes.door import SUCCESS_ANGLE
+from genrob.tasks.drawer import OBS_DIM, OPEN_FRACTION, OBS_LAYOUT as D
 
 
 def _covers(layout, dim):
@@ -46,7 +47,7 @@ def _door_obs():
     return o
 
 
-def test_door_alignment_keeps_positions_moves_rotation_and_radius_to_extra():
+def test_door_alignment_keeps_positions_unrolls_the_swing_moves_rotation_and_radius_to_extra():
     o = _door_obs()
     aligned, extra = align_door_obs(o)
     assert aligned.shape == (OBS_DIM,) and extra.shape == (DOOR_EXTRA_DIM,)
@@ -54,11 +55,13 @@ def test_door_alignment_keeps_positions_moves_rotation_and_radius_to_extra():
     cab_q = quat_from_yaw(0.1)
     expect = np.zeros(OBS_DIM)
     expect[D["cab"]] = [0.1, 0.2, 0.0, *cab_q]
+    full = 0.4 * SUCCESS_ANGLE / OPEN_FRACTION  # arc length to the success angle, read as OPEN_FRACTION of a drawer
+    ahead = (full - 0.4 * 0.5) * np.array([math.cos(0.1), math.sin(0.1), 0.0])  # what is left, along the cabinet's x
     expect[D["link"]] = [0.3, 0.1, 0.5, *cab_q]
-    expect[D["link_full"]] = [0.5, -0.2, 0.5, *cab_q]
+    expect[D["link_full"]] = [*(np.array([0.3, 0.1, 0.5]) + ahead), *cab_q]
     expect[D["handle"]] = [0.4, 0.3, 0.6, *cab_q]
-    expect[D["handle_full"]] = [0.7, -0.1, 0.6, *cab_q]
-    expect[D["full_length"]] = 0.4 * 2.0  # arc length of the full swing
+    expect[D["handle_full"]] = [*(np.array([0.4, 0.3, 0.6]) + ahead), *cab_q]
+    expect[D["full_length"]] = full
     expect[D["open_length"]] = 0.4 * 0.5  # arc length opened so far
     expect[D["ee_qpos"]] = o[DOOR_OBS_LAYOUT["ee_qpos"]]
     expect[D["ee_qvel"]] = o[DOOR_OBS_LAYOUT["ee_qvel"]]
@@ -91,12 +94,10 @@ def test_chair_alignment_maps_the_body_pose_to_link_and_handle_with_xy_reversed(
     o = _chair_obs()
     aligned, extra = align_chair_obs(o)
     assert aligned.shape == (OBS_DIM,) and extra.shape == (CHAIR_EXTRA_DIM,)
-    # yaw 0.2 turned by pi is yaw 0.2 - pi; quaternions compared up to sign
     chair_r = [-0.3, 0.2, 0.45]
-    start_q_r = [0.0, 0.0, 0.0, 1.0]  # identity turned by pi about z
+    start_q_r = [1.0, 0.0, 0.0, 0.0]  # orientations are kept: the chair's x faces the hand, as a cabinet's does
     for slot in ("link", "handle"):
-        np.testing.assert_allclose(aligned[D[slot]][:3], chair_r, atol=1e-6)
-        assert abs(np.dot(aligned[D[slot]][3:], quat_from_yaw(0.2 - math.pi))) == pytest.approx(1.0, abs=1e-6)
+        np.testing.assert_allclose(aligned[D[slot]], [*chair_r, *quat_from_yaw(0.2)], atol=1e-6)
     np.testing.assert_allclose(aligned[D["cab"]], [0.0, 0.0, 0.45, *start_q_r], atol=1e-6)
     for slot in ("link_full", "handle_full"):
         np.testing.assert_allclose(aligned[D[slot]], [0.5, -0.1, 0.45, *start_q_r], atol=1e-6)
@@ -110,10 +111,13 @@ def test_chair_alignment_maps_the_body_pose_to_link_and_handle_with_xy_reversed(
     assert extra[X["tcp_to_part"]][0] == pytest.approx(1.0 - 0.1034 - 0.55, abs=1e-6)
 
 
-def test_reversed_quaternion_is_a_half_turn_about_z():
-    for yaw in (-2.0, 0.0, 0.7, 3.0):
-        q = reverse_xy_quat(quat_from_yaw(yaw))
-        assert abs(np.dot(q, quat_from_yaw(yaw + math.pi))) == pytest.approx(1.0, abs=1e-9) and q[0] >= 0
+def test_quaternion_x_axis_matches_the_rotation_matrix():
+    from genrob.geometry import quat_to_mat
+
+    rng = np.random.default_rng(0)
+    q = rng.normal(size=(5, 4))
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    np.testing.assert_allclose(quat_x_axis(q), np.stack([quat_to_mat(x)[:, 0] for x in q]), atol=1e-12)
 
 
 def test_batches_and_bad_input():

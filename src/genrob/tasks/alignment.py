@@ -4,16 +4,25 @@ A policy pre-trained on ``genrob/OpenDrawer-v0`` reads 53 floats laid out as :da
 To reuse it on doors and chairs, each task's natural observation is mapped onto that layout, and what the layout
 cannot hold goes to a separate ``extra`` vector for the adapter:
 
-- **Door** (``align_door_obs``): the door link and handle keep their *positions* in the drawer's ``link``,
-  ``link_full``, ``handle`` and ``handle_full`` slots; their *rotation* is left out of the aligned vector (the
-  quaternion slots carry the cabinet's orientation, which is what a drawer's link has) and goes to ``extra``
-  together with the *radius*. The arc length of the handle's path stands in for the drawer's length:
-  ``full_length = radius * full_angle`` and ``open_length = radius * open_angle``.
+- **Door** (``align_door_obs``): the door link and handle keep their *positions* in the drawer's ``link`` and
+  ``handle`` slots; their *rotation* is left out of the aligned vector (the quaternion slots carry the cabinet's
+  orientation, which is what a drawer's link has) and goes to ``extra`` together with the *radius*. The arc length
+  of the handle's path stands in for the drawer's length: ``open_length = radius * open_angle``, and the swing is
+  *unrolled* onto the drawer's pull axis (the cabinet's +x): ``full_length = radius * SUCCESS_ANGLE /
+  OPEN_FRACTION`` and the fully-open slots lie ``full_length - open_length`` ahead of the link and handle along
+  that axis, exactly where a drawer's would. Why the arc *to success* and not the whole swing: the drawer policy
+  learned to stop at ``OPEN_FRACTION`` of its length, so this maps the drawer's success onto the door's (pi/4);
+  with the whole swing (1.5-2.2 rad, arc 0.6-0.9 m against the drawers' 0.2-0.35 m) and the fully-open slots
+  where the door really swings to (up to 0.5 m sideways), the drawer policy aimed 0.2 m beside the handle and
+  Direct-Align opened 1 % of test doors (docs/results.md § 5).
 - **Chair** (``align_chair_obs``): the chair's body pose fills both the drawer's ``link`` and ``handle`` slots,
-  with the xy-plane *reversed*: positions (x, y, z) -> (-x, -y, z), orientations turned by pi about z. The drawer
-  is pulled towards +x; the chair is pushed towards -x, so in reversed coordinates its motion reads like a
-  drawer opening. The start pose takes the cabinet's slot, the target the fully-open slots, and the distance
-  from start to target the drawer's length (``open_length`` = how much of it is covered).
+  with the xy-plane *reversed*: positions (x, y, z) -> (-x, -y, z). The drawer is pulled towards +x; the chair is
+  pushed towards -x, so in reversed coordinates its motion reads like a drawer opening. The start pose takes the
+  cabinet's slot, the target the fully-open slots, and the distance from start to target the drawer's length
+  (``open_length`` = how much of it is covered). Orientations are *not* turned: the chair's x axis already points
+  at the hand (its backrest faces +x), as a cabinet's front does; turned by pi every chair read as a cabinet
+  facing away, which the drawer policy never saw (it steered the hand 1-2 m away from the chair, where unturned
+  it goes to the chair and shoves it 0.1-0.3 m towards the target).
 
 Both functions are pure NumPy, work on one observation (D,) or a batch (..., D), and return float32 arrays
 ``(aligned (..., 53), extra (..., E))``. The ``extra`` layouts are :data:`DOOR_EXTRA_LAYOUT` and
@@ -30,9 +39,11 @@ import numpy as np
 
 from genrob.scenes.mjcf import TCP_OFFSET
 from genrob.tasks.chair import CHAIR_OBS_DIM, CHAIR_OBS_LAYOUT
+from genrob.scenes.door import SUCCESS_ANGLE
 from genrob.tasks.door import DOOR_OBS_DIM, DOOR_OBS_LAYOUT
 from genrob.tasks.drawer import OBS_DIM as DRAWER_OBS_DIM
 from genrob.tasks.drawer import OBS_LAYOUT as DRAWER_OBS_LAYOUT
+from genrob.tasks.drawer import OPEN_FRACTION
 
 DOOR_EXTRA_LAYOUT: dict[str, slice] = {
     "link_quat": slice(0, 4),  # the door's orientation now
@@ -85,12 +96,11 @@ def reverse_xy_position(p) -> np.ndarray:
     return np.concatenate([-p[..., :2], p[..., 2:3]], axis=-1)
 
 
-def reverse_xy_quat(q) -> np.ndarray:
-    """The orientation ``q`` (w, x, y, z) turned by pi about the world z axis (Rz(pi) * q), sign chosen w >= 0."""
+def quat_x_axis(q) -> np.ndarray:
+    """The x axis (..., 3) of the frame whose orientation is the quaternion ``q`` (..., 4), (w, x, y, z)."""
     q = np.asarray(q, dtype=np.float64)
     w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    out = np.stack([-z, -y, x, w], axis=-1)
-    return np.where(out[..., :1] < 0, -out, out)
+    return np.stack([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)], axis=-1)
 
 
 def align_door_obs(obs) -> tuple[np.ndarray, np.ndarray]:
@@ -100,13 +110,18 @@ def align_door_obs(obs) -> tuple[np.ndarray, np.ndarray]:
     cab = o[..., L["cab"]]
     cab_quat = cab[..., 3:]
     radius, full_angle, open_angle = o[..., L["radius"]], o[..., L["full_angle"]], o[..., L["open_angle"]]
+    full_length = radius * (SUCCESS_ANGLE / OPEN_FRACTION)
+    open_length = radius * open_angle
+    ahead = (full_length - open_length) * quat_x_axis(cab_quat)  # where the fully-open slots lie, unrolled
     out = np.zeros(o.shape[:-1] + (DRAWER_OBS_DIM,))
     D = DRAWER_OBS_LAYOUT
     out[..., D["cab"]] = cab
-    for name in ("link", "link_full", "handle", "handle_full"):
-        out[..., D[name]] = np.concatenate([o[..., L[name]][..., :3], cab_quat], axis=-1)
-    out[..., D["full_length"]] = radius * full_angle
-    out[..., D["open_length"]] = radius * open_angle
+    for name in ("link", "handle"):
+        pos = o[..., L[name]][..., :3]
+        out[..., D[name]] = np.concatenate([pos, cab_quat], axis=-1)
+        out[..., D[name + "_full"]] = np.concatenate([pos + ahead, cab_quat], axis=-1)
+    out[..., D["full_length"]] = full_length
+    out[..., D["open_length"]] = open_length
     out[..., D["ee_qpos"]] = o[..., L["ee_qpos"]]
     out[..., D["ee_qvel"]] = o[..., L["ee_qvel"]]
     d = np.linalg.norm(hand_tcp_position(o[..., L["ee_qpos"]]) - o[..., L["handle"]][..., :3], axis=-1)
@@ -122,10 +137,10 @@ def align_chair_obs(obs) -> tuple[np.ndarray, np.ndarray]:
     o = _check(obs, CHAIR_OBS_DIM, "chair")
     L = CHAIR_OBS_LAYOUT
     chair, start, target = o[..., L["chair"]], o[..., L["start"]], o[..., L["target"]]
-    chair_r = np.concatenate([reverse_xy_position(chair[..., :3]), reverse_xy_quat(chair[..., 3:])], axis=-1)
-    start_quat_r = reverse_xy_quat(start[..., 3:])
-    start_r = np.concatenate([reverse_xy_position(start[..., :3]), start_quat_r], axis=-1)
-    goal_r = np.concatenate([reverse_xy_position(target), start_quat_r], axis=-1)
+    chair_r = np.concatenate([reverse_xy_position(chair[..., :3]), chair[..., 3:]], axis=-1)
+    start_quat = start[..., 3:]
+    start_r = np.concatenate([reverse_xy_position(start[..., :3]), start_quat], axis=-1)
+    goal_r = np.concatenate([reverse_xy_position(target), start_quat], axis=-1)
     full = np.linalg.norm(target[..., :2] - start[..., :2], axis=-1, keepdims=True)
     out = np.zeros(o.shape[:-1] + (DRAWER_OBS_DIM,))
     D = DRAWER_OBS_LAYOUT
