@@ -12,11 +12,10 @@ from genrob.tasks.alignment import (
     align_chair_obs,
     align_door_obs,
     hand_tcp_position,
-    quat_x_axis,
 )
+from genrob.scenes.door import SUCCESS_ANGLE
 from genrob.tasks.chair import CHAIR_OBS_DIM, CHAIR_OBS_LAYOUT, PushChairEnv
 from genrob.tasks.door import DOOR_OBS_DIM, DOOR_OBS_LAYOUT, OpenDoorEnv
-from genrob.scenes.door import SUCCESS_ANGLE
 from genrob.tasks.drawer import OBS_DIM, OPEN_FRACTION, OBS_LAYOUT as D
 
 
@@ -109,15 +108,6 @@ def test_chair_alignment_maps_the_body_pose_to_link_and_handle_with_xy_reversed(
     np.testing.assert_allclose(extra[X["part_pos"]], [0.55, -0.2, 0.6], atol=1e-6)
     assert extra[X["tilt"]][0] == pytest.approx(0.01)
     assert extra[X["tcp_to_part"]][0] == pytest.approx(1.0 - 0.1034 - 0.55, abs=1e-6)
-
-
-def test_quaternion_x_axis_matches_the_rotation_matrix():
-    from genrob.geometry import quat_to_mat
-
-    rng = np.random.default_rng(0)
-    q = rng.normal(size=(5, 4))
-    q /= np.linalg.norm(q, axis=-1, keepdims=True)
-    np.testing.assert_allclose(quat_x_axis(q), np.stack([quat_to_mat(x)[:, 0] for x in q]), atol=1e-12)
 
 
 def test_batches_and_bad_input():

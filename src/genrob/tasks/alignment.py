@@ -37,9 +37,10 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
+from genrob.robots.transforms import quat_to_matrix
+from genrob.scenes.door import SUCCESS_ANGLE
 from genrob.scenes.mjcf import TCP_OFFSET
 from genrob.tasks.chair import CHAIR_OBS_DIM, CHAIR_OBS_LAYOUT
-from genrob.scenes.door import SUCCESS_ANGLE
 from genrob.tasks.door import DOOR_OBS_DIM, DOOR_OBS_LAYOUT
 from genrob.tasks.drawer import OBS_DIM as DRAWER_OBS_DIM
 from genrob.tasks.drawer import OBS_LAYOUT as DRAWER_OBS_LAYOUT
@@ -96,13 +97,6 @@ def reverse_xy_position(p) -> np.ndarray:
     return np.concatenate([-p[..., :2], p[..., 2:3]], axis=-1)
 
 
-def quat_x_axis(q) -> np.ndarray:
-    """The x axis (..., 3) of the frame whose orientation is the quaternion ``q`` (..., 4), (w, x, y, z)."""
-    q = np.asarray(q, dtype=np.float64)
-    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    return np.stack([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)], axis=-1)
-
-
 def align_door_obs(obs) -> tuple[np.ndarray, np.ndarray]:
     """Door observation (..., 60) -> (drawer-layout observation (..., 53), extra (..., 18)). See the module doc."""
     o = _check(obs, DOOR_OBS_DIM, "door")
@@ -112,7 +106,8 @@ def align_door_obs(obs) -> tuple[np.ndarray, np.ndarray]:
     radius, full_angle, open_angle = o[..., L["radius"]], o[..., L["full_angle"]], o[..., L["open_angle"]]
     full_length = radius * (SUCCESS_ANGLE / OPEN_FRACTION)
     open_length = radius * open_angle
-    ahead = (full_length - open_length) * quat_x_axis(cab_quat)  # where the fully-open slots lie, unrolled
+    # where the fully-open slots lie, unrolled along the cabinet's x axis (first rotation column)
+    ahead = (full_length - open_length) * quat_to_matrix(cab_quat)[..., :, 0]
     out = np.zeros(o.shape[:-1] + (DRAWER_OBS_DIM,))
     D = DRAWER_OBS_LAYOUT
     out[..., D["cab"]] = cab
