@@ -10,11 +10,15 @@ from genrob.scenes.door import (
     N_TEST_DOORS,
     N_TRAIN_DOORS,
     SUCCESS_ANGLE,
+    TRAIN_DOOR_QUOTAS,
+    TRAIN_DOOR_SEEDS,
+    TRAIN_SEED_START,
     DoorHandleSpec,
     DoorSpec,
     door_ids,
     get_door,
     sample_door,
+    stratified_door_seeds,
 )
 from genrob.scenes.door_mjcf import door_cabinet_xml
 
@@ -41,7 +45,27 @@ def test_named_set_split_is_fixed():
     train, test = door_ids("train"), door_ids("test")
     assert len(train) == N_TRAIN_DOORS == 15 and len(test) == N_TEST_DOORS == 10
     assert not set(train) & set(test)
-    assert get_door("door-00") == sample_door(2000) and get_door("door-24") == sample_door(2024)
+    assert get_door("door-00") == sample_door(TRAIN_DOOR_SEEDS[0]) and get_door("door-24") == sample_door(2024)
+    assert [get_door(d).seed for d in test] == list(range(2015, 2025))  # the first set's held-out doors, kept
+
+
+def test_training_doors_follow_the_stratified_rule():
+    assert TRAIN_DOOR_SEEDS == stratified_door_seeds(TRAIN_SEED_START, TRAIN_DOOR_QUOTAS)
+    assert sum(TRAIN_DOOR_QUOTAS.values()) == N_TRAIN_DOORS
+    cells = [(get_door(d).handle.kind, get_door(d).hinge) for d in door_ids("train")]
+    assert {c: cells.count(c) for c in set(cells)} == TRAIN_DOOR_QUOTAS
+    # every kind of handle on every side the held-out doors have is seen in training
+    held_out = {(get_door(d).handle.kind, get_door(d).hinge) for d in door_ids("test")}
+    assert held_out <= set(cells)
+
+
+def test_stratified_seeds_fill_each_quota_from_the_start_seed():
+    seeds = stratified_door_seeds(10, {("knob", "right"): 2, ("vbar", "left"): 1})
+    assert len(seeds) == 3 and min(seeds) >= 10 and list(seeds) == sorted(seeds)
+    kinds = sorted((sample_door(s).handle.kind, sample_door(s).hinge) for s in seeds)
+    assert kinds == [("knob", "right"), ("knob", "right"), ("vbar", "left")]
+    with pytest.raises(ValueError, match="handle"):
+        stratified_door_seeds(0, {("handle", "left"): 1})
 
 
 @pytest.mark.parametrize("did", door_ids())

@@ -12,7 +12,7 @@ from genrob.scenes.door import door_ids
 from genrob.tasks.door import DOOR_OBS_DIM, DOOR_OBS_LAYOUT, OpenDoorEnv
 from genrob.tasks.registry import resolve_task
 
-FAST = ["door-00", "door-04", "door-07", "door-16"]  # hbar left, knob, vbar right, hbar (test split)
+FAST = ["door-02", "door-04", "door-01", "door-10", "door-16"]  # hbar left, knob, vbar right, hbar right, test hbar
 
 
 def test_gymnasium_check_env():

@@ -241,8 +241,45 @@ def sample_door(seed: int) -> DoorSpec:
 
 # ---- the named set ---------------------------------------------------------------------------------------
 N_TRAIN_DOORS, N_TEST_DOORS = 15, 10
-#: Seeds of the named door set. Chosen once (2000 + i); never change them.
-DOOR_SEEDS: tuple[int, ...] = tuple(2000 + i for i in range(N_TRAIN_DOORS + N_TEST_DOORS))
+#: How many training doors each (handle kind, hinge side) gets. Every cell the test set can hold is covered, with
+#: bars twice as common as knobs. Why: the first named set took its training doors from seeds 2000-2014 as they
+#: came, and chance gave 12 vertical bars, 2 horizontal bars (both hinged left) and 1 knob, while the held-out
+#: doors have 5 horizontal bars, 2 of them hinged right; a policy fine-tuned on it learned vertical bars and lost
+#: horizontal ones (docs/results.md § 5), which measured the split rather than the method.
+TRAIN_DOOR_QUOTAS: dict[tuple[str, str], int] = {
+    ("vbar", "left"): 3, ("vbar", "right"): 3, ("hbar", "left"): 3, ("hbar", "right"): 3,
+    ("knob", "left"): 2, ("knob", "right"): 1,
+}
+#: The first seed :func:`stratified_door_seeds` scans for the training doors.
+TRAIN_SEED_START = 3000
+
+
+def stratified_door_seeds(start: int, quotas: dict[tuple[str, str], int]) -> tuple[int, ...]:
+    """The first seeds from ``start`` upwards whose door fills a (kind, hinge) cell still short of its quota.
+
+    Pure, so the training set is a rule, not a list someone typed; seeds come out in the order they were found.
+    """
+    unknown = [cell for cell in quotas if cell[0] not in DOOR_HANDLE_KINDS or cell[1] not in HINGE_SIDES]
+    if unknown:
+        raise ValueError(f"unknown (kind, hinge) cells {unknown}; kinds {DOOR_HANDLE_KINDS}, hinges {HINGE_SIDES}")
+    left, seeds, seed = dict(quotas), [], start
+    while any(n > 0 for n in left.values()):
+        spec = sample_door(seed)
+        cell = (spec.handle.kind, spec.hinge)
+        if left.get(cell, 0) > 0:
+            left[cell] -= 1
+            seeds.append(seed)
+        seed += 1
+    return tuple(seeds)
+
+
+#: Seeds of the held-out doors (2015-2024), kept from the first named set so held-out numbers stay comparable.
+TEST_DOOR_SEEDS: tuple[int, ...] = tuple(2000 + N_TRAIN_DOORS + i for i in range(N_TEST_DOORS))
+#: Seeds of the training doors: ``stratified_door_seeds(TRAIN_SEED_START, TRAIN_DOOR_QUOTAS)``, written out so a
+#: change to the sampler that moved them fails a test instead of silently changing the set. Never change them.
+TRAIN_DOOR_SEEDS: tuple[int, ...] = (3000, 3001, 3002, 3003, 3004, 3005, 3006, 3007, 3009, 3012, 3015, 3016, 3017, 3019, 3020)
+#: Seeds of the named door set: ``door-00`` .. ``door-14`` train, then the held-out ones.
+DOOR_SEEDS: tuple[int, ...] = TRAIN_DOOR_SEEDS + TEST_DOOR_SEEDS
 SPLITS = ("train", "test", "all")
 
 
