@@ -23,7 +23,15 @@ def test_drawer_pretrain_finetune_evaluate(tmp_path, capsys):
     rows = [json.loads(line) for line in (run / "metrics.jsonl").read_text().splitlines()]
     assert any("losses/qf_loss" in r for r in rows)
     capsys.readouterr()
+    out_json = tmp_path / "eval.json"
     assert main(["evaluate", "--base", str(base), "--adapter", str(run / "policy"), "--episodes", "2",
-                 "--num-envs", "2"]) == 0
-    out = [json.loads(x) for x in capsys.readouterr().out.splitlines() if x.startswith("{")]
+                 "--num-envs", "2", "--per-object", "--out", str(out_json)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    out = [json.loads(x) for x in lines if x.startswith("{")]
     assert out[0]["robot"] == "a2single" and out[0]["episodes"] == 2
+    # every episode names its held-out cabinet; the per-object rows add up to the episodes run
+    result = json.loads(out_json.read_text())[str(run / "policy")]
+    objects = result["per_episode"]["object"]
+    assert len(objects) == 2 and all(o.startswith("cab-") for o in objects)
+    assert sum(row["episodes"] for row in result["per_object"].values()) == 2
+    assert sum(1 for x in lines if x.startswith("  cab-")) == len(result["per_object"])

@@ -34,6 +34,8 @@ class EvaluateArgs:
     """Evaluation seed."""
     out: Path | None = None
     """Write the results here as JSON."""
+    per_object: bool = False
+    """Also print each object's (cabinet, door or chair id) success rate: which objects a policy fails on."""
 
 
 def main(argv: list[str], prog: str = "genrob evaluate") -> int:
@@ -85,6 +87,9 @@ def main(argv: list[str], prog: str = "genrob evaluate") -> int:
 
         print(json.dumps(_json_safe({"policy": label, "robot": robot, **{
             k: result[k] for k in ("success_rate", "episode_length", "episode_reward", "episodes")}})))
+        if args.per_object:
+            for oid, row in result["per_object"].items():
+                print(f"  {oid}: {row['success_rate']:.0%} of {row['episodes']} episodes")
     if args.out is not None:
         from genrob.rl.trainer import _json_safe
 

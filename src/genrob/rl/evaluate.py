@@ -1,5 +1,6 @@
 """Deterministic evaluation: the squashed mean action, a fixed number of episodes per env (no bias toward
-short episodes), per-episode success, length and reward."""
+short episodes), per-episode success, length, reward and object (cabinet, door or chair id), and the success
+rate per object: a mean over ten held-out objects hides which kind of object a policy has lost."""
 
 from __future__ import annotations
 
@@ -31,7 +32,8 @@ def evaluate_policy(actor, envs, episodes: int, seed: int = 12345) -> dict:
             length += 1
             for i in np.flatnonzero(term | trunc):
                 if len(results[i]) < quota[i]:
-                    results[i].append({"success": _final_success(info, i), "length": int(length[i]), "reward": float(ret[i])})
+                    results[i].append({"success": _final_success(info, i), "length": int(length[i]),
+                                       "reward": float(ret[i]), "object": _final_object(info, i)})
                 ret[i], length[i] = 0.0, 0
     finally:
         actor.train(was_training)
@@ -47,8 +49,20 @@ def evaluate_policy(actor, envs, episodes: int, seed: int = 12345) -> dict:
             "success": successes,
             "length": [r["length"] for r in flat],
             "reward": [r["reward"] for r in flat],
+            "object": [r["object"] for r in flat],
         },
+        "per_object": per_object(flat),
     }
+
+
+def per_object(episodes: list[dict]) -> dict[str, dict]:
+    """{object id: {"episodes", "success_rate"}} over the episodes that name their object, ids sorted."""
+    out: dict[str, dict] = {}
+    for oid in sorted({e["object"] for e in episodes if e.get("object") is not None}):
+        known = [e["success"] for e in episodes if e.get("object") == oid and e["success"] is not None]
+        n = sum(1 for e in episodes if e.get("object") == oid)
+        out[oid] = {"episodes": n, "success_rate": float(np.mean(known)) if known else float("nan")}
+    return out
 
 
 def episode_quota(episodes: int, num_envs: int) -> list[int]:
@@ -101,6 +115,16 @@ class EvalProgress(gym.vector.VectorWrapper):
     def close(self, **kwargs):
         self._close_bar()
         return self.env.close(**kwargs)
+
+
+def _final_object(info: dict, i: int) -> str | None:
+    """The object id (``cabinet_id``: drawer cabinets, doors and chairs all report it) of env ``i``'s finished
+    episode, or None for tasks without one."""
+    final = info.get("final_info", {})
+    if "cabinet_id" in final and final.get("_cabinet_id", np.ones(i + 1, bool))[i]:
+        value = final["cabinet_id"][i]
+        return None if value is None else str(value)
+    return None
 
 
 def _final_success(info: dict, i: int) -> bool | None:
