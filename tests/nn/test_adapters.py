@@ -196,3 +196,29 @@ def test_peft_is_not_imported_by_the_learner():
     code = "import genrob.rl.pretrain, genrob.nn.adapters, sys; print('peft' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+@pytest.mark.parametrize("method", ["lora", "gated_resadapter"])
+def test_an_adapter_trained_with_its_base_brings_the_tuned_base(method, tmp_path):
+    import dataclasses
+
+    model = _base()
+    obs, act = _inputs(method)
+    mcfg = adapters.inject(model, method, dataclasses.replace(CFG, train_base=True), "task")
+    _train_a_little(model, obs, act)
+    expected = _outputs(model, obs, act).detach()
+    adapters.save_adapter(tmp_path / "t", model, method, mcfg, "task", {"train_base": True})
+    assert (tmp_path / "t" / adapters.TUNED_BASE_FILE).is_file()
+    fresh = _base()
+    adapters.load_adapter(tmp_path / "t", fresh, "T")
+    assert torch.allclose(_outputs(fresh, obs, act), expected, atol=1e-6)
+
+    # the adapter alone on the original base is another policy: that is why the tuned base is saved
+    adapters.save_adapter(tmp_path / "no_base", model, method, mcfg, "task", {})
+    alone = _base()
+    adapters.load_adapter(tmp_path / "no_base", alone, "T")
+    assert not torch.allclose(_outputs(alone, obs, act), expected, atol=1e-4)
+
+    (tmp_path / "t" / adapters.TUNED_BASE_FILE).unlink()
+    with pytest.raises(ValueError, match="train_base"):
+        adapters.load_adapter(tmp_path / "t", _base(), "T")

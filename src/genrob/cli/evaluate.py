@@ -69,6 +69,8 @@ def main(argv: list[str], prog: str = "genrob evaluate") -> int:
     jobs = [(str(a), adapters.read_adapter_info(a)) for a in args.adapter] or [("base", None)]
     for i, (label, info) in enumerate(jobs):
         family = "base" if info is None else info["method"]
+        if info is not None and info.get("train_base"):
+            family = f"{family}:{label}"  # it brings its own tuned base: a copy of its own
         if family in ("full", *adapters.NO_ADAPTER) or family not in bases:
             actor, critic, _, _ = ckpt.load_base(base)
             bases[family] = ActorCritic(actor, critic)

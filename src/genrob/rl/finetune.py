@@ -170,7 +170,8 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
                                          f"{task_short_name(env_cfg.task)}__{cfg.robot}__{cfg.method}__s{cfg.train.seed}")
     info = {"robot": cfg.robot, "task": env_cfg.task, "adapter_name": name, "base": str(cfg.base),
             "base_sha256": adapters.base_fingerprint(resolve_base(cfg.base)), "obs_dim": obs_dim, "parameters": counts,
-            "extra_obs": list(extra), "alignment": alignment}
+            "extra_obs": list(extra), "alignment": alignment,
+            "train_base": bool(cfg.adapter.train_base) and cfg.method not in ("full", *adapters.NO_ADAPTER)}
 
     def save_policy(directory: Path) -> None:
         adapters.save_adapter(directory, container, cfg.method, mcfg, name, info)

@@ -281,16 +281,32 @@ def base_fingerprint(base_dir: str | Path) -> str:
     return h.hexdigest()
 
 
+#: With ``train_base`` the tuned base weights travel with the adapter in this file: without them the folder would
+#: rebuild the original base plus the adapter, a different policy from the one the run trained and evaluated.
+TUNED_BASE_FILE = "base_model.safetensors"
+
+
+def base_state_dict(container: nn.Module, method: str) -> dict:
+    """The container's base (non-adapter) parameters under their live names."""
+    p = prefix(method)
+    return {name: param.detach() for name, param in container.named_parameters()
+            if not any(part.startswith(p) for part in name.split("."))}
+
+
 def save_adapter(directory: str | Path, container: nn.Module, method: str, mcfg, adapter_name: str, meta: dict) -> None:
     """Write ``adapter_model.safetensors`` + ``adapter_config.json`` (+ ``genrob_adapter.json``: method, base).
 
-    For PEFT methods both files are exactly what PEFT's ``save_pretrained`` writes for this container.
+    For PEFT methods both files are exactly what PEFT's ``save_pretrained`` writes for this container. When
+    ``meta["train_base"]`` is true the tuned base weights are written too (:data:`TUNED_BASE_FILE`).
     """
     from genrob.rl import checkpoint as ckpt
 
     directory = Path(directory)
     state = adapter_state_dict(container, method, adapter_name)
     ckpt.atomic_save_safetensors(directory / "adapter_model.safetensors", state, metadata={"format": "pt"})
+    if meta.get("train_base") and method not in ("full", *NO_ADAPTER):
+        ckpt.atomic_save_safetensors(directory / TUNED_BASE_FILE, base_state_dict(container, method),
+                                     metadata={"format": "pt"})
     if method in PEFT_METHODS:
         cfg = mcfg.to_dict()
         cfg = {k: (sorted(v) if isinstance(v, set) else v) for k, v in cfg.items()}
@@ -356,9 +372,30 @@ def load_adapter(directory: str | Path, container: ActorCritic, adapter_name: st
             params[live].data.copy_(value)
     elif method == "full":
         ckpt.load_state_strict(container, state, f"full fine-tune weights in {directory}")
+    if info.get("train_base") and method not in ("full", *NO_ADAPTER):
+        _load_tuned_base(directory, container, method)
     if method not in ("full", *NO_ADAPTER):
         set_active(container, adapter_name)
     return info
+
+
+def _load_tuned_base(directory: Path, container: nn.Module, method: str) -> None:
+    """Copy an adapter's tuned base weights into ``container`` (which must not be shared with other adapters)."""
+    from genrob.rl import checkpoint as ckpt
+
+    path = directory / TUNED_BASE_FILE
+    if not path.exists():
+        raise ValueError(f"adapter {directory} was trained with its base tuned (train_base) but has no {TUNED_BASE_FILE}")
+    state = ckpt.load_safetensors(path)
+    params = dict(container.named_parameters())
+    expected = base_state_dict(container, method)
+    if set(state) != set(expected):
+        raise ValueError(f"{path} does not fit this base: keys differ (e.g. {sorted(set(state) ^ set(expected))[:3]})")
+    for key, value in state.items():
+        if params[key].shape != value.shape:
+            raise ValueError(f"{path} does not fit this base: {key} has shape {tuple(value.shape)}, "
+                             f"the base needs {tuple(params[key].shape)}")
+        params[key].data.copy_(value)
 
 
 def _saved_key(live: str, adapter_name: str) -> str | None:
