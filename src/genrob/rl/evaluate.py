@@ -57,11 +57,14 @@ def evaluate_policy(actor, envs, episodes: int, seed: int = 12345) -> dict:
 
 def per_object(episodes: list[dict]) -> dict[str, dict]:
     """{object id: {"episodes", "success_rate"}} over the episodes that name their object, ids sorted."""
-    out: dict[str, dict] = {}
-    for oid in sorted({e["object"] for e in episodes if e.get("object") is not None}):
-        known = [e["success"] for e in episodes if e.get("object") == oid and e["success"] is not None]
-        n = sum(1 for e in episodes if e.get("object") == oid)
-        out[oid] = {"episodes": n, "success_rate": float(np.mean(known)) if known else float("nan")}
+    groups: dict[str, list] = {}
+    for e in episodes:
+        if e.get("object") is not None:
+            groups.setdefault(e["object"], []).append(e["success"])
+    out = {}
+    for oid in sorted(groups):
+        known = [s for s in groups[oid] if s is not None]
+        out[oid] = {"episodes": len(groups[oid]), "success_rate": float(np.mean(known)) if known else float("nan")}
     return out
 
 
@@ -117,19 +120,22 @@ class EvalProgress(gym.vector.VectorWrapper):
         return self.env.close(**kwargs)
 
 
+def _final_value(info: dict, i: int, key: str):
+    """``info["final_info"][key]`` for env ``i``'s finished episode, or None where that env did not report it."""
+    final = info.get("final_info", {})
+    if key in final and final.get(f"_{key}", np.ones(i + 1, bool))[i]:
+        return final[key][i]
+    return None
+
+
 def _final_object(info: dict, i: int) -> str | None:
     """The object id (``cabinet_id``: drawer cabinets, doors and chairs all report it) of env ``i``'s finished
     episode, or None for tasks without one."""
-    final = info.get("final_info", {})
-    if "cabinet_id" in final and final.get("_cabinet_id", np.ones(i + 1, bool))[i]:
-        value = final["cabinet_id"][i]
-        return None if value is None else str(value)
-    return None
+    value = _final_value(info, i, "cabinet_id")
+    return None if value is None else str(value)
 
 
 def _final_success(info: dict, i: int) -> bool | None:
     """Success flag of env ``i``'s finished episode (None for tasks that report none, e.g. Pendulum)."""
-    final = info.get("final_info", {})
-    if "success" in final and final.get("_success", np.ones(i + 1, bool))[i]:
-        return bool(final["success"][i])
-    return None
+    value = _final_value(info, i, "success")
+    return None if value is None else bool(value)

@@ -274,7 +274,7 @@ def stratified_door_seeds(start: int, quotas: dict[tuple[str, str], int]) -> tup
 
 
 #: Seeds of the held-out doors (2015-2024), kept from the first named set so held-out numbers stay comparable.
-TEST_DOOR_SEEDS: tuple[int, ...] = tuple(2000 + N_TRAIN_DOORS + i for i in range(N_TEST_DOORS))
+TEST_DOOR_SEEDS: tuple[int, ...] = tuple(range(2015, 2015 + N_TEST_DOORS))
 #: Seeds of the training doors: ``stratified_door_seeds(TRAIN_SEED_START, TRAIN_DOOR_QUOTAS)``, written out so a
 #: change to the sampler that moved them fails a test instead of silently changing the set. Never change them.
 TRAIN_DOOR_SEEDS: tuple[int, ...] = (3000, 3001, 3002, 3003, 3004, 3005, 3006, 3007, 3009, 3012, 3015, 3016, 3017, 3019, 3020)

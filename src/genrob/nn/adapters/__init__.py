@@ -359,17 +359,8 @@ def load_adapter(directory: str | Path, container: ActorCritic, adapter_name: st
         cls = residual.GatedResAdapterConfig if method == "gated_resadapter" else residual.ResAdapterConfig
         mcfg = cls(**{k: v for k, v in raw.items() if k in fields})
         residual.inject(container, mcfg, adapter_name, gated=method == "gated_resadapter")
-        expected = adapter_state_dict(container, method, adapter_name)
-        if set(expected) != set(state):
-            raise ValueError(f"adapter {directory} does not fit this base: keys differ "
-                             f"(e.g. {sorted(set(state) ^ set(expected))[:3]})")
-        params = dict(container.named_parameters())
-        for key, value in state.items():
-            live = _live_key(key, adapter_name)
-            if params[live].shape != value.shape:
-                raise ValueError(f"adapter {directory} does not fit this base: {key} has shape "
-                                 f"{tuple(value.shape)}, the base needs {tuple(params[live].shape)}")
-            params[live].data.copy_(value)
+        _copy_checked(container, state, set(adapter_state_dict(container, method, adapter_name)),
+                      lambda key: _live_key(key, adapter_name), f"adapter {directory}")
     elif method == "full":
         ckpt.load_state_strict(container, state, f"full fine-tune weights in {directory}")
     if info.get("train_base") and method not in ("full", *NO_ADAPTER):
@@ -386,16 +377,22 @@ def _load_tuned_base(directory: Path, container: nn.Module, method: str) -> None
     path = directory / TUNED_BASE_FILE
     if not path.exists():
         raise ValueError(f"adapter {directory} was trained with its base tuned (train_base) but has no {TUNED_BASE_FILE}")
-    state = ckpt.load_safetensors(path)
+    _copy_checked(container, ckpt.load_safetensors(path), set(base_state_dict(container, method)), lambda key: key,
+                  str(path))
+
+
+def _copy_checked(container: nn.Module, state: dict, expected: set, live_key, source: str) -> None:
+    """Copy saved tensors into ``container``'s parameters (``live_key`` maps a saved key to a parameter name),
+    refusing a state whose keys are not exactly ``expected`` or whose shapes differ."""
+    if set(state) != expected:
+        raise ValueError(f"{source} does not fit this base: keys differ (e.g. {sorted(set(state) ^ expected)[:3]})")
     params = dict(container.named_parameters())
-    expected = base_state_dict(container, method)
-    if set(state) != set(expected):
-        raise ValueError(f"{path} does not fit this base: keys differ (e.g. {sorted(set(state) ^ set(expected))[:3]})")
     for key, value in state.items():
-        if params[key].shape != value.shape:
-            raise ValueError(f"{path} does not fit this base: {key} has shape {tuple(value.shape)}, "
-                             f"the base needs {tuple(params[key].shape)}")
-        params[key].data.copy_(value)
+        live = live_key(key)
+        if params[live].shape != value.shape:
+            raise ValueError(f"{source} does not fit this base: {key} has shape {tuple(value.shape)}, "
+                             f"the base needs {tuple(params[live].shape)}")
+        params[live].data.copy_(value)
 
 
 def _saved_key(live: str, adapter_name: str) -> str | None:
