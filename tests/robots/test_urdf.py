@@ -49,7 +49,7 @@ def test_base_joints_move_the_whole_robot():
 def test_builtins_ship_as_package_data_with_a_source_header():
     for spec in ROBOTS.values():
         text = urdf_path(spec.urdf).read_text()
-        assert "Sources of the numbers" in text and "/work/" not in text
+        assert "Upstream sources" in text and "/work/" not in text
 
 
 def test_to_urdf_round_trips():
