@@ -60,7 +60,8 @@ def _run(env, steps=8, action=(-1.0, 0.0, 0.0)):
 
 @pytest.mark.parametrize("robot", list(ROBOTS))
 def test_stand_in_episode_is_followed_and_rewarded(robot):
-    env = RobotFollower(StandInHand(), robot, FollowerConfig(w_ms=0.5, w_ik=2.0))
+    # 0.01 m per 0.05 s step = 0.2 m/s: within every built-in's base speed (HSR's is 0.2 m/s, hsrb_moveit_config)
+    env = RobotFollower(StandInHand(speed=0.01), robot, FollowerConfig(w_ms=0.5, w_ik=2.0))
     _, info = env.reset(seed=0)
     assert info["ik_feasible"] and info["robot_q"].shape == (make_robot(robot).dof,)
     start = make_robot(robot).fk(info["robot_q"])[0, :3]
@@ -69,7 +70,7 @@ def test_stand_in_episode_is_followed_and_rewarded(robot):
     assert info["ik_feasible"] and info["r_ik"] == 1.0
     _, reward, *_ = env.step(np.array([-1.0, 0.0, 0.0]))
     assert reward == pytest.approx(0.5 * -1.0 + 2.0 * 1.0)
-    infos = _run(env)
+    infos = _run(env, steps=16)
     assert infos[-1]["task_success"] and infos[-1]["success"] and infos[-1]["trajectory_feasible"]
 
 
