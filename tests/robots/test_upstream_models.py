@@ -337,3 +337,20 @@ def test_the_hand_and_tcp_are_massless_frames(model_root):
     for name in ("hand", "tcp"):
         link = next(lk for lk in model_root.findall("link") if lk.get("name") == name)
         assert len(link) == 0, name
+
+
+def test_mujocos_own_urdf_importer_reads_every_model(robot_name):
+    """A generic reader takes the files as they are: MuJoCo's URDF importer compiles them (it checks every
+    inertia), keeps one joint per movable URDF joint, and carries the mass of every link behind one (links fixed
+    to the root are fused into the static world, so they drop out of its body masses)."""
+    mujoco = pytest.importorskip("mujoco")
+    path = urdf_path(ROBOTS[robot_name].urdf)
+    model = parse_urdf(path)
+    root = ET.parse(path).getroot()
+    movable = [j for j in model.joints.values() if j.type != "fixed"]
+    moving_mass = sum(_inertial(root, link)[0] for link in model.links
+                      if any(j.type != "fixed" for j in model.chain_to(link))
+                      and next(lk for lk in root.findall("link") if lk.get("name") == link).find("inertial") is not None)
+    compiled = mujoco.MjModel.from_xml_path(str(path))
+    assert compiled.njnt == len(movable)
+    assert abs(float(compiled.body_mass.sum()) - moving_mass) < 1e-9
