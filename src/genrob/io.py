@@ -1,10 +1,18 @@
-"""File-system helpers shared by the CLI, training and reports: checked output paths and atomic writes."""
+"""File-system helpers shared by the CLI, training, adapters and reports: checked output paths, atomic writes
+(bytes, text, JSON, safetensors, ``torch.save``) and the matching checked reads.
+
+Every writer goes through :func:`atomic_write_bytes` (temp file in the same folder + ``os.replace``), so a reader
+sees the old file or the new one, never a torn one. torch and safetensors are imported inside the functions that
+need them: the CLI imports this module before it knows whether it will need torch.
+"""
 
 from __future__ import annotations
 
+import json
 import os
 import tempfile
 from pathlib import Path
+from typing import Any
 
 
 def ensure_writable_dir(path: str | os.PathLike) -> Path:
@@ -54,3 +62,79 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
 
 def atomic_write_text(path: str | os.PathLike, text: str) -> None:
     atomic_write_bytes(path, text.encode())
+
+
+def atomic_write_json(path: str | os.PathLike, obj: Any) -> None:
+    """JSON with sorted keys and two-space indent (diff-friendly), written atomically."""
+    atomic_write_bytes(path, (json.dumps(obj, indent=2, sort_keys=True) + "\n").encode())
+
+
+def atomic_save_safetensors(path: str | os.PathLike, tensors: dict, metadata: dict[str, str] | None = None) -> None:
+    from safetensors.torch import save
+
+    atomic_write_bytes(path, save({k: v.detach().contiguous() for k, v in tensors.items()}, metadata=metadata))
+
+
+def atomic_torch_save(path: str | os.PathLike, obj: Any) -> None:
+    import io
+
+    import torch
+
+    buf = io.BytesIO()
+    torch.save(obj, buf)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def load_safetensors(path: str | os.PathLike) -> dict:
+    """Load a safetensors file, turning a missing or corrupt file into a clear error."""
+    from safetensors.torch import load_file
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no such checkpoint file: {path}")
+    try:
+        return load_file(str(path))
+    except Exception as err:  # safetensors raises its own error types for truncated/garbled files
+        raise ValueError(f"corrupt checkpoint file {path}: {err}") from err
+
+
+def read_json(path: str | os.PathLike) -> dict:
+    """A JSON file that must exist: FileNotFoundError / ValueError naming the file otherwise."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no such file: {path}")
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as err:
+        raise ValueError(f"corrupt JSON in {path}: {err}") from err
+
+
+def load_state_strict(module, state: dict, what: str) -> None:
+    """``load_state_dict(strict=True)`` whose failure names the file and the first mismatches, as ValueError."""
+    try:
+        module.load_state_dict(state, strict=True)
+    except RuntimeError as err:
+        msg = str(err).split("\n")
+        raise ValueError(f"{what} does not fit this network: {' '.join(m.strip() for m in msg[:4])}") from err
+
+
+def json_safe(obj):
+    """NaN -> None, recursively, so a result is strict JSON (eval.json, printed summaries)."""
+    if isinstance(obj, float) and obj != obj:
+        return None
+    if isinstance(obj, dict):
+        return {k: json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [json_safe(v) for v in obj]
+    return obj
+
+
+def json_object(text: str, what: str) -> dict:
+    """Parse a JSON object given on the command line (``what`` names the option in the error)."""
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as err:
+        raise ValueError(f"{what} is not valid JSON: {err}") from err
+    if not isinstance(value, dict):
+        raise ValueError(f"{what} must be a JSON object, got {text!r}")
+    return value

@@ -1,7 +1,7 @@
 """Policies by name for rendering and evaluation: ``scripted``, ``random``, or a checkpoint path.
 
 A policy here is ``policy(env, obs) -> action``; it may keep per-episode state and exposes ``reset()``.
-Checkpoint loading is delegated to :func:`genrob.rl.checkpoint.load_policy` (imported lazily: it needs torch).
+Checkpoint loading is delegated to :func:`genrob.rl.policy.resolve_policy` (imported lazily: it needs torch).
 """
 
 from __future__ import annotations
@@ -98,7 +98,8 @@ def make_policy(name: str, seed: int = 0) -> Policy:
     if not path.exists() and not name.startswith("shipped"):
         raise ValueError(f"unknown policy {name!r}: expected 'scripted', 'random', 'shipped' or a checkpoint path")
     try:
-        from genrob.rl.policy import load_policy
+        from genrob.rl.policy import as_action_fn, policy_obs_dim, resolve_policy
     except ImportError as err:
         raise ValueError(f"cannot load checkpoint {name!r}: the learning module is unavailable ({err})") from err
-    return CallablePolicy(load_policy(name))
+    loaded = resolve_policy(name)
+    return CallablePolicy(as_action_fn(loaded, policy_obs_dim(loaded)))

@@ -129,17 +129,26 @@ def test_adapter_from_another_base_is_refused(tmp_path):
         adapters.load_adapter(tmp_path / "x", _base(), "x", base_dir=tmp_path / "base2")
 
 
-@pytest.mark.parametrize("method", ["lora", "dora"])
-def test_merged_equals_unmerged(method):
+@pytest.mark.parametrize("method", [m for m in adapters.methods() if adapters.family_of(m).can_merge])
+def test_merge_gives_a_plain_network_with_the_adapted_forward(method):
     model = _base()
     obs, act = _inputs(method)
     adapters.inject(model, method, CFG, "r")
-    _train_a_little(model, obs, act)
-    unmerged = _outputs(model, obs, act).detach()
-    adapters.merge(model)
-    assert torch.allclose(_outputs(model, obs, act), unmerged, atol=1e-5)
-    adapters.unmerge(model)
-    assert torch.allclose(_outputs(model, obs, act), unmerged, atol=1e-5)
+    if adapters.trains(method):
+        _train_a_little(model, obs, act)
+    adapted = _outputs(model, obs, act).detach()
+    plain = adapters.merge(model)
+    assert {type(m) for m in plain.modules()} <= {type(m) for m in _base().modules()}  # no adapter layers left
+    assert torch.allclose(_outputs(plain, obs, act), adapted, atol=1e-5)
+    assert torch.equal(_outputs(model, obs, act), adapted)  # the adapted model itself is untouched
+
+
+@pytest.mark.parametrize("method", [m for m in adapters.methods() if not adapters.family_of(m).can_merge])
+def test_families_that_cannot_merge_say_why(method):
+    model = _base()
+    adapters.inject(model, method, CFG, "r")
+    with pytest.raises(ValueError, match="cannot merge: .*ReLU"):
+        adapters.merge(model)
 
 
 def test_gate_switches_the_residual_off_far_from_the_part():

@@ -167,12 +167,12 @@ def test_aligned_real_episodes_read_like_a_drawer():
 def test_alignment_mode_rules():
     from genrob.tasks.alignment import alignment_mode
 
-    assert alignment_mode("drawer", OBS_DIM, "lora") == "none"  # the drawer already speaks its own layout
-    assert alignment_mode("genrob/OpenDoor-v0", OBS_DIM, "lora") == "obs"
-    assert alignment_mode("door", OBS_DIM, "direct_align") == "obs"
-    assert alignment_mode("chair", OBS_DIM, "gated_resadapter") == "obs+extra"
-    assert alignment_mode("door", DOOR_OBS_DIM, "lora") == "none"  # a policy trained on doors reads doors
-    assert alignment_mode("Pendulum-v1", 3, "lora") == "none"  # any other Gymnasium task
+    assert alignment_mode("drawer", OBS_DIM, False) == "none"  # the drawer already speaks its own layout
+    assert alignment_mode("genrob/OpenDoor-v0", OBS_DIM, False) == "obs"
+    assert alignment_mode("door", OBS_DIM, False) == "obs"
+    assert alignment_mode("chair", OBS_DIM, True) == "obs+extra"
+    assert alignment_mode("door", DOOR_OBS_DIM, False) == "none"  # a policy trained on doors reads doors
+    assert alignment_mode("Pendulum-v1", 3, False) == "none"  # any other Gymnasium task
 
 
 @pytest.mark.parametrize("env_cls, align, task, n_extra", [

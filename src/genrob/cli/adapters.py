@@ -12,11 +12,11 @@ def list_adapters(runs_dir: Path = Path("runs"), base: str | None = None) -> int
         runs_dir: Folder searched (recursively) for saved adapters.
         base: Only adapters trained on this base policy folder.
     """
-    from genrob.nn.adapters import METHODS, base_fingerprint, read_adapter_info
+    from genrob.nn.adapters import base_fingerprint, methods, read_adapter_info
 
     print("methods:")
-    for name, text in METHODS.items():
-        print(f"  {name:<17} {text}")
+    for name, spec in methods().items():
+        print(f"  {name:<17} {spec.description}")
     want = base_fingerprint(base) if base else None
     rows = []
     for path in sorted(runs_dir.rglob("genrob_adapter.json")) if runs_dir.is_dir() else []:

@@ -83,7 +83,7 @@ def build_grid(args: DemoArgs):
     if args.minutes is not None:
         for method, extra in grid.method_args.items():
             extra[:] = _without_option(extra, "--run.max-hours")
-            if args.minutes > 0 and method not in grids.NO_TRAINING:
+            if args.minutes > 0 and grids.trains(method):
                 extra += ["--run.max-hours", f"{args.minutes / 60:.6g}"]
     for method in grid.methods:  # after the grid's own per-method arguments, so they take precedence
         grid.method_args.setdefault(method, []).extend(extra_args)
@@ -113,7 +113,7 @@ def _max_minutes(spec) -> float | None:
 def run_demo(args: DemoArgs, command: str = "genrob demo") -> int:
     from genrob.experiments import runs as layout
     from genrob.experiments.commands import base_path
-    from genrob.experiments.grid import NO_TRAINING
+    from genrob.experiments.grid import trains
     from genrob.experiments.report import write_report
     from genrob.experiments.runner import is_complete, run_local
 
@@ -129,7 +129,7 @@ def run_demo(args: DemoArgs, command: str = "genrob demo") -> int:
     say(f"the main job: adapt the drawer skill from the hand to {args.robot} with LoRA")
     say(f"base: {grid.base} ({base})")
     for i, spec in enumerate(specs, 1):
-        if spec.method in NO_TRAINING:
+        if not trains(spec.method):
             what = f"Direct-Transfer: the base as it is, driven through {spec.robot}'s IK follower"
         else:
             cap = _max_minutes(spec)

@@ -45,55 +45,41 @@ def main(argv: list[str], prog: str = "genrob evaluate") -> int:
     # Evaluation runs the actor on a handful of observations at a time: one intra-op thread is fastest, and a
     # second one spinning against other jobs on a 2-core machine made evaluation several times slower.
     torch.set_num_threads(1)
-    from genrob.assets import resolve_base
+    from genrob.io import atomic_write_json, json_object, json_safe
     from genrob.nn import adapters
-    from genrob.nn.adapters import ActorCritic
-    from genrob.rl import checkpoint as ckpt
-    from genrob.rl.config import _json_object
-    from genrob.rl.envs import make_vector_env
     from genrob.rl.evaluate import evaluate_policy
-    from genrob.rl.finetune import default_factory
-    from genrob.tasks.alignment import alignment_mode
+    from genrob.rl.policy import load_policy
+    from genrob.rl.policy_env import make_policy_envs
 
-    base = resolve_base(args.base)
-    _, _, _, meta = ckpt.load_base(base)
-    task = args.task or meta["task"]
-    kwargs = _json_object(args.env_kwargs, "env_kwargs")
+    base = load_policy(args.base)
+    task = args.task or base.meta["task"]
+    kwargs = json_object(args.env_kwargs, "env_kwargs")
     if not task.startswith("genrob/") and args.env_kwargs == EvaluateArgs.env_kwargs:
         kwargs = {}
     results = {}
-    # A drawer policy on a door or chair reads aligned observations (Direct-Align; adapters record their own).
-    base_alignment = alignment_mode(task, int(meta["obs_dim"]), "direct_align")
-    # Adapters of one method share one copy of the base and are switched by name; each method gets its own copy.
-    bases: dict[str, ActorCritic] = {}
+    # Adapters of one method share one copy of the base and are switched by name; each method gets its own copy,
+    # and so does an adapter that brings its own tuned base or that is the whole network (full, direct).
+    shared: dict[str, object] = {}
     jobs = [(str(a), adapters.read_adapter_info(a)) for a in args.adapter] or [("base", None)]
     for i, (label, info) in enumerate(jobs):
-        family = "base" if info is None else info["method"]
-        if info is not None and info.get("train_base"):
-            family = f"{family}:{label}"  # it brings its own tuned base: a copy of its own
-        if family in ("full", *adapters.NO_ADAPTER) or family not in bases:
-            actor, critic, _, _ = ckpt.load_base(base)
-            bases[family] = ActorCritic(actor, critic)
-        container = bases[family]
-        robot, extra, alignment = args.robot, (), base_alignment
-        if info is not None:
-            robot, extra = info.get("robot", args.robot), tuple(info.get("extra_obs", ()))
-            alignment = info.get("alignment", "none")
-            adapters.load_adapter(label, container, f"a{i}", base_dir=base)
-        factory = default_factory(task, robot, args.follower_kwargs, alignment)
-        envs = make_vector_env(task, args.num_envs, kwargs, "sync", factory, extra)
-        result = evaluate_policy(container.actor, envs, args.episodes, seed=args.seed)
+        if info is None:
+            policy = load_policy(args.base, task=task)
+        else:
+            own = info.get("train_base") or not adapters.family_of(info["method"]).adds_layers
+            key = info["method"] + (f":{label}" if own else "")
+            policy = load_policy(args.base, label, container=shared.get(key), adapter_name=f"a{i}")
+            shared[key] = policy.container
+        robot = policy.robot or args.robot
+        envs = make_policy_envs(task, robot, args.num_envs, kwargs, policy.alignment, policy.extra_obs,
+                                args.follower_kwargs)
+        result = evaluate_policy(policy.actor, envs, args.episodes, seed=args.seed)
         envs.close()
         results[label] = result
-        from genrob.rl.trainer import _json_safe
-
-        print(json.dumps(_json_safe({"policy": label, "robot": robot, **{
+        print(json.dumps(json_safe({"policy": label, "robot": robot, **{
             k: result[k] for k in ("success_rate", "episode_length", "episode_reward", "episodes")}})))
         if args.per_object:
             for oid, row in result["per_object"].items():
                 print(f"  {oid}: {row['success_rate']:.0%} of {row['episodes']} episodes")
     if args.out is not None:
-        from genrob.rl.trainer import _json_safe
-
-        ckpt.atomic_write_json(args.out, _json_safe(results))
+        atomic_write_json(args.out, json_safe(results))
     return 0

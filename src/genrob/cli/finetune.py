@@ -15,8 +15,8 @@ def main(argv: list[str], prog: str = "genrob finetune") -> int:
     if result is None:
         print(f"stopped early; resume with the same command. run: {run_dir}")
         return 0
-    from genrob.rl.trainer import _json_safe
+    from genrob.io import json_safe
 
-    print(json.dumps(_json_safe({k: result[k] for k in ("success_rate", "episode_length", "episode_reward", "episodes")})))
+    print(json.dumps(json_safe({k: result[k] for k in ("success_rate", "episode_length", "episode_reward", "episodes")})))
     print(f"run: {run_dir}\nadapter: {run_dir / 'policy'}")
     return 0

@@ -13,7 +13,10 @@ class RenderArgs:
     """Render one episode of a policy on a task."""
 
     policy: str = "scripted"
-    """'scripted' (the expert), 'random', or a checkpoint path."""
+    """'scripted' (the expert), 'random', 'shipped', a base policy folder, an adapter folder (rendered on the base
+    it records) or a fine-tuning run folder (its ``policy/`` adapter on its base)."""
+    adapter: str | None = None
+    """An adapter folder to load onto the base policy given by ``--policy``."""
     task: str = "genrob/OpenDrawer-v0"
     """Task id."""
     split: str = "test"
@@ -33,7 +36,8 @@ class RenderArgs:
     camera: str | None = None
     """Camera name: front, side or overview (default: front, or overview when a robot is shown)."""
     robot: str | None = None
-    """Show a whole-body robot following the hand (name from `genrob robots list`)."""
+    """Show a whole-body robot following the hand (name from `genrob robots list`); default: the robot the
+    adapter was trained for, if any."""
 
 
 def main(argv: list[str], prog: str = "genrob render") -> int:
@@ -42,27 +46,35 @@ def main(argv: list[str], prog: str = "genrob render") -> int:
 
 
 def render(args: RenderArgs) -> int:
-    import gymnasium as gym
     from tqdm import tqdm
 
     import genrob  # noqa: F401  (registers tasks)
     from genrob.io import ensure_writable_file
-    from genrob.policies import make_policy
+    from genrob.policies import CallablePolicy, make_policy
+    from genrob.rl.policy_env import make_policy_env
     from genrob.rollout import run_episode
     from genrob.sim.video import write_mp4, write_pngs
     from genrob.tasks.registry import resolve_task
 
     out = ensure_writable_file(args.out)
     task = resolve_task(args.task)
-    # A named cabinet may be from either split.
-    kwargs = dict(split="all" if args.cabinet else args.split, render_mode="rgb_array", width=args.width, height=args.height, camera=args.camera or ("overview" if args.robot else "front"))
-    if args.robot is not None:
-        from genrob.embodiment import make_follower_env
+    loaded = None
+    if args.adapter is not None or args.policy not in ("scripted", "random"):
+        from genrob.rl.policy import as_action_fn, load_policy, policy_obs_dim, resolve_policy
 
-        env = make_follower_env(task, args.robot, visualize=True, **kwargs)
+        loaded = (load_policy(args.policy, args.adapter, task) if args.adapter is not None
+                  else resolve_policy(args.policy))
+        policy = CallablePolicy(as_action_fn(loaded, policy_obs_dim(loaded)))
     else:
-        env = gym.make(task, **kwargs)
-    policy = make_policy(args.policy, seed=args.seed)
+        policy = make_policy(args.policy, seed=args.seed)
+    robot = args.robot or (loaded.robot if loaded is not None and loaded.robot != "hand" else None)
+    # A named cabinet may be from either split.
+    kwargs = dict(split="all" if args.cabinet else args.split, render_mode="rgb_array", width=args.width,
+                  height=args.height, camera=args.camera or ("overview" if robot else "front"))
+    if robot is not None:
+        kwargs["visualize"] = True
+    env = make_policy_env(task, robot or "hand", kwargs, loaded.alignment if loaded else "none",
+                          loaded.extra_obs if loaded else ())
     options = {"cabinet_id": args.cabinet} if args.cabinet else None
     with tqdm(total=env.unwrapped.max_episode_steps, desc=f"render {args.policy}", unit="step") as bar:
         ep = run_episode(env, policy, seed=args.seed, options=options, render=True, progress=bar)

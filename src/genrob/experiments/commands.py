@@ -19,7 +19,7 @@ import sys
 from pathlib import Path
 
 from genrob.experiments import runs as layout
-from genrob.experiments.grid import NO_TRAINING, RunSpec
+from genrob.experiments.grid import PRETRAIN_METHOD, RunSpec, trains
 
 LOG = "runner.log"
 #: Set to "1" where a run's output must not be echoed (Ray workers: it would interleave on the driver).
@@ -32,11 +32,11 @@ def train_command(spec: RunSpec) -> list[str]:
     Flags are those of ``genrob.rl.pretrain.PretrainConfig`` / ``genrob.rl.finetune.FinetuneConfig`` (tyro).
     """
     common = ["--env.task", spec.task, "--train.seed", str(spec.seed)]
-    if spec.method not in NO_TRAINING:
+    if trains(spec.method):
         common += ["--train.total-steps", str(spec.budget)]
     common += ["--run.runs-dir", spec.runs_dir, "--run.name", spec.name,
                "--run.final-eval-episodes", str(spec.eval_episodes)]
-    if spec.method == "sac":
+    if spec.method == PRETRAIN_METHOD:
         return [sys.executable, "-m", "genrob.cli", "pretrain", *common, *spec.args]
     if not spec.base:
         raise ValueError(f"run {spec.name}: method {spec.method!r} needs a base checkpoint (grid key 'base')")
@@ -70,14 +70,14 @@ def cli_run(spec: RunSpec) -> None:
     """Run function for the real learning code (see ``genrob.experiments.runner`` for the contract)."""
     run_dir = spec.run_dir
     run_dir.mkdir(parents=True, exist_ok=True)
-    if spec.base and spec.method != "sac":
+    if spec.base and spec.method != PRETRAIN_METHOD:
         try:
             base_path(spec.base)
         except (ValueError, FileNotFoundError) as err:
             raise FileNotFoundError(f"run {spec.name}: {err}") from None
     if not (run_dir / layout.DONE).exists():
         _call(train_command(spec), run_dir)
-    if spec.media and spec.method != "sac":
+    if spec.media and spec.method != PRETRAIN_METHOD:
         _media(spec)
     if spec.cross_eval:
         _cross_eval(spec)

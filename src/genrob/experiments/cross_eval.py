@@ -1,8 +1,8 @@
 """Evaluate a finished run's policy on another robot: one cell of Fig 11 (the cross-robot matrix).
 
 ``genrob evaluate`` runs an adapter on the robot it was trained for; the cross-robot study needs the same adapter
-driven through another robot's follower. This module does exactly that with the learning code's own pieces (base
-loading, adapter injection, the follower factory, deterministic evaluation), so the numbers are comparable with the
+driven through another robot's follower. This module does exactly that with the learning code's own pieces (the policy
+loader ``genrob.rl.policy``, the env builder ``genrob.rl.policy_env``, deterministic evaluation), so the numbers are comparable with the
 run's eval.json. Run as ``python -m genrob.experiments.cross_eval --run RUN_DIR --robot ROBOT --episodes N --out F``.
 """
 
@@ -14,39 +14,19 @@ import math
 from pathlib import Path
 
 
-def load_run_actor(run_dir: Path):
-    """(actor, extra observation keys) of a finished run: its ``policy/`` adapter loaded on its base.
-
-    The base may be ``shipped`` (``genrob.assets``); the adapter's fingerprint check guards against a base that
-    changed since the run was trained.
-    """
-    from genrob.assets import resolve_base
-    from genrob.nn import adapters
-    from genrob.rl import checkpoint as ckpt
-
-    run_dir = Path(run_dir)
-    config = ckpt.read_json(run_dir / "config.json")
-    base = resolve_base(config["base"])
-    actor, critic, _, _ = ckpt.load_base(base)
-    container = adapters.ActorCritic(actor, critic)
-    info = adapters.load_adapter(run_dir / "policy", container, "run", base_dir=base)
-    return container.actor, tuple(info.get("extra_obs") or config.get("extra_obs") or ())
-
-
 def evaluate_on(run_dir: Path, robot: str, episodes: int, seed: int, num_envs: int = 5) -> dict:
     """Success / length / reward of ``run_dir``'s policy (its ``policy/`` adapter on its base) on ``robot``."""
-    from genrob.rl import checkpoint as ckpt
-    from genrob.rl.envs import make_vector_env
+    from genrob.io import read_json
     from genrob.rl.evaluate import evaluate_policy
-    from genrob.rl.finetune import default_factory
+    from genrob.rl.policy import load_run_policy
+    from genrob.rl.policy_env import make_policy_envs
 
-    config = ckpt.read_json(run_dir / "config.json")
-    actor, extra = load_run_actor(run_dir)
-    task = config["env"]["task"]
-    factory = default_factory(task, robot, config.get("follower_kwargs", "{}"), config.get("alignment", "none"))
-    envs = make_vector_env(task, num_envs, {"split": "test"}, "sync", factory, extra)
+    config = read_json(Path(run_dir) / "config.json")
+    policy = load_run_policy(run_dir)
+    envs = make_policy_envs(config["env"]["task"], robot, num_envs, {"split": "test"}, config.get("alignment", "none"),
+                            policy.extra_obs, config.get("follower_kwargs", "{}"))
     try:
-        result = evaluate_policy(actor, envs, episodes, seed=seed)
+        result = evaluate_policy(policy.actor, envs, episodes, seed=seed)
     finally:
         envs.close()
     result.pop("per_episode", None)

@@ -37,13 +37,10 @@ from pathlib import Path
 
 from genrob.experiments.runs import format_run_name
 
-#: Robots and methods known without importing the learning code (used when the registries are not importable).
+#: Robots known without importing the robot registry (used when it is not importable).
 FALLBACK_ROBOTS = ("hand", "a2single", "hsr", "aliengo_z1")
-#: Methods that are not adapters: pre-training, the comparison baselines (§IV-A-3) and Table III's alignment.
-BASE_METHODS = ("sac", "direct", "full", "direct_align")
-FALLBACK_ADAPTERS = ("lora", "dora", "ia3", "loha", "lokr", "resadapter", "gated_resadapter")
-#: Methods that do not train: their budget is 0 whatever the grid says.
-NO_TRAINING = ("direct", "direct_align")
+#: The grid's one method that is not an adapter method: the hand's SAC pre-training (``genrob pretrain``).
+PRETRAIN_METHOD = "sac"
 
 DEFAULT_TASK = "genrob/OpenDrawer-v0"
 DEFAULT_BASE = "runs/OpenDrawer-v0__hand__sac__s0/policy"
@@ -121,7 +118,7 @@ class Grid:
 
     def budgets_for(self, method: str) -> list[int]:
         """Training budgets of ``method``: one unless the grid sweeps a list of budgets."""
-        if method in NO_TRAINING:
+        if not trains(method):
             return [0]
         if isinstance(self.budget, dict):
             return [self.budget.get(method, self.budget.get("default", 100_000))]
@@ -135,11 +132,11 @@ class Grid:
         specs: dict[str, RunSpec] = {}
         for task, robot, method, seed in itertools.product(self.tasks, self.robots, self.methods, self.seeds):
             for budget in self.budgets_for(method):
-                name = format_run_name(task, robot, method, seed, budget if sweep and method not in NO_TRAINING else None)
+                name = format_run_name(task, robot, method, seed, budget if sweep and trains(method) else None)
                 cross = tuple(r for r in self.robots if r != robot) if method in self.cross_eval else ()
                 specs.setdefault(name, RunSpec(
                     name=name, task=task, robot=robot, method=method, seed=seed, budget=budget,
-                    base=None if method == "sac" else self.base, eval_episodes=self.eval_episodes,
+                    base=None if method == PRETRAIN_METHOD else self.base, eval_episodes=self.eval_episodes,
                     runs_dir=self.runs_dir, cross_eval=cross,
                     args=tuple(self.args) + tuple(self.method_args.get(method, ())), grid=self.name,
                     media=self.media,
@@ -158,17 +155,19 @@ def known_robots() -> tuple[str, ...]:
 
 
 def known_methods() -> tuple[str, ...]:
-    """The non-adapter methods plus the adapter registry's names (fallback list if it is not importable yet)."""
-    try:
-        from genrob.nn import adapters
-    except ImportError:
-        return BASE_METHODS + FALLBACK_ADAPTERS
-    for attr in ("METHODS", "ADAPTERS", "REGISTRY", "ADAPTER_METHODS"):
-        registry = getattr(adapters, attr, None)
-        if registry:
-            names = [str(n).lower() for n in registry]
-            return tuple(dict.fromkeys([*BASE_METHODS, *names]))
-    return BASE_METHODS + FALLBACK_ADAPTERS
+    """Pre-training plus the adapter registry's methods (``genrob.nn.adapters.methods``)."""
+    from genrob.nn import adapters
+
+    return (PRETRAIN_METHOD, *adapters.methods())
+
+
+def trains(method: str) -> bool:
+    """Whether ``method`` trains (else its budget is 0 whatever the grid says); the adapter family decides."""
+    if method == PRETRAIN_METHOD:
+        return True
+    from genrob.nn import adapters
+
+    return adapters.trains(method)
 
 
 def builtin_grids() -> dict[str, Path]:
@@ -304,7 +303,7 @@ def _budget(value, methods: list[str], fail):
                 raise fail(f"'budget' names method {m!r}, which is not in 'methods' ({', '.join(methods)})")
             if not _is_int(v) or v < 0:
                 raise fail(f"'budget.{m}' must be a non-negative integer, got {v!r}")
-        missing = [m for m in methods if m not in value and m not in NO_TRAINING]
+        missing = [m for m in methods if m not in value and trains(m)]
         if missing and "default" not in value:
             raise fail(f"'budget' has no entry for {', '.join(missing)} and no 'default'")
         return dict(value)

@@ -64,8 +64,8 @@ def write_media(run_dir: Path | str, width: int = WIDTH, height: int = HEIGHT, f
     import numpy as np
     import torch
 
-    from genrob.experiments.cross_eval import load_run_actor
     from genrob.policies import CallablePolicy
+    from genrob.rl.policy import as_action_fn, load_run_policy
     from genrob.rollout import run_episode
     from genrob.sim.video import write_mp4
 
@@ -75,22 +75,16 @@ def write_media(run_dir: Path | str, width: int = WIDTH, height: int = HEIGHT, f
     config = layout.read_json(run_dir / layout.CONFIG)
     if config is None:
         raise FileNotFoundError(f"{run_dir} has no {layout.CONFIG}: not a run folder")
-    actor, extra = load_run_actor(run_dir)
+    policy = load_run_policy(run_dir)
     plan = replay_plan(config, layout.read_json(run_dir / layout.EVAL))
     if seed is not None:
         plan = {"seed": seed, "skip": 0, "success": None, "length": None}
-    env = _render_env(config, extra, width, height)
+    env = _render_env(config, policy.extra_obs, width, height)
     torch.set_num_threads(1)
-
-    def act(obs):
-        with torch.no_grad():
-            return actor.act(torch.as_tensor(obs, dtype=torch.float32)[None], deterministic=True)[0].numpy()
-
-    actor.eval()
     try:
-        policy = CallablePolicy(act)
+        act = CallablePolicy(as_action_fn(policy))
         for k in range(plan["skip"] + 1):  # the episodes before the chosen one, unrendered, then that one
-            ep = run_episode(env, policy, seed=plan["seed"] if k == 0 else None, render=k == plan["skip"])
+            ep = run_episode(env, act, seed=plan["seed"] if k == 0 else None, render=k == plan["skip"])
         fps = int(env.metadata.get("render_fps", 20))
     finally:
         env.close()
@@ -117,27 +111,15 @@ def write_media(run_dir: Path | str, width: int = WIDTH, height: int = HEIGHT, f
 
 
 def _render_env(config: dict, extra: tuple[str, ...], width: int, height: int):
-    """The run's env (``genrob.rl.finetune.default_factory``: follower, alignment) on the test split, rendering;
+    """The run's env (``genrob.rl.policy_env``: follower, alignment, extra inputs) on the test split, rendering;
     for a robot the follower draws the robot too."""
-    import functools
+    from genrob.rl.policy_env import make_policy_env
 
-    import gymnasium as gym
-
-    import genrob  # noqa: F401  (registers the tasks)
-    from genrob.rl.finetune import default_factory
-    from genrob.tasks.registry import resolve_task
-
-    task = resolve_task(config["env"]["task"])
     robot = config.get("robot", "hand")
-    factory = default_factory(task, robot, config.get("follower_kwargs", "{}"), config.get("alignment", "none"))
     view = dict(camera="front") if robot == "hand" else dict(camera="overview", visualize=True)
-    env = (factory or functools.partial(gym.make, task))(split="test", render_mode="rgb_array", width=width,
-                                                          height=height, **view)
-    if extra:
-        from genrob.rl.envs import InfoToObservation
-
-        env = InfoToObservation(env, extra)
-    return env
+    return make_policy_env(config["env"]["task"], robot,
+                           dict(split="test", render_mode="rgb_array", width=width, height=height, **view),
+                           config.get("alignment", "none"), extra, config.get("follower_kwargs", "{}"))
 
 
 def main(argv: list[str] | None = None) -> int:

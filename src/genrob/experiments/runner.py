@@ -26,6 +26,7 @@ from pathlib import Path
 
 from genrob.experiments import runs as layout
 from genrob.experiments.grid import RunSpec
+from genrob.rl.provenance import git_commit
 
 RunFn = Callable[[RunSpec], None]
 
@@ -141,7 +142,7 @@ def execute(spec_dict: dict, fn_ref: str) -> dict:
 def _write_spec(run_dir: Path, spec: RunSpec, fn_ref: str) -> None:
     """spec.json: what the runner asked for (config.json stays the run function's, which compares it on resume)."""
     layout.write_json(run_dir / layout.SPEC, {"spec": spec.to_dict(), "run_fn": fn_ref, "host": socket.gethostname(),
-                                               "commit": git_commit()})
+                                               "commit": git_commit(short=12)})
 
 
 def _acquire(lock: Path) -> bool:
@@ -170,18 +171,6 @@ def _alive(pid: int) -> bool:
     except PermissionError:
         return True
     return True
-
-
-def git_commit() -> str:
-    """The genrob checkout's commit (``unknown`` outside a git checkout), for provenance."""
-    import subprocess
-
-    try:
-        out = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], capture_output=True, text=True, timeout=5,
-                             cwd=Path(__file__).parent)
-        return out.stdout.strip() or "unknown"
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
 
 
 # ---- the local pool ---------------------------------------------------------------------------------------

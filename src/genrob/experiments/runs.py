@@ -12,8 +12,12 @@ from __future__ import annotations
 import json
 import os
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
+
+import numpy as np
+
+from genrob.experiments import doc
 
 DONE = "done"
 CONFIG = "config.json"
@@ -138,3 +142,116 @@ def write_json(path: Path, obj: dict) -> None:
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(obj, indent=2) + "\n")
     os.replace(tmp, path)
+
+
+# ---- reading a run folder once -------------------------------------------------------------------------
+@dataclass
+class Run:
+    """One run folder, read once."""
+
+    path: Path
+    task: str
+    robot: str
+    method: str
+    seed: int
+    budget: int | None
+    config: dict = field(default_factory=dict)
+    evaluation: dict | None = None
+    cross: dict | None = None
+    metrics: list[dict] = field(default_factory=list)
+    spec: dict | None = None
+    done: bool = False
+    media: list[Path] = field(default_factory=list)
+
+    @property
+    def name(self) -> str:
+        return self.path.name
+
+    @property
+    def trainable_params(self):
+        """``trainable_params`` of config.json or eval.json, else config.json's ``parameters`` (as the learner
+        writes it: ``{"trainable": n, "total": m}``)."""
+        for source in (self.config, self.evaluation or {}):
+            if source.get("trainable_params") is not None:
+                return source["trainable_params"]
+        return self.config.get("parameters")
+
+    @property
+    def commit(self) -> str:
+        """The commit the run was made at (12 hex digits are plenty to find it)."""
+        commit = str(self.config.get("commit") or (self.spec or {}).get("commit") or "unknown")
+        return commit[:12] if re.fullmatch(r"[0-9a-f]{40}", commit) else commit
+
+    @property
+    def command(self) -> str:
+        """The exact command the runner started (runner.log), else what config.json records."""
+        log = self.path / "runner.log"
+        if log.exists():
+            for line in log.read_text(errors="replace").splitlines():
+                if line.startswith("$ "):
+                    return _shorten_python(line[2:])
+        cmd = self.config.get("command")
+        if isinstance(cmd, str) and cmd:
+            return cmd if " " in cmd else f"genrob {cmd} (arguments in config.json)"
+        return "unknown"
+
+    @property
+    def last_step(self) -> int | None:
+        return self.metrics[-1].get("step") if self.metrics else None
+
+    def curve(self, keys: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray] | None:
+        """(steps, values) of the first key in ``keys`` this run logged."""
+        for key in keys:
+            pts = [(r["step"], r[key]) for r in self.metrics if r.get(key) is not None and "step" in r]
+            if len(pts) > 1:  # one point (e.g. direct transfer's step-0 evaluation) is not a curve
+                steps, values = zip(*pts)
+                return np.array(steps, float), np.array(values, float)
+        return None
+
+
+def _shorten_python(cmd: str) -> str:
+    """``/path/to/python -m genrob finetune ...`` -> ``genrob finetune ...`` (no machine paths in a report)."""
+    cmd = re.sub(r"^\S*python[\d.]*\s+-m\s+genrob\.cli\b", "genrob", cmd)
+    return re.sub(r"^\S*python[\d.]*\s+-m\s+", "python -m ", cmd)
+
+
+def load_run(path: Path) -> Run | None:
+    """A run folder, or None when its identity (task, robot, method, seed) cannot be told."""
+    path = Path(path)
+    config = read_json(path / CONFIG) or {}
+    spec = read_json(path / SPEC)
+    ident = parse_run_name(path.name)
+    if ident is not None:
+        task, robot, method, seed, budget = ident.task, ident.robot, ident.method, ident.seed, ident.budget
+    else:
+        s = (spec or {}).get("spec", {})
+        task = config.get("task") or config.get("env", {}).get("task") or s.get("task")
+        robot, method = config.get("robot") or s.get("robot"), config.get("method") or s.get("method")
+        seed = config.get("seed", config.get("train", {}).get("seed", s.get("seed")))
+        budget = None
+        if None in (task, robot, method, seed):
+            return None
+        task = short_task(task)
+    media_dir = path / MEDIA
+    media = (sorted(p for p in media_dir.rglob("*") if doc.is_image(p.name) or doc.is_video(p.name))
+             if media_dir.is_dir() else [])
+    return Run(path=path, task=task, robot=robot, method=method, seed=int(seed), budget=budget, config=config,
+               evaluation=read_json(path / EVAL), cross=read_json(path / EVAL_CROSS),
+               metrics=read_metrics(path / METRICS), spec=spec, done=(path / DONE).exists(),
+               media=media)
+
+
+def load_runs(paths: list[Path]) -> tuple[list[Run], list[str]]:
+    """Every run under ``paths`` plus warnings about folders that could not be read as runs."""
+    found, warnings = [], []
+    for path in discover_runs([Path(p) for p in paths]):
+        try:
+            run = load_run(path)
+        except ValueError as err:
+            warnings.append(f"skipped {path.name}: {err}")
+            continue
+        if run is None:
+            warnings.append(f"skipped {path.name}: neither its name nor its config.json says task, robot, method and seed")
+        else:
+            found.append(run)
+    return found, warnings

@@ -14,69 +14,25 @@ Three kinds:
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 import tempfile
 from pathlib import Path
-from typing import Any
 
 import torch
 
-from genrob.io import atomic_write_bytes  # the one atomic writer, re-exported for callers of this module
+# The file helpers live in genrob.io (so genrob.nn need not import genrob.rl); re-exported for this module's callers.
+from genrob.io import (  # noqa: F401
+    atomic_save_safetensors,
+    atomic_torch_save,
+    atomic_write_bytes,
+    atomic_write_json,
+    load_safetensors,
+    load_state_strict,
+    read_json,
+)
 
 FORMAT = "genrob-sac-base/1"
-
-
-# ---- atomic primitives (bytes: genrob.io.atomic_write_bytes, re-exported here) ---------------------------
-def atomic_write_json(path: str | Path, obj: Any) -> None:
-    atomic_write_bytes(path, (json.dumps(obj, indent=2, sort_keys=True) + "\n").encode())
-
-
-def atomic_save_safetensors(path: str | Path, tensors: dict[str, torch.Tensor], metadata: dict[str, str] | None = None) -> None:
-    from safetensors.torch import save
-
-    atomic_write_bytes(path, save({k: v.detach().contiguous() for k, v in tensors.items()}, metadata=metadata))
-
-
-def atomic_torch_save(path: str | Path, obj: Any) -> None:
-    import io
-
-    buf = io.BytesIO()
-    torch.save(obj, buf)
-    atomic_write_bytes(path, buf.getvalue())
-
-
-def load_safetensors(path: str | Path) -> dict[str, torch.Tensor]:
-    """Load a safetensors file, turning a missing or corrupt file into a clear error."""
-    from safetensors.torch import load_file
-
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"no such checkpoint file: {path}")
-    try:
-        return load_file(str(path))
-    except Exception as err:  # safetensors raises its own error types for truncated/garbled files
-        raise ValueError(f"corrupt checkpoint file {path}: {err}") from err
-
-
-def read_json(path: str | Path) -> dict:
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"no such file: {path}")
-    try:
-        return json.loads(path.read_text())
-    except json.JSONDecodeError as err:
-        raise ValueError(f"corrupt JSON in {path}: {err}") from err
-
-
-def load_state_strict(module: torch.nn.Module, state: dict[str, torch.Tensor], what: str) -> None:
-    """``load_state_dict(strict=True)`` whose failure names the file and the first mismatches, as ValueError."""
-    try:
-        module.load_state_dict(state, strict=True)
-    except RuntimeError as err:
-        msg = str(err).split("\n")
-        raise ValueError(f"{what} does not fit this network: {' '.join(m.strip() for m in msg[:4])}") from err
 
 
 # ---- base policy ---------------------------------------------------------------------------------------

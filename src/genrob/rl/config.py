@@ -6,9 +6,10 @@ next to the code they configure.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from typing import Literal
+
+from genrob.io import json_object
 
 
 @dataclass
@@ -29,12 +30,12 @@ class EnvConfig:
     """Parallel evaluation environments."""
 
     def train_kwargs(self) -> dict:
-        return _json_object(self.env_kwargs, "env_kwargs")
+        return json_object(self.env_kwargs, "env_kwargs")
 
     def eval_kwargs(self) -> dict:
         if self.eval_env_kwargs is None:
             return {"split": "test"} if self.task.startswith("genrob/") else {}
-        return _json_object(self.eval_env_kwargs, "eval_env_kwargs")
+        return json_object(self.eval_env_kwargs, "eval_env_kwargs")
 
 
 @dataclass
@@ -96,13 +97,3 @@ class RunConfig:
     """Show a tqdm progress bar (steps/s, success, ETA)."""
     tensorboard: bool = True
     """Write TensorBoard event files next to metrics.jsonl."""
-
-
-def _json_object(text: str, what: str) -> dict:
-    try:
-        value = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise ValueError(f"{what} is not valid JSON: {err}") from err
-    if not isinstance(value, dict):
-        raise ValueError(f"{what} must be a JSON object, got {text!r}")
-    return value

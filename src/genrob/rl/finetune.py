@@ -9,22 +9,24 @@ from __future__ import annotations
 
 import dataclasses
 import sys
-import functools
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import torch
 
 from genrob.assets import resolve_base
+from genrob.io import json_safe
 from genrob.nn import adapters
-from genrob.nn.adapters import ActorCritic, AdapterConfig
+from genrob.nn.adapters import AdapterConfig
 from genrob.rl import checkpoint as ckpt
 from genrob.rl.config import EnvConfig, RunConfig, TrainConfig
 from genrob.rl.envs import EnvFactory, make_vector_env, task_short_name
+from genrob.rl.policy import load_policy
+from genrob.rl.policy_env import default_factory
 from genrob.rl.evaluate import EvalProgress, evaluate_policy
-from genrob.rl.pretrain import git_commit
 from genrob.rl.sac import DEFAULT_GAMMA, SACAgent, SACConfig
-from genrob.rl.trainer import Trainer, _json_safe
+from genrob.rl.provenance import git_commit
+from genrob.rl.trainer import Trainer
 
 
 def _finetune_train() -> TrainConfig:
@@ -38,7 +40,7 @@ class FinetuneConfig:
     robot: str
     """Robot to adapt to (``hand`` = no follower, e.g. for cross-task tuning); see ``genrob robots list``."""
     method: str
-    """Adapter method: direct, full, lora, dora, ia3, loha, lokr, resadapter, gated_resadapter."""
+    """Adapter method (``genrob adapters list``): direct, full, lora, dora, ia3, loha, lokr, resadapter, ..."""
     base: str
     """Folder of the base policy (``runs/.../policy`` of a pre-training run), or ``shipped`` for the hand policy
     that comes with genrob (``genrob.assets``)."""
@@ -48,7 +50,8 @@ class FinetuneConfig:
     follower_kwargs: str = "{}"
     """JSON keyword arguments of ``genrob.embodiment.FollowerConfig`` (w_ms, w_ik, max_dev, tol, ...)."""
     extra_obs: tuple[str, ...] = ()
-    """Info keys appended to the observation as extra inputs; () = ('handle_distance',) for gated_resadapter."""
+    """Info keys appended to the observation as extra inputs; () = the method's default (gated_resadapter:
+    ('handle_distance',), its gate signal)."""
     reset_alpha: bool = False
     """Start the temperature at ``sac.init_alpha`` instead of the base's learned value."""
     env: EnvConfig = field(default_factory=EnvConfig)
@@ -57,42 +60,11 @@ class FinetuneConfig:
     run: RunConfig = field(default_factory=RunConfig)
 
 
-def default_factory(task: str, robot: str, follower_kwargs: str = "{}", alignment: str = "none") -> EnvFactory | None:
-    """The follower for a robot (None, the plain hand task, for ``hand``), its observations aligned to the
-    drawer's layout when ``alignment`` is 'obs' or 'obs+extra' (cross-task, ``genrob.tasks.alignment``)."""
-    from genrob.rl.config import _json_object
-    from genrob.tasks.alignment import ALIGNMENT_MODES
-    from genrob.tasks.registry import resolve_task
-
-    kwargs = _json_object(follower_kwargs, "follower_kwargs")
-    if alignment not in ALIGNMENT_MODES:
-        raise ValueError(f"alignment must be one of {', '.join(ALIGNMENT_MODES)}, got {alignment!r}")
-    factory = None
-    if robot != "hand":
-        from genrob.embodiment.follower import FollowerConfig, make_follower_env
-
-        task = resolve_task(task)
-        factory = functools.partial(make_follower_env, task, robot, FollowerConfig(**kwargs))
-    if alignment == "none":
-        return factory
-    return functools.partial(_aligned_env, resolve_task(task), factory, alignment)
-
-
-def _aligned_env(task: str, factory: EnvFactory | None, alignment: str, **env_kwargs):
-    import gymnasium as gym
-
-    import genrob  # noqa: F401  (registers the tasks)
-    from genrob.tasks.alignment import AlignedObservation
-
-    env = factory(**env_kwargs) if factory is not None else gym.make(task, **env_kwargs)
-    return AlignedObservation(env, task, alignment)
-
-
 def extra_obs_keys(cfg: FinetuneConfig, alignment: str = "none") -> tuple[str, ...]:
     """Info keys appended to the observation; an aligned gated run reads its extras from the alignment instead."""
     if cfg.extra_obs:
         return tuple(cfg.extra_obs)
-    return ("handle_distance",) if cfg.method == "gated_resadapter" and alignment == "none" else ()
+    return adapters.default_extra_obs(cfg.method) if alignment == "none" else ()
 
 
 def with_alignment(cfg: FinetuneConfig, alignment: str) -> FinetuneConfig:
@@ -118,18 +90,19 @@ def with_base_gamma(cfg: FinetuneConfig, meta: dict | None = None) -> FinetuneCo
 def build_agent(cfg: FinetuneConfig, obs_dim: int | None = None):
     """Load the base, inject the adapter into actor and critic, then build SAC (targets + optimizers) on top."""
     adapters.check_method(cfg.method)
-    actor, critic, log_alpha, meta = ckpt.load_base(resolve_base(cfg.base))
+    base = load_policy(cfg.base)
+    meta, container = base.meta, base.container
     cfg = with_base_gamma(cfg, meta)
-    container = ActorCritic(actor, critic)
     if obs_dim is not None:
-        extra = cfg.adapter.extra_obs_dim if cfg.method == "gated_resadapter" else 0
+        extra = adapters.extra_obs_dim(cfg.method, cfg.adapter)
         if obs_dim != meta["obs_dim"] + extra:
             raise ValueError(f"env observations have {obs_dim} columns; base {cfg.base} expects {meta['obs_dim']}"
                              + (f" + {extra} extra" if extra else ""))
     name = cfg.adapter_name or f"{task_short_name(cfg.env.task)}__{cfg.robot}"
     torch.manual_seed(cfg.train.seed)  # adapter initialisation is part of the seeded run
     mcfg = adapters.inject(container, cfg.method, cfg.adapter, name)
-    agent = SACAgent(actor, critic, cfg.sac, log_alpha=None if cfg.reset_alpha else float(log_alpha))
+    agent = SACAgent(container.actor, container.critic, cfg.sac,
+                     log_alpha=None if cfg.reset_alpha else float(base.log_alpha))
     return agent, container, mcfg, name, meta
 
 
@@ -140,7 +113,8 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
 
     meta = ckpt.read_json(resolve_base(cfg.base) / "config.json")
     cfg = with_base_gamma(cfg, meta)
-    alignment = alignment_mode(cfg.env.task, int(meta["obs_dim"]), cfg.method)  # how the policy reads the task
+    # how the policy reads the task
+    alignment = alignment_mode(cfg.env.task, int(meta["obs_dim"]), adapters.reads_extra_inputs(cfg.method))
     cfg = with_alignment(cfg, alignment)
     env_cfg = cfg.env
     if factory is None and use_default_factory:
@@ -171,7 +145,7 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
     info = {"robot": cfg.robot, "task": env_cfg.task, "adapter_name": name, "base": str(cfg.base),
             "base_sha256": adapters.base_fingerprint(resolve_base(cfg.base)), "obs_dim": obs_dim, "parameters": counts,
             "extra_obs": list(extra), "alignment": alignment,
-            "train_base": bool(cfg.adapter.train_base) and cfg.method not in ("full", *adapters.NO_ADAPTER)}
+            "train_base": adapters.tunes_own_weights(cfg.method, cfg.adapter.train_base)}
 
     def save_policy(directory: Path) -> None:
         adapters.save_adapter(directory, container, cfg.method, mcfg, name, info)
@@ -180,7 +154,7 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
     config = {"command": "finetune", **dataclasses.asdict(cfg), "obs_dim": obs_dim, "alignment": alignment,
               "parameters": counts,
               "commit": git_commit(), "argv": sys.argv}
-    if cfg.method in adapters.NO_ADAPTER:  # Direct-Transfer / -Align: nothing to train, evaluate the base as it is
+    if not adapters.trains(cfg.method):  # Direct-Transfer / -Align: nothing to train, evaluate the base as it is
         return run_dir, _evaluate_only(run_dir, agent, make_eval_envs, cfg, config, save_policy)
     trainer = Trainer(agent, make_envs, make_eval_envs, cfg.train, cfg.run, run_dir, save_policy, config)
     return run_dir, trainer.run()
@@ -196,6 +170,6 @@ def _evaluate_only(run_dir: Path, agent, make_eval_envs, cfg: FinetuneConfig, co
     (run_dir / "metrics.jsonl").write_text(
         __import__("json").dumps({"step": 0, **{f"eval/{k}": result[k] for k in
                                                ("success_rate", "episode_length", "episode_reward")}}) + "\n")
-    ckpt.atomic_write_json(run_dir / "eval.json", _json_safe(result))
+    ckpt.atomic_write_json(run_dir / "eval.json", json_safe(result))
     ckpt.atomic_write_bytes(run_dir / "done", b"")
     return result

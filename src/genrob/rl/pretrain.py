@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import sys
-import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -14,6 +13,7 @@ from genrob.nn.networks import Actor, NetConfig, TwinCritic
 from genrob.rl import checkpoint as ckpt
 from genrob.rl.config import EnvConfig, RunConfig, TrainConfig
 from genrob.rl.envs import make_vector_env, task_short_name
+from genrob.rl.provenance import git_commit
 from genrob.rl.sac import DEFAULT_GAMMA, SACAgent, SACConfig
 from genrob.rl.trainer import Trainer
 
@@ -27,15 +27,6 @@ class PretrainConfig:
     sac: SACConfig = field(default_factory=SACConfig)
     train: TrainConfig = field(default_factory=TrainConfig)
     run: RunConfig = field(default_factory=RunConfig)
-
-
-def git_commit() -> str:
-    try:
-        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5,
-                             cwd=Path(__file__).parent)
-        return out.stdout.strip() or "unknown"
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
 
 
 def base_meta(actor: Actor, net: NetConfig, task: str, gamma: float) -> dict:

@@ -1,4 +1,5 @@
-"""``policy/provenance.json``: how a shipped policy was made (command, seed, commit, wall-clock, curve, result).
+"""Provenance: the checkout's commit (:func:`git_commit`, recorded in every run's config.json and report) and
+``policy/provenance.json``: how a shipped policy was made (command, seed, commit, wall-clock, curve, result).
 
 Written at the end of every training run; for a run made before this existed, or to refresh it:
 
@@ -8,12 +9,23 @@ Written at the end of every training run; for a run made before this existed, or
 from __future__ import annotations
 
 import json
+import subprocess
 import sys
 from pathlib import Path
 
-from genrob.rl import checkpoint as ckpt
+from genrob import io as ckpt
 
 SUMMARY = ("success_rate", "episode_length", "episode_reward", "episodes")
+
+
+def git_commit(short: int | None = None) -> str:
+    """The genrob checkout's commit (``short`` hex digits, or all 40), ``unknown`` outside a git checkout."""
+    try:
+        out = subprocess.run(["git", "rev-parse", *([f"--short={short}"] if short else []), "HEAD"],
+                             capture_output=True, text=True, timeout=5, cwd=Path(__file__).parent)
+        return out.stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
 
 
 def write_provenance(run_dir: str | Path) -> Path:

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from genrob.io import json_safe
 from genrob.rl import checkpoint as ckpt
 from genrob.rl.buffer import ReplayBuffer
 from genrob.rl.config import RunConfig, TrainConfig
@@ -158,7 +159,7 @@ class Trainer:
         result = self._evaluate(rc.final_eval_episodes)
         logger.log(self.step, {f"eval/{k}": result[k] for k in ("success_rate", "episode_length", "episode_reward")})
         logger.close()
-        ckpt.atomic_write_json(self.run_dir / "eval.json", _json_safe(
+        ckpt.atomic_write_json(self.run_dir / "eval.json", json_safe(
             {**result, "steps": self.step, "wall_clock_s": round(self._elapsed(), 1), "stopped_by_time": out_of_time}))
         from genrob.rl.provenance import write_provenance
 
@@ -271,17 +272,6 @@ class _Window:
             row["charts/success_rate"] = float(np.mean(self.successes))
         row.update({k: float(v / self.loss_counts[k]) for k, v in self.loss_sums.items()})
         return row
-
-
-def _json_safe(obj):
-    """NaN -> None so eval.json is strict JSON."""
-    if isinstance(obj, float) and obj != obj:
-        return None
-    if isinstance(obj, dict):
-        return {k: _json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [_json_safe(v) for v in obj]
-    return obj
 
 
 def _next_multiple(step: int, every: int) -> int:

@@ -164,10 +164,11 @@ ALIGNERS = {
 ALIGNMENT_MODES = ("none", "obs", "obs+extra")
 
 
-def alignment_mode(task: str, policy_obs_dim: int, method: str) -> str:
+def alignment_mode(task: str, policy_obs_dim: int, reads_extra_inputs: bool) -> str:
     """How a drawer-layout policy (``policy_obs_dim`` = 53) reads ``task``: 'none' where the task already speaks
-    its layout (or the policy is not a drawer policy); 'obs+extra' for the gated adapter, which reads the extra
-    block (its last column, ``tcp_to_part``, is the gate's d); 'obs' for every other method."""
+    its layout (or the policy is not a drawer policy); 'obs+extra' for a policy that ``reads_extra_inputs`` (the
+    gated adapter: ``genrob.nn.adapters.reads_extra_inputs``), which reads the extra block (its last column,
+    ``tcp_to_part``, is the gate's d); 'obs' otherwise."""
     from genrob.tasks.registry import resolve_task
 
     try:
@@ -176,7 +177,7 @@ def alignment_mode(task: str, policy_obs_dim: int, method: str) -> str:
         return "none"  # not a genrob task (any Gymnasium id): nothing to align
     if task not in ALIGNERS or policy_obs_dim != DRAWER_OBS_DIM:
         return "none"
-    return "obs+extra" if method == "gated_resadapter" else "obs"
+    return "obs+extra" if reads_extra_inputs else "obs"
 
 
 def extra_dim(task: str) -> int:

@@ -15,41 +15,56 @@ method                 what trains                                              
 ``gated_resadapter``   the same, reading extra inputs, gated on d < d_ths (§III-E)  ``residual.py``
 =====================  ===========================================================  ===========================
 
-Every method: a config (``AdapterConfig`` -> method-specific), an injector (:func:`inject`) that wraps every
-linear of the actor and both critics *before* optimizers and target copies exist, zero init (adapted == base at
-init), prefix-driven freezing (:func:`mark_trainable`) and saving (:func:`save_adapter`: PEFT's on-disk format
-for PEFT methods, the same two-file layout for ours), named adapters that can be switched at run time
-(:func:`set_active`).
+Each method belongs to one *family* (``genrob.nn.adapters.family.AdapterFamily``: ``whole.py`` for direct /
+direct_align / full, ``peft_methods.py``, ``residual.py``), found through the registry (:func:`family_of`). The
+functions here are the one entry point the rest of genrob uses: a config (``AdapterConfig``), an injector
+(:func:`inject`) that wraps every linear of the actor and both critics *before* optimizers and target copies
+exist, zero init (adapted == base at init), freezing (:func:`mark_trainable`), saving and loading
+(``store.py``: PEFT's on-disk format for PEFT methods, the same two-file layout for ours), named adapters that
+can be switched at run time (:func:`set_active`), bypassing (:func:`disabled`) and :func:`merge` into a plain
+network. What a method needs from the task is asked of the family (:func:`reads_extra_inputs`,
+:func:`default_extra_obs`, :func:`trains`), never decided by comparing method names outside this package.
 """
 
 from __future__ import annotations
 
-import contextlib
-import dataclasses
-import hashlib
 from dataclasses import dataclass
-from pathlib import Path
 
 from torch import nn
 
-from genrob.nn.adapters import residual
-from genrob.nn.adapters.peft_methods import PEFT_METHODS
+from genrob.nn.adapters.family import (
+    AdapterFamily,
+    MethodSpec,
+    disabled,
+    families,
+    families_in,
+    family_of,
+    methods,
+    register,
+    unregister,
+)
+from genrob.nn.adapters.peft_methods import PeftFamily, linear_targets
+from genrob.nn.adapters.residual import GatedResAdapterFamily, ResAdapterFamily
+from genrob.nn.adapters.store import (
+    ADAPTER_FORMAT,
+    TUNED_BASE_FILE,
+    base_fingerprint,
+    load_adapter,
+    read_adapter_info,
+    save_adapter,
+)
+from genrob.nn.adapters.whole import FullFineTune, NoAdapter
 
-METHODS: dict[str, str] = {
-    "direct": "no training: the pre-trained hand policy as it is",
-    "direct_align": "no training: the drawer policy on another task's observations aligned to its layout",
-    "full": "fine-tune every parameter of actor and critics",
-    "lora": "LoRA (PEFT) in every linear, base frozen",
-    "dora": "DoRA (PEFT) in every linear, base frozen",
-    "ia3": "IA3 (PEFT) in every linear, base frozen",
-    "loha": "LoHa (PEFT) in every linear, base frozen",
-    "lokr": "LoKr (PEFT) in every linear, base frozen",
-    "resadapter": "residual bottleneck after every linear, scale 0 at init, base frozen",
-    "gated_resadapter": "ResAdapter with extra inputs and a d < d_ths gate (cross-task), base frozen unless train_base",
-}
-ADAPTER_FORMAT = "genrob-adapter/1"
-#: Methods that train nothing: the base as it is (Direct-Transfer, Table III's Direct-Align).
-NO_ADAPTER = ("direct", "direct_align")
+for _family in (NoAdapter(), FullFineTune(), PeftFamily(), ResAdapterFamily(), GatedResAdapterFamily()):
+    register(_family)
+
+__all__ = [
+    "ADAPTER_FORMAT", "TUNED_BASE_FILE", "ActorCritic", "AdapterConfig", "AdapterFamily", "MethodSpec",
+    "adapter_names", "base_fingerprint", "check_method", "count_parameters", "default_extra_obs", "disabled",
+    "families", "families_in", "family_of", "inject", "linear_targets", "load_adapter", "mark_trainable", "merge",
+    "methods", "read_adapter_info", "reads_extra_inputs", "register", "save_adapter", "set_active",
+    "tunes_own_weights", "trains", "unregister",
+]
 
 
 @dataclass
@@ -75,9 +90,34 @@ class AdapterConfig:
 
 
 def check_method(method: str) -> str:
-    if method not in METHODS:
-        raise ValueError(f"unknown adapter method {method!r}; known: {', '.join(METHODS)}")
+    family_of(method)
     return method
+
+
+# ---- what a method needs from the task and the run (asked of its family) --------------------------------
+def trains(method: str) -> bool:
+    """False for methods that evaluate the base as it is (Direct-Transfer, Direct-Align)."""
+    return family_of(method).trains
+
+
+def reads_extra_inputs(method: str) -> bool:
+    """True when the policy input is ``[base_obs, extra_obs]`` (the gated adapter)."""
+    return family_of(method).reads_extra_inputs
+
+
+def default_extra_obs(method: str) -> tuple[str, ...]:
+    """Info keys appended as extra inputs when a run names none (the gate signal ``handle_distance``)."""
+    return tuple(family_of(method).default_extra_obs)
+
+
+def extra_obs_dim(method: str, cfg: AdapterConfig) -> int:
+    """Columns the policy input has beyond the base's."""
+    return family_of(method).extra_obs_dim(cfg)
+
+
+def tunes_own_weights(method: str, train_base: bool) -> bool:
+    """True when ``train_base`` tunes the base beside separate adapter weights (saved as the tuned base)."""
+    return bool(train_base) and family_of(method).adds_layers
 
 
 class ActorCritic(nn.Module):
@@ -88,30 +128,11 @@ class ActorCritic(nn.Module):
         self.actor, self.critic = actor, critic
 
 
-def linear_targets(container: nn.Module) -> list[str]:
-    return [n for n, m in container.named_modules() if type(m) is nn.Linear]
-
-
-def prefix(method: str) -> str | None:
-    if method in PEFT_METHODS:
-        return PEFT_METHODS[method][1]
-    if method in ("resadapter", "gated_resadapter"):
-        return residual.PREFIX
-    return None
-
-
-def method_config(method: str, cfg: AdapterConfig, container: nn.Module):
-    """The method's own config object (a PEFT config for PEFT methods)."""
-    check_method(method)
-    if method in PEFT_METHODS:
-        from genrob.nn.adapters.peft_methods import peft_config
-
-        return peft_config(method, linear_targets(container), cfg.rank, cfg.alpha, cfg.dropout)
-    if method == "resadapter":
-        return residual.ResAdapterConfig(bottleneck=cfg.bottleneck)
-    if method == "gated_resadapter":
-        return residual.GatedResAdapterConfig(cfg.bottleneck, cfg.extra_obs_dim, cfg.gate_column, cfg.gate_threshold)
-    raise ValueError(f"method {method!r} has no adapter to inject")
+def refuse_mixing(container: nn.Module, family: AdapterFamily, method: str) -> None:
+    """Adapters of two families do not nest: one family of adapters per copy of the base."""
+    if any(other is not family for other in families_in(container)):
+        raise ValueError(f"cannot add a {method} adapter to a base that already carries adapters of another family; "
+                         "load it into a separate copy of the base")
 
 
 def inject(container: ActorCritic, method: str, cfg: AdapterConfig, adapter_name: str = "default"):
@@ -120,56 +141,26 @@ def inject(container: ActorCritic, method: str, cfg: AdapterConfig, adapter_name
     Call before building optimizers and the target critic (the target is a deep copy and so mirrors it).
     Returns the method config that :func:`save_adapter` writes.
     """
-    if method in ("full", *NO_ADAPTER):
-        mark_trainable(container, method, cfg.train_base)
-        return None
-    _refuse_mixing(container, method)
-    mcfg = method_config(method, cfg, container)
-    if method in PEFT_METHODS:
-        from genrob.nn.adapters import peft_methods
-
-        peft_methods.inject(container, mcfg, adapter_name)
-    else:
-        residual.inject(container, mcfg, adapter_name, gated=method == "gated_resadapter")
-    set_active(container, adapter_name)
-    mark_trainable(container, method, cfg.train_base)
+    family = family_of(method)
+    if family.adds_layers:
+        refuse_mixing(container, family, method)
+    mcfg = family.inject(container, method, cfg, adapter_name)
+    if family.adapter_names(container):
+        set_active(container, adapter_name)
+    family.mark_trainable(container, cfg.train_base)
     return mcfg
 
 
-def _refuse_mixing(container: nn.Module, method: str) -> None:
-    """PEFT layers and ResAdapter layers do not nest: one family of adapters per copy of the base."""
-    has_own = bool(residual.layers(container))
-    has_peft = _peft_loaded() and bool(__import__("genrob.nn.adapters.peft_methods", fromlist=["x"]).tuner_layers(container))
-    if (method in PEFT_METHODS and has_own) or (method not in PEFT_METHODS and has_peft):
-        raise ValueError(f"cannot add a {method} adapter to a base that already carries adapters of another family; "
-                         "load it into a separate copy of the base")
-
-
 def mark_trainable(container: nn.Module, method: str, train_base: bool = False) -> None:
-    """requires_grad by name: adapter prefix (of the active adapter) trainable, base frozen unless asked."""
-    p = prefix(method)
-    active = _active_name(container)
-    for name, param in container.named_parameters():
-        if method == "full":
-            param.requires_grad_(True)
-        elif method in NO_ADAPTER:
-            param.requires_grad_(False)
-        else:
-            parts = name.split(".")
-            is_adapter = any(part.startswith(p) for part in parts)
-            param.requires_grad_(train_base and not is_adapter or (is_adapter and (active is None or active in parts)))
+    """requires_grad by name: the active adapter trainable, base frozen unless asked (see the family)."""
+    family_of(method).mark_trainable(container, train_base)
 
 
-def _active_name(container: nn.Module) -> str | None:
-    for layer in residual.layers(container):
-        return layer.active_adapter
-    if _peft_loaded():
-        from genrob.nn.adapters import peft_methods
+def prefix(method: str) -> str | None:
+    """Parameter-name prefix of ``method``'s adapter weights (None for methods without adapter weights)."""
+    from genrob.nn.adapters.peft_methods import PEFT_METHODS
 
-        for layer in peft_methods.tuner_layers(container):
-            active = layer.active_adapters
-            return active[0] if active else None
-    return None
+    return PEFT_METHODS[method][1] if method in PEFT_METHODS else family_of(method).prefix
 
 
 def set_active(container: nn.Module, adapter_name: str) -> None:
@@ -177,73 +168,34 @@ def set_active(container: nn.Module, adapter_name: str) -> None:
     names = adapter_names(container)
     if adapter_name not in names:
         raise ValueError(f"no adapter named {adapter_name!r}; loaded: {names}")
-    for layer in residual.layers(container):
-        layer.active_adapter = adapter_name
-    if _peft_loaded():
-        from genrob.nn.adapters import peft_methods
-
-        for layer in peft_methods.tuner_layers(container):
-            layer.set_adapter(adapter_name)
+    for family in families_in(container):
+        family.set_active(container, adapter_name)
 
 
 def adapter_names(container: nn.Module) -> list[str]:
     """Names of the adapters loaded into ``container`` (empty when it has none)."""
-    for layer in residual.layers(container):
-        return sorted(layer.resadapter_scale)
-    if _peft_loaded():
-        from genrob.nn.adapters import peft_methods
-
-        for layer in peft_methods.tuner_layers(container):
-            return sorted(layer._get_available_adapters())
+    for family in families_in(container):
+        return family.adapter_names(container)
     return []
 
 
-def _peft_loaded() -> bool:
-    import sys
+def merge(module: nn.Module) -> nn.Module:
+    """A new plain torch module (the base network's own layer types) whose forward equals ``module``'s with its
+    active adapter; ``module`` itself is unchanged. ``module`` may be the container or one root (the actor).
 
-    return "peft" in sys.modules
+    Families that merge: none (direct, direct_align), full and the PEFT methods (their updates are linear in the
+    weights). ResAdapter and gated ResAdapter cannot (a ValueError says why: a ReLU inside the residual, and for
+    the gated one a step gate on inputs the base never sees); their adapted network is plain torch already.
+    """
+    present = families_in(module)
+    plain = module
+    for family in present:
+        plain = family.merge(plain)
+    if not present:
+        import copy
 
-
-@contextlib.contextmanager
-def disabled(container: nn.Module):
-    """Run the base network alone (adapters bypassed) inside the ``with`` block."""
-    own = residual.layers(container)
-    peft_layers = []
-    if _peft_loaded():
-        from genrob.nn.adapters import peft_methods
-
-        peft_layers = peft_methods.tuner_layers(container)
-    for layer in own:
-        layer.disabled = True
-    grads = {id(p): p.requires_grad for p in container.parameters()}
-    for layer in peft_layers:
-        layer.enable_adapters(False)
-    try:
-        yield
-    finally:
-        for layer in own:
-            layer.disabled = False
-        for layer in peft_layers:
-            layer.enable_adapters(True)
-        for p in container.parameters():  # PEFT's enable_adapters flips requires_grad: restore ours
-            p.requires_grad_(grads[id(p)])
-
-
-def merge(container: nn.Module) -> None:
-    """Fold PEFT adapters into the base weights (faster inference); no-op for other methods."""
-    if _peft_loaded():
-        from genrob.nn.adapters import peft_methods
-
-        for layer in peft_methods.tuner_layers(container):
-            layer.merge()
-
-
-def unmerge(container: nn.Module) -> None:
-    if _peft_loaded():
-        from genrob.nn.adapters import peft_methods
-
-        for layer in peft_methods.tuner_layers(container):
-            layer.unmerge()
+        plain = copy.deepcopy(module)
+    return plain
 
 
 def count_parameters(container: nn.Module) -> dict[str, int]:
@@ -251,163 +203,3 @@ def count_parameters(container: nn.Module) -> dict[str, int]:
     total = sum(p.numel() for p in container.parameters())
     trainable = sum(p.numel() for p in container.parameters() if p.requires_grad)
     return {"trainable": trainable, "total": total}
-
-
-# ---- on disk ---------------------------------------------------------------------------------------------
-def adapter_state_dict(container: nn.Module, method: str, adapter_name: str) -> dict:
-    if method in PEFT_METHODS:
-        from genrob.nn.adapters import peft_methods
-
-        return peft_methods.state_dict(container, adapter_name)
-    if method in ("resadapter", "gated_resadapter"):
-        # Saved keys drop the adapter name (as PEFT's do), so an adapter loads under any name.
-        out = {}
-        for name, param in container.named_parameters():
-            saved = _saved_key(name, adapter_name)
-            if saved is not None:
-                out[saved] = param.detach()
-        return out
-    if method == "full":
-        return {k: v.detach() for k, v in container.state_dict().items()}
-    return {}
-
-
-def base_fingerprint(base_dir: str | Path) -> str:
-    """sha256 of the base's weights file: an adapter only makes sense on the base it was trained on."""
-    h = hashlib.sha256()
-    with open(Path(base_dir) / "model.safetensors", "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
-
-#: With ``train_base`` the tuned base weights travel with the adapter in this file: without them the folder would
-#: rebuild the original base plus the adapter, a different policy from the one the run trained and evaluated.
-TUNED_BASE_FILE = "base_model.safetensors"
-
-
-def base_state_dict(container: nn.Module, method: str) -> dict:
-    """The container's base (non-adapter) parameters under their live names."""
-    p = prefix(method)
-    return {name: param.detach() for name, param in container.named_parameters()
-            if not any(part.startswith(p) for part in name.split("."))}
-
-
-def save_adapter(directory: str | Path, container: nn.Module, method: str, mcfg, adapter_name: str, meta: dict) -> None:
-    """Write ``adapter_model.safetensors`` + ``adapter_config.json`` (+ ``genrob_adapter.json``: method, base).
-
-    For PEFT methods both files are exactly what PEFT's ``save_pretrained`` writes for this container. When
-    ``meta["train_base"]`` is true the tuned base weights are written too (:data:`TUNED_BASE_FILE`).
-    """
-    from genrob.rl import checkpoint as ckpt
-
-    directory = Path(directory)
-    state = adapter_state_dict(container, method, adapter_name)
-    ckpt.atomic_save_safetensors(directory / "adapter_model.safetensors", state, metadata={"format": "pt"})
-    if meta.get("train_base") and method not in ("full", *NO_ADAPTER):
-        ckpt.atomic_save_safetensors(directory / TUNED_BASE_FILE, base_state_dict(container, method),
-                                     metadata={"format": "pt"})
-    if method in PEFT_METHODS:
-        cfg = mcfg.to_dict()
-        cfg = {k: (sorted(v) if isinstance(v, set) else v) for k, v in cfg.items()}
-    elif mcfg is not None:
-        cfg = {"peft_type": None, "genrob_method": method, **dataclasses.asdict(mcfg)}
-    else:
-        cfg = {"peft_type": None, "genrob_method": method}
-    ckpt.atomic_write_json(directory / "adapter_config.json", cfg)
-    ckpt.atomic_write_json(directory / "genrob_adapter.json", {"format": ADAPTER_FORMAT, "method": method, **meta})
-
-
-def read_adapter_info(directory: str | Path) -> dict:
-    from genrob.rl import checkpoint as ckpt
-
-    info = ckpt.read_json(Path(directory) / "genrob_adapter.json")
-    if info.get("format") != ADAPTER_FORMAT:
-        raise ValueError(f"{directory} is not a genrob adapter (format {info.get('format')!r})")
-    return info
-
-
-def load_adapter(directory: str | Path, container: ActorCritic, adapter_name: str, base_dir: str | Path | None = None,
-                 check_base: bool = True) -> dict:
-    """Inject and load the adapter saved in ``directory`` under ``adapter_name``; returns its genrob info.
-
-    Refuses (ValueError) an adapter whose base fingerprint, keys or shapes do not match this base.
-    """
-    from genrob.rl import checkpoint as ckpt
-
-    directory = Path(directory)
-    info = read_adapter_info(directory)
-    method = check_method(info["method"])
-    if check_base and base_dir is not None and info.get("base_sha256") not in (None, base_fingerprint(base_dir)):
-        raise ValueError(f"adapter {directory} was trained on another base policy (sha256 mismatch with {base_dir})")
-    state = ckpt.load_safetensors(directory / "adapter_model.safetensors")
-    raw = ckpt.read_json(directory / "adapter_config.json")
-    if method not in ("full", *NO_ADAPTER):
-        _refuse_mixing(container, method)
-    if method in PEFT_METHODS:
-        from genrob.nn.adapters import peft_methods
-
-        mcfg = peft_methods.config_from_dir(directory)
-        if set(mcfg.target_modules) != set(linear_targets(container)) and not adapter_names(container):
-            raise ValueError(f"adapter {directory} targets layers {sorted(mcfg.target_modules)[:3]}... "
-                             "that this base does not have")
-        peft_methods.inject(container, mcfg, adapter_name)
-        peft_methods.load_state_dict(container, state, adapter_name, str(directory))
-    elif method in ("resadapter", "gated_resadapter"):
-        fields = {f.name for f in dataclasses.fields(residual.GatedResAdapterConfig if method == "gated_resadapter"
-                                                       else residual.ResAdapterConfig)}
-        cls = residual.GatedResAdapterConfig if method == "gated_resadapter" else residual.ResAdapterConfig
-        mcfg = cls(**{k: v for k, v in raw.items() if k in fields})
-        residual.inject(container, mcfg, adapter_name, gated=method == "gated_resadapter")
-        _copy_checked(container, state, set(adapter_state_dict(container, method, adapter_name)),
-                      lambda key: _live_key(key, adapter_name), f"adapter {directory}")
-    elif method == "full":
-        ckpt.load_state_strict(container, state, f"full fine-tune weights in {directory}")
-    if info.get("train_base") and method not in ("full", *NO_ADAPTER):
-        _load_tuned_base(directory, container, method)
-    if method not in ("full", *NO_ADAPTER):
-        set_active(container, adapter_name)
-    return info
-
-
-def _load_tuned_base(directory: Path, container: nn.Module, method: str) -> None:
-    """Copy an adapter's tuned base weights into ``container`` (which must not be shared with other adapters)."""
-    from genrob.rl import checkpoint as ckpt
-
-    path = directory / TUNED_BASE_FILE
-    if not path.exists():
-        raise ValueError(f"adapter {directory} was trained with its base tuned (train_base) but has no {TUNED_BASE_FILE}")
-    _copy_checked(container, ckpt.load_safetensors(path), set(base_state_dict(container, method)), lambda key: key,
-                  str(path))
-
-
-def _copy_checked(container: nn.Module, state: dict, expected: set, live_key, source: str) -> None:
-    """Copy saved tensors into ``container``'s parameters (``live_key`` maps a saved key to a parameter name),
-    refusing a state whose keys are not exactly ``expected`` or whose shapes differ."""
-    if set(state) != expected:
-        raise ValueError(f"{source} does not fit this base: keys differ (e.g. {sorted(set(state) ^ expected)[:3]})")
-    params = dict(container.named_parameters())
-    for key, value in state.items():
-        live = live_key(key)
-        if params[live].shape != value.shape:
-            raise ValueError(f"{source} does not fit this base: {key} has shape {tuple(value.shape)}, "
-                             f"the base needs {tuple(params[live].shape)}")
-        params[live].data.copy_(value)
-
-
-def _saved_key(live: str, adapter_name: str) -> str | None:
-    """``...resadapter_up.robotA.weight`` -> ``...resadapter_up.weight``; None for other parameters/adapters."""
-    parts = live.split(".")
-    for i, part in enumerate(parts[:-1]):
-        if part.startswith(residual.PREFIX) and parts[i + 1] == adapter_name:
-            return ".".join(parts[: i + 1] + parts[i + 2 :])
-    return None
-
-
-def _live_key(saved: str, adapter_name: str) -> str:
-    """Inverse of :func:`_saved_key`."""
-    parts = saved.split(".")
-    for i, part in enumerate(parts):
-        if part.startswith(residual.PREFIX):
-            return ".".join(parts[: i + 1] + [adapter_name] + parts[i + 1 :])
-    return saved

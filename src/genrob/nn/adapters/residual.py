@@ -19,11 +19,14 @@ gets its own context.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import torch
 import torch.nn.functional as F
 from torch import nn
+
+from genrob.nn.adapters.family import AdapterFamily, MethodSpec, copy_checked
 
 PREFIX = "resadapter_"
 
@@ -156,3 +159,107 @@ def inject(container: nn.Module, cfg, adapter_name: str, gated: bool) -> None:
 
 def layers(module: nn.Module):
     return [m for m in module.modules() if isinstance(m, ResAdapterLinear)]
+
+
+# ---- the two families ---------------------------------------------------------------------------------------
+def _saved_key(live: str, adapter_name: str) -> str | None:
+    """``...resadapter_up.robotA.weight`` -> ``...resadapter_up.weight``; None for other parameters/adapters."""
+    parts = live.split(".")
+    for i, part in enumerate(parts[:-1]):
+        if part.startswith(PREFIX) and parts[i + 1] == adapter_name:
+            return ".".join(parts[: i + 1] + parts[i + 2 :])
+    return None
+
+
+def _live_key(saved: str, adapter_name: str) -> str:
+    """Inverse of :func:`_saved_key`."""
+    parts = saved.split(".")
+    for i, part in enumerate(parts):
+        if part.startswith(PREFIX):
+            return ".".join(parts[: i + 1] + [adapter_name] + parts[i + 1 :])
+    return saved
+
+
+class ResAdapterFamily(AdapterFamily):
+    """ResAdapter (§III-D). Cannot merge: its residual ``s * up(relu(down(y)))`` passes through a ReLU, so it is
+    not a linear map and does not fold into the wrapped layer's weights. The adapted network is plain torch
+    already (``ResAdapterLinear`` holds ordinary ``nn.Linear`` layers) and can be exported as it is."""
+
+    methods = {"resadapter": MethodSpec("residual bottleneck after every linear, scale 0 at init, base frozen",
+                                        "ResAdapter")}
+    prefix = PREFIX
+    gated = False
+    can_merge = False
+
+    def make_config(self, cfg):
+        return ResAdapterConfig(bottleneck=cfg.bottleneck)
+
+    @property
+    def config_class(self):
+        return ResAdapterConfig
+
+    def inject(self, container, method, cfg, adapter_name):
+        mcfg = self.make_config(cfg)
+        inject(container, mcfg, adapter_name, gated=self.gated)
+        return mcfg
+
+    def load(self, directory, container, method, raw_config, state, adapter_name):
+        fields = {f.name for f in dataclasses.fields(self.config_class)}
+        mcfg = self.config_class(**{k: v for k, v in raw_config.items() if k in fields})
+        inject(container, mcfg, adapter_name, gated=self.gated)
+        copy_checked(container, state, set(self.state_dict(container, adapter_name)),
+                     lambda key: _live_key(key, adapter_name), f"adapter {directory}")
+        return mcfg
+
+    def state_dict(self, container, adapter_name):
+        # Saved keys drop the adapter name (as PEFT's do), so an adapter loads under any name.
+        out = {}
+        for name, param in container.named_parameters():
+            saved = _saved_key(name, adapter_name)
+            if saved is not None:
+                out[saved] = param.detach()
+        return out
+
+    def present(self, container) -> bool:
+        return any(isinstance(m, ResAdapterLinear) and isinstance(m, GatedResAdapterLinear) == self.gated
+                   for m in container.modules())
+
+    def adapter_names(self, container):
+        for layer in layers(container):
+            return sorted(layer.resadapter_scale)
+        return []
+
+    def active_name(self, container):
+        for layer in layers(container):
+            return layer.active_adapter
+        return None
+
+    def set_active(self, container, adapter_name):
+        for layer in layers(container):
+            layer.active_adapter = adapter_name
+
+    def enable(self, container, on):
+        for layer in layers(container):
+            layer.disabled = not on
+
+    def merge(self, module):
+        raise ValueError(f"{type(self).__name__} cannot merge: {type(self).__doc__.split('Cannot merge: ')[1]}")
+
+
+class GatedResAdapterFamily(ResAdapterFamily):
+    """GatedResAdapter (§III-E): reads ``[base_obs, extra_obs]`` and gates its residual on d < d_ths, d being an
+    extra column (by default the task's ``handle_distance``). Cannot merge: besides the ReLU, the gate is a step
+    function of an input the base never sees, so no weights of the base network reproduce it."""
+
+    methods = {"gated_resadapter": MethodSpec("ResAdapter with extra inputs and a d < d_ths gate (cross-task), base "
+                                              "frozen unless train_base", "Adapter (gated ResAdapter)")}
+    gated = True
+    reads_extra_inputs = True
+    default_extra_obs = ("handle_distance",)
+
+    def make_config(self, cfg):
+        return GatedResAdapterConfig(cfg.bottleneck, cfg.extra_obs_dim, cfg.gate_column, cfg.gate_threshold)
+
+    @property
+    def config_class(self):
+        return GatedResAdapterConfig

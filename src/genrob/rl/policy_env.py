@@ -1,0 +1,62 @@
+"""The one builder of the env a policy runs in: the task, through a robot's follower or as the plain hand task,
+its observations aligned to the drawer's layout when the policy reads another task (cross-task), and the info
+keys its adapter reads appended as extra columns.
+
+Fine-tuning (training and evaluation envs), ``genrob evaluate``, ``genrob render``, the report's media and the
+cross-robot evaluation all build through here, so a policy meets the same observations everywhere.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import gymnasium as gym
+
+from genrob.rl.envs import EnvFactory, InfoToObservation, make_vector_env
+
+
+def default_factory(task: str, robot: str, follower_kwargs: str = "{}", alignment: str = "none") -> EnvFactory | None:
+    """The follower for a robot (None, the plain hand task, for ``hand``), its observations aligned to the
+    drawer's layout when ``alignment`` is 'obs' or 'obs+extra' (cross-task, ``genrob.tasks.alignment``)."""
+    from genrob.io import json_object
+    from genrob.tasks.alignment import ALIGNMENT_MODES
+    from genrob.tasks.registry import resolve_task
+
+    kwargs = json_object(follower_kwargs, "follower_kwargs")
+    if alignment not in ALIGNMENT_MODES:
+        raise ValueError(f"alignment must be one of {', '.join(ALIGNMENT_MODES)}, got {alignment!r}")
+    factory = None
+    if robot != "hand":
+        from genrob.embodiment.follower import FollowerConfig, make_follower_env
+
+        task = resolve_task(task)
+        factory = functools.partial(make_follower_env, task, robot, FollowerConfig(**kwargs))
+    if alignment == "none":
+        return factory
+    return functools.partial(_aligned_env, resolve_task(task), factory, alignment)
+
+
+def _aligned_env(task: str, factory: EnvFactory | None, alignment: str, **env_kwargs):
+    import genrob  # noqa: F401  (registers the tasks)
+    from genrob.tasks.alignment import AlignedObservation
+
+    env = factory(**env_kwargs) if factory is not None else gym.make(task, **env_kwargs)
+    return AlignedObservation(env, task, alignment)
+
+
+def make_policy_envs(task: str, robot: str, num_envs: int, kwargs: dict, alignment: str = "none",
+                     extra_obs: tuple[str, ...] = (), follower_kwargs: str = "{}", vectorization: str = "sync"):
+    """``num_envs`` copies (a vector env) of the env a policy with these settings runs in."""
+    factory = default_factory(task, robot, follower_kwargs, alignment)
+    return make_vector_env(task, num_envs, kwargs, vectorization, factory, tuple(extra_obs))
+
+
+def make_policy_env(task: str, robot: str, kwargs: dict, alignment: str = "none", extra_obs: tuple[str, ...] = (),
+                    follower_kwargs: str = "{}") -> gym.Env:
+    """One such env (rendering: pass ``render_mode`` etc. in ``kwargs``; a robot's follower takes ``visualize``)."""
+    import genrob  # noqa: F401  (registers the tasks)
+    from genrob.tasks.registry import resolve_task
+
+    factory = default_factory(task, robot, follower_kwargs, alignment)
+    env = (factory or functools.partial(gym.make, resolve_task(task)))(**kwargs)
+    return InfoToObservation(env, tuple(extra_obs)) if extra_obs else env
