@@ -69,8 +69,9 @@ def euler_xyz_from_mat(m: np.ndarray) -> np.ndarray:
     return np.array([a, b, c])
 
 
-def rotation_angle(r_a: np.ndarray, r_b: np.ndarray) -> float:
-    """Angle (rad) of the rotation taking frame ``r_a`` to ``r_b``."""
+def angle_between_rotations(r_a: np.ndarray, r_b: np.ndarray) -> float:
+    """Angle (rad) of the rotation taking frame ``r_a`` to ``r_b`` (``genrob.robots.transforms.rotation_angle`` is
+    the batched angle of one rotation)."""
     cos = (np.trace(r_a.T @ r_b) - 1.0) / 2.0
     return float(np.arccos(np.clip(cos, -1.0, 1.0)))
 

@@ -15,7 +15,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from genrob.scenes.chair import ARM_T, ARM_W, HUB_CLEAR, N_SPOKES, SPOKE_T, ChairSpec
-from genrob.scenes.mjcf import _rgba
+from genrob.scenes.mjcf import rgba_string
 
 CHAIR_COL = 'contype="1" conaffinity="1"'
 #: Success radius of the push task (m, paper §IV-A), drawn as the target disc.
@@ -36,7 +36,7 @@ def chair_xml(spec: ChairSpec, prefix: str = "", pos=(0.0, 0.0, None)) -> str:
     """The chair as a free body standing on the floor at ``pos`` (z defaults to the seat height)."""
     n = f"{prefix}chair"
     m = spec.mass
-    col, dark = _rgba(spec.rgb), _rgba(spec.rgb, -0.12)
+    col, dark = rgba_string(spec.rgb), rgba_string(spec.rgb, -0.12)
     metal = "0.55 0.55 0.58 1"
     arm_share = 0.1 if spec.armrests else 0.0
     sc, _, sh = spec.seat_box()

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from genrob.scenes.cabinet import PANEL
 from genrob.scenes.door import DoorSpec
-from genrob.scenes.mjcf import FURNITURE, _box, _rgba, shell_geoms
+from genrob.scenes.mjcf import FURNITURE, box_geom, rgba_string, shell_geoms
 
 #: Light wood-like panels (kg/m^3), as the drawers: a door of a kilogram or two, not MuJoCo's water density.
 WOOD_DENSITY = 400
@@ -26,8 +26,8 @@ def door_cabinet_xml(spec: DoorSpec, prefix: str = "") -> str:
     inner_h = h - 2 * t
     for k in range(1, spec.shelves + 1):
         z = p0 + t + k * inner_h / (spec.shelves + 1)
-        geoms.append(_box(f"{prefix}shelf{k}", (-d / 2 - t / 2, 0, z), (d / 2 - t, w / 2 - t, t / 2),
-                          _rgba(spec.rgb, 0.05)))
+        geoms.append(box_geom(f"{prefix}shelf{k}", (-d / 2 - t / 2, 0, z), (d / 2 - t, w / 2 - t, t / 2),
+                          rgba_string(spec.rgb, 0.05)))
     return (f'<body name="{prefix}cabinet">\n        ' + "\n        ".join(geoms) + "\n" + _door_xml(spec, prefix)
             + "\n    </body>")
 
@@ -40,7 +40,7 @@ def _door_xml(spec: DoorSpec, prefix: str) -> str:
     hc = spec.handle_centre()
     c = (hc[0] - x0, hc[1] - y0, hc[2] - z0)  # handle centre in the door frame
     wood = FURNITURE + f' density="{WOOD_DENSITY}"'
-    panel = _box(f"{n}_panel", (-dt / 2, 0, 0), (dt / 2, dw / 2, dh / 2), _rgba(spec.rgb, 0.12), wood)
+    panel = box_geom(f"{n}_panel", (-dt / 2, 0, 0), (dt / 2, dw / 2, dh / 2), rgba_string(spec.rgb, 0.12), wood)
     handle = "\n        ".join(_handle_geoms(spec, c, n))
     return f"""      <body name="{n}" pos="{x0:.5f} {y0:.5f} {z0:.5f}">
         <joint name="{n}_hinge" type="hinge" axis="0 0 {spec.hinge_sign}" pos="{px - x0:.5f} {py - y0:.5f} {pz - z0:.5f}"
@@ -67,7 +67,7 @@ def _handle_geoms(spec: DoorSpec, c: tuple[float, float, float], n: str) -> list
         for k, s in enumerate((-1, 1)):
             p = [post_half, c[1], c[2]]
             p[axis] += s * (h.length / 2 - r)
-            out.append(_box(f"{n}_handle_post{k}", tuple(p), (post_half, r * 0.8, r * 0.8), HANDLE_RGBA, grip))
+            out.append(box_geom(f"{n}_handle_post{k}", tuple(p), (post_half, r * 0.8, r * 0.8), HANDLE_RGBA, grip))
         return out
     stem_len = h.standoff - h.thickness / 2
     return [

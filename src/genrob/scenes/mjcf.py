@@ -90,13 +90,15 @@ def hand_actuators_xml(kp_lin: float = 1000, kv_lin: float = 100, kp_rot: float 
 
 
 # ---- the cabinet ---------------------------------------------------------------------------------------------
-def _box(name: str, centre, half, rgba: str, extra: str = FURNITURE) -> str:
+def box_geom(name: str, centre, half, rgba: str, extra: str = FURNITURE) -> str:
+    """One box geom (``half`` = half-extents, floored at 0.1 mm so MuJoCo accepts it), furniture contact by default."""
     c = " ".join(f"{v:.5f}" for v in centre)
     h = " ".join(f"{max(v, 1e-4):.5f}" for v in half)
     return f'<geom name={quoteattr(name)} type="box" pos="{c}" size="{h}" rgba="{rgba}" {extra}/>'
 
 
-def _rgba(rgb, lighten: float = 0.0) -> str:
+def rgba_string(rgb, lighten: float = 0.0) -> str:
+    """MJCF ``rgba`` of colour ``rgb`` lightened (or, negative, darkened) by ``lighten``, opaque."""
     r, g, b = (min(1.0, c + lighten) for c in rgb)
     return f"{r:.3f} {g:.3f} {b:.3f} 1"
 
@@ -106,20 +108,20 @@ def shell_geoms(spec, prefix: str = "") -> list[str]:
 
     ``spec`` needs ``width``, ``height``, ``depth``, ``plinth`` and ``rgb`` (CabinetSpec and DoorSpec have them).
     """
-    body = _rgba(spec.rgb)
+    body = rgba_string(spec.rgb)
     w, h, d, p0 = spec.width, spec.height, spec.depth, spec.plinth
     t = PANEL
     zc = p0 + h / 2
     geoms = [
-        _box(f"{prefix}top", (-d / 2, 0, p0 + h - t / 2), (d / 2, w / 2, t / 2), body),
-        _box(f"{prefix}bottom", (-d / 2, 0, p0 + t / 2), (d / 2, w / 2, t / 2), body),
-        _box(f"{prefix}left", (-d / 2, w / 2 - t / 2, zc), (d / 2, t / 2, h / 2 - t), body),
-        _box(f"{prefix}right", (-d / 2, -w / 2 + t / 2, zc), (d / 2, t / 2, h / 2 - t), body),
-        _box(f"{prefix}back", (-d + t / 2, 0, zc), (t / 2, w / 2 - t, h / 2 - t), body),
+        box_geom(f"{prefix}top", (-d / 2, 0, p0 + h - t / 2), (d / 2, w / 2, t / 2), body),
+        box_geom(f"{prefix}bottom", (-d / 2, 0, p0 + t / 2), (d / 2, w / 2, t / 2), body),
+        box_geom(f"{prefix}left", (-d / 2, w / 2 - t / 2, zc), (d / 2, t / 2, h / 2 - t), body),
+        box_geom(f"{prefix}right", (-d / 2, -w / 2 + t / 2, zc), (d / 2, t / 2, h / 2 - t), body),
+        box_geom(f"{prefix}back", (-d + t / 2, 0, zc), (t / 2, w / 2 - t, h / 2 - t), body),
     ]
     if p0 > 0:
-        geoms.append(_box(f"{prefix}plinth", (-d / 2, 0, p0 / 2), (d / 2 - 0.02, w / 2 - 0.02, p0 / 2),
-                          _rgba(spec.rgb, -0.2)))
+        geoms.append(box_geom(f"{prefix}plinth", (-d / 2, 0, p0 / 2), (d / 2 - 0.02, w / 2 - 0.02, p0 / 2),
+                          rgba_string(spec.rgb, -0.2)))
     return geoms
 
 
@@ -130,7 +132,7 @@ def cabinet_xml(spec: CabinetSpec, prefix: str = "") -> str:
     centre of its front face, so the link pose in the observation is where a person would point.
     Per-episode friction and damping are set by the task on the compiled model.
     """
-    body = _rgba(spec.rgb)
+    body = rgba_string(spec.rgb)
     w, h, d, p0 = spec.width, spec.height, spec.depth, spec.plinth
     rows, cols = spec.grid_shape
     cw, ch = spec.compartment_size()
@@ -139,10 +141,10 @@ def cabinet_xml(spec: CabinetSpec, prefix: str = "") -> str:
     geoms = shell_geoms(spec, prefix)
     for r in range(1, rows):
         z = p0 + h - t - r * (ch + t) + t / 2
-        geoms.append(_box(f"{prefix}shelf{r}", (-d / 2, 0, z), (d / 2, w / 2 - t, t / 2), body))
+        geoms.append(box_geom(f"{prefix}shelf{r}", (-d / 2, 0, z), (d / 2, w / 2 - t, t / 2), body))
     for c in range(1, cols):
         y = w / 2 - t - c * (cw + t) + t / 2
-        geoms.append(_box(f"{prefix}divider{c}", (-d / 2, y, zc), (d / 2, t / 2, h / 2 - t), body))
+        geoms.append(box_geom(f"{prefix}divider{c}", (-d / 2, y, zc), (d / 2, t / 2, h / 2 - t), body))
 
     drawers = [_drawer_xml(spec, i, prefix) for i in range(spec.n_drawers)]
     return (f'<body name="{prefix}cabinet">\n        ' + "\n        ".join(geoms) + "\n" + "\n".join(drawers)
@@ -155,15 +157,15 @@ def _drawer_xml(spec: CabinetSpec, i: int, prefix: str) -> str:
     t = PANEL
     # Light wood-like panels (400 kg/m^3): a drawer of a few kilograms, not MuJoCo's default water density.
     wood = FURNITURE + ' density="400"'
-    col = _rgba(spec.rgb, 0.12)
-    inner = _rgba(spec.rgb, 0.05)
+    col = rgba_string(spec.rgb, 0.12)
+    inner = rgba_string(spec.rgb, 0.05)
     n = f"{prefix}drawer{i}"
     g = [
-        _box(f"{n}_front", (-t / 2, 0, 0), (t / 2, dw / 2, dh / 2), col, wood),
-        _box(f"{n}_floor", (-dd / 2, 0, -dh / 2 + t / 2), (dd / 2 - t / 2, dw / 2 - t, t / 2), inner, wood),
-        _box(f"{n}_wall_l", (-dd / 2, dw / 2 - t / 2, -t), (dd / 2 - t / 2, t / 2, dh / 2 - 2 * t), inner, wood),
-        _box(f"{n}_wall_r", (-dd / 2, -dw / 2 + t / 2, -t), (dd / 2 - t / 2, t / 2, dh / 2 - 2 * t), inner, wood),
-        _box(f"{n}_wall_b", (-dd + t / 2, 0, -t), (t / 2, dw / 2 - t, dh / 2 - 2 * t), inner, wood),
+        box_geom(f"{n}_front", (-t / 2, 0, 0), (t / 2, dw / 2, dh / 2), col, wood),
+        box_geom(f"{n}_floor", (-dd / 2, 0, -dh / 2 + t / 2), (dd / 2 - t / 2, dw / 2 - t, t / 2), inner, wood),
+        box_geom(f"{n}_wall_l", (-dd / 2, dw / 2 - t / 2, -t), (dd / 2 - t / 2, t / 2, dh / 2 - 2 * t), inner, wood),
+        box_geom(f"{n}_wall_r", (-dd / 2, -dw / 2 + t / 2, -t), (dd / 2 - t / 2, t / 2, dh / 2 - 2 * t), inner, wood),
+        box_geom(f"{n}_wall_b", (-dd + t / 2, 0, -t), (t / 2, dw / 2 - t, dh / 2 - 2 * t), inner, wood),
     ]
     g += _handle_geoms(spec, i, n)
     travel = spec.travel()
@@ -192,7 +194,7 @@ def _handle_geoms(spec: CabinetSpec, i: int, n: str) -> list[str]:
         out = [f'<geom name="{n}_handle_bar" type="capsule" fromto="{c[0]:.5f} {c[1] - h.length / 2:.5f} {c[2]:.5f} '
                f'{c[0]:.5f} {c[1] + h.length / 2:.5f} {c[2]:.5f}" size="{r:.5f}" rgba="{rgba}" {grip}/>']
         for k, s in enumerate((-1, 1)):
-            out.append(_box(f"{n}_handle_post{k}", (post_half, c[1] + s * (h.length / 2 - r), c[2]),
+            out.append(box_geom(f"{n}_handle_post{k}", (post_half, c[1] + s * (h.length / 2 - r), c[2]),
                             (post_half, r * 0.8, r * 0.8), rgba, grip))
         return out
     if h.kind == "knob":
@@ -203,7 +205,7 @@ def _handle_geoms(spec: CabinetSpec, i: int, n: str) -> list[str]:
             f'<geom name="{n}_handle_head" type="cylinder" fromto="{c[0] - h.thickness / 2:.5f} {c[1]:.5f} {c[2]:.5f} '
             f'{c[0] + h.thickness / 2:.5f} {c[1]:.5f} {c[2]:.5f}" size="{h.length / 2:.5f}" rgba="{rgba}" {grip}/>',
         ]
-    return [_box(f"{n}_handle_lip", tuple(c), (h.standoff / 2, h.length / 2, h.thickness / 2), rgba, grip)]
+    return [box_geom(f"{n}_handle_lip", tuple(c), (h.standoff / 2, h.length / 2, h.thickness / 2), rgba, grip)]
 
 
 def look_at(eye, target) -> str:
