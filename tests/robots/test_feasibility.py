@@ -1,5 +1,5 @@
-"""The IK feasibility rule, written once (``genrob.robots.feasibility``): hand-made boundary cases, checked on the
-Python function, its numba compilation and ``ik.judge`` (which applies one of the two to every row)."""
+"""The IK feasibility rule (``genrob.robots.ik``'s definition) on hand-made boundary cases: its NumPy form
+(``ik.judge``) and its compiled form (``ik_numba._feasible``) are both held to the same expected verdicts."""
 
 from __future__ import annotations
 
@@ -7,13 +7,12 @@ import numpy as np
 import pytest
 
 from genrob.robots import ik
-from genrob.robots.feasibility import feasible_row
 
 LOWER, UPPER = np.array([-1.0, -2.0]), np.array([1.0, 2.0])
 Q0, DEVS = np.array([0.5, 0.0]), np.array([0.1, np.inf])
 TOL = (1e-3, 2e-3)
 E = ik.EPS
-#: (q, pos_err, rot_err, feasible) around each boundary of the rule.
+#: (q, pos_err, rot_err, feasible) on both sides of each boundary of the rule.
 CASES = [
     ([0.5, 0.0], 0.0, 0.0, True),
     ([0.5, 0.0], 1e-3, 2e-3, True),  # errors exactly at the tolerances pass
@@ -28,26 +27,23 @@ CASES = [
     ([0.5, np.inf], 0.0, 0.0, False),  # q must be finite
     ([np.nan, 0.0], 0.0, 0.0, False),
 ]
+WANT = [c[3] for c in CASES]
 
 
-def _compiled():
+class _Robot:
+    lower, upper = LOWER, UPPER
+
+
+def test_numpy_form_follows_the_rule():
+    q = np.array([c[0] for c in CASES])
+    got = ik.judge(_Robot, Q0, q, np.array([c[1] for c in CASES]), np.array([c[2] for c in CASES]), DEVS, TOL)
+    assert got.tolist() == WANT
+
+
+def test_compiled_form_follows_the_rule():
     pytest.importorskip("numba")
     from genrob.robots import ik_numba
 
-    return ik_numba.feasible_row_compiled
-
-
-@pytest.mark.parametrize("rule", [lambda: feasible_row, _compiled], ids=["python", "numba"])
-def test_the_rule_at_its_boundaries(rule):
-    fn = rule()
-    got = [fn(np.array(q), Q0, DEVS, LOWER, UPPER, pe, re, *TOL, E) for q, pe, re, _ in CASES]
-    assert got == [want for *_, want in CASES]
-
-
-def test_judge_applies_the_rule_to_every_row():
-    class Robot:
-        lower, upper = LOWER, UPPER
-
-    q = np.array([c[0] for c in CASES])
-    got = ik.judge(Robot, Q0, q, np.array([c[1] for c in CASES]), np.array([c[2] for c in CASES]), DEVS, TOL)
-    np.testing.assert_array_equal(got, [c[3] for c in CASES])
+    par = np.array([*TOL, 0, 0, 0, 0, ik.EPS, ik.START_EPS, 1e-6])  # the fused call's layout (par[6] = EPS)
+    got = [bool(ik_numba._feasible(np.array(q), Q0, DEVS, LOWER, UPPER, pe, re, par)) for q, pe, re, _ in CASES]
+    assert got == WANT

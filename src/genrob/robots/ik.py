@@ -12,8 +12,8 @@ Backends (``backend="auto"``, the default, is ``numba`` when numba is importable
     ``numba``: the ``dls`` algorithm below compiled per row (``ik_numba``): same steps, same stops, same verdicts,
         q equal up to floating-point rounding; 2-6x the NumPy throughput at B = 256 and 35-120x at B = 1 (no
         per-iteration NumPy overhead; a finished row costs nothing more), 11-51x Klampt's. Its verdict is this
-        rule (``feasibility.feasible_row``, the function ``judge`` applies) compiled into the fused call.
-        Measured figures: docs/benchmarks.md ## IK.
+        rule evaluated in compiled code (``ik_numba._feasible``), tested equal to ``judge``. Measured figures:
+        docs/benchmarks.md ## IK.
     ``dls``: batched damped least squares (Levenberg-Marquardt damping) in NumPy. Each iteration solves
         ``dq = J^T (J J^T + lambda^2 I)^-1 e`` over the joints not pinned against the box, puts joints that
         would leave the box onto its face and re-solves the rest (a projected step), and keeps the step only
@@ -33,7 +33,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from genrob.robots.feasibility import feasible_rows
 from genrob.robots.robot import Robot
 from genrob.robots.transforms import QUAT_NORM_TOL, check_poses, quat_to_matrix, rotation_angle, rotation_log
 
@@ -123,29 +122,28 @@ def _prepare(robot: Robot, q, target_pose, max_dev):
 
 
 def judge(robot: Robot, q0, q, pos_err, rot_err, max_dev, tol) -> np.ndarray:
-    """Items 1-5 of the definition, given the two pose errors (B,): ``feasibility.feasible_row`` for each row, the
-    one place the rule is written (compiled when numba is importable: the follower calls this every control step
-    at B = 1, where a Python loop over the joints would cost more than the solve)."""
+    """Items 1-5 of the definition, given the two pose errors (B,): the rule's NumPy form.
+
+    Its compiled form is ``ik_numba._feasible``; both follow the definition in this module's docstring and one
+    table of boundary cases holds both to it (tests/robots/test_feasibility.py). They are not one shared function
+    on purpose: numba's on-disk cache of the fused kernels is keyed by the kernel's own file and would keep a stale
+    rule after an edit of a rule imported from another file.
+
+    Written with as few array calls as the rule allows: the follower calls it every control step at B = 1, where
+    each NumPy call costs about a microsecond whatever the size."""
     pos_tol, rot_tol = _tolerances(tol)
-    q = np.atleast_2d(np.asarray(q, dtype=float))
-    q0 = np.ascontiguousarray(np.broadcast_to(np.atleast_2d(np.asarray(q0, dtype=float)), q.shape))
-    devs = np.ascontiguousarray(np.broadcast_to(np.asarray(max_dev, dtype=float), q.shape))
-    pos_err = np.ascontiguousarray(np.broadcast_to(np.asarray(pos_err, dtype=float), q.shape[:1]))
-    rot_err = np.ascontiguousarray(np.broadcast_to(np.asarray(rot_err, dtype=float), q.shape[:1]))
-    out = np.empty(q.shape[0], dtype=bool)
-    _rows_rule()(np.ascontiguousarray(q), q0, devs, robot.lower, robot.upper, pos_err, rot_err, float(pos_tol),
-                 float(rot_tol), EPS, out)
-    return out
-
-
-def _rows_rule():
-    """``feasible_rows`` compiled (numba importable) or as Python: the same rule either way."""
-    if DEFAULT_BACKEND == "numba":
-        try:
-            return _numba_module().feasible_rows_compiled
-        except ImportError:
-            pass
-    return feasible_rows
+    q = np.atleast_2d(q)
+    q0 = np.atleast_2d(q0)
+    finite = np.isfinite(q).all(axis=1)
+    ok = finite & (pos_err <= pos_tol) & (rot_err <= rot_tol)
+    if finite.all():
+        q_lim, dev = q, np.abs(q - q0)
+    else:  # a non-finite row fails anyway; test the start's limits instead and keep NaN arithmetic quiet
+        with np.errstate(invalid="ignore"):
+            q_lim, dev = np.where(finite[:, None], q, q0), np.abs(q - q0)
+    inside = (q_lim >= robot.lower - EPS) & (q_lim <= robot.upper + EPS)
+    inside &= dev <= np.asarray(max_dev, dtype=float) + EPS
+    return ok & inside.all(axis=1)
 
 
 def feasibility(robot: Robot, q0, q, target_pose, max_dev, tol) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -341,7 +339,7 @@ def _solve_numba(robot, q, target_pose, max_dev, pos_tol, rot_tol, max_iters, wi
     """``solve_nearby`` without restarts as one compiled call: prepare, solve and judge each row, or None for input
     the NumPy path must see (it raises the error that names the problem). At B = 1 the ~40 NumPy calls of the
     general path (``_prepare``, ``judge``) cost ~10x the solve itself; the follower makes this call every step.
-    The verdict is ``judge``'s rule, the same function compiled (``feasibility.feasible_row``)."""
+    The verdict is ``judge``'s rule transcribed (``ik_numba._feasible``; the tests check the two agree)."""
     return _numba_module().solve(robot.kin.packed(), robot.lower, robot.upper, q, target_pose, max_dev, pos_tol,
                                  rot_tol, max_iters, window, STALL_GAIN, (LAMBDA0, LAMBDA_MIN, LAMBDA_MAX),
                                  _EPSILONS)

@@ -14,10 +14,11 @@ test_ik_numba.py`` checks the agreement and its tolerance).
 
 ``solve`` (what ``ik.solve_nearby`` calls when there are no restarts) also does the input preparation and the
 feasibility verdict in the same compiled call, because at B = 1 the ~40 NumPy calls of ``ik._prepare`` and
-``ik.judge`` cost several times the solve. The verdict (``_feasible``) is ``feasibility.feasible_row`` compiled:
-the same function ``ik.judge`` applies, so the rule is written once (the tests still check every boundary). Bad
-input is never reported here: the kernels return a status and ``ik`` reruns the NumPy path, which raises the
-error that names the problem.
+``ik.judge`` cost several times the solve. The verdict (``_feasible``) is ``ik.judge``'s rule in compiled form;
+one table of boundary cases (tests/robots/test_feasibility.py) checks both against the definition in ``ik``. It is
+written here, not imported: ``cache=True`` reuses a kernel until *this* file changes, so a rule compiled in from
+another file could go stale on disk after an edit. Bad input is never reported here: the kernels return a status and
+``ik`` reruns the NumPy path, which raises the error that names the problem.
 
 Compilation: ``cache=True`` keeps the machine code on disk (``__pycache__`` next to this file, or numba's cache
 dir), so only the first process ever compiles (~11 s, once); later processes load it in ~0.2 s on first use.
@@ -32,8 +33,6 @@ import time
 
 import numpy as np
 from numba import njit, prange
-
-from genrob.robots.feasibility import feasible_row
 
 #: ik._box_step's "at the face" slack (the other constants come from ik as arguments: one source each).
 _PIN_EPS = 1e-12
@@ -381,22 +380,19 @@ def _prepare_kernel(lower, upper, q, tgt, dev, par, q0, targets, devs, lo, hi, r
     return 0
 
 
-#: The feasibility rule compiled (the fused solve's verdict; ``ik.judge`` applies it through the loop below).
-feasible_row_compiled = njit(cache=True)(feasible_row)
-
-
-@njit(cache=True)
-def feasible_rows_compiled(q, q0, devs, lower, upper, pos_err, rot_err, pos_tol, rot_tol, eps, out):
-    """``feasibility.feasible_rows`` compiled: one call for a whole batch (what ``ik.judge`` uses)."""
-    for i in range(q.shape[0]):
-        out[i] = feasible_row_compiled(q[i], q0[i], devs[i], lower, upper, pos_err[i], rot_err[i], pos_tol, rot_tol,
-                                       eps)
-
-
 @njit(cache=True)
 def _feasible(q, q0, devs, lower, upper, pos_err, rot_err, par):
-    """The rule for one row with the fused call's parameters (``par[0:2]`` tolerances, ``par[6]`` ik.EPS)."""
-    return feasible_row_compiled(q, q0, devs, lower, upper, pos_err, rot_err, par[0], par[1], par[6])
+    """ik.judge's rule for one row, in compiled form (``par[0:2]`` tolerances, ``par[6]`` ik.EPS): q finite, both
+    errors within tolerance, limits and box hold. tests/robots/test_ik_numba.py checks it equals ik.judge."""
+    if not (pos_err <= par[0] and rot_err <= par[1]):
+        return False
+    eps = par[6]
+    for j in range(q.shape[0]):
+        v = q[j]
+        if not np.isfinite(v) or not (v >= lower[j] - eps and v <= upper[j] + eps) or \
+                not (abs(v - q0[j]) <= devs[j] + eps):
+            return False
+    return True
 
 
 @njit(cache=True)
