@@ -12,7 +12,8 @@ from genrob.rl import checkpoint as ckpt
 from genrob.rl.sac import SACAgent, SACConfig
 
 OBS, ACT = 6, 2
-ADAPTERS = ["lora", "dora", "ia3", "loha", "lokr", "resadapter", "gated_resadapter"]
+#: Every registered method that adds adapter layers (the registry is the one list of methods).
+ADAPTERS = [m for m in adapters.methods() if adapters.family_of(m).adds_layers]
 CFG = AdapterConfig(rank=4, alpha=8, bottleneck=8, extra_obs_dim=2, gate_column=-1, gate_threshold=0.5)
 
 
@@ -26,7 +27,7 @@ def _inputs(method, seed=1, n=16):
     g = torch.Generator().manual_seed(seed)
     obs = torch.randn(n, OBS, generator=g)
     act = torch.rand(n, ACT, generator=g) * 2 - 1
-    if method == "gated_resadapter":  # [base_obs, extra_obs]; last column = d, half the rows near (d < d_ths)
+    if adapters.reads_extra_inputs(method):  # [base_obs, extra_obs]; last column = d, half the rows near (d < d_ths)
         d = torch.where(torch.arange(n) % 2 == 0, 0.1, 2.0).unsqueeze(1)
         obs = torch.cat([obs, torch.randn(n, 1, generator=g), d], dim=1)
     return obs, act

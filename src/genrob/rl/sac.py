@@ -5,7 +5,7 @@ updates) an actor step and a temperature step, then Polyak averaging of the targ
 tensors so the loop can log them without a host sync per update.
 
 Adapters are injected into ``actor`` and ``critic`` *before* this class builds the target copy and the
-optimizers (see ``genrob.rl.agent.build_agent``); the optimizers see only parameters with ``requires_grad``.
+optimizers (see ``genrob.rl.finetune.build_agent``); the optimizers see only parameters with ``requires_grad``.
 """
 
 from __future__ import annotations
