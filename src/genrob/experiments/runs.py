@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from genrob.experiments import doc
+from genrob.io import json_object
 
 DONE = "done"
 CONFIG = "config.json"
@@ -78,13 +79,7 @@ def read_json(path: Path) -> dict | None:
         text = Path(path).read_text()
     except FileNotFoundError:
         return None
-    try:
-        value = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise ValueError(f"{path} is not valid JSON: {err}") from err
-    if not isinstance(value, dict):
-        raise ValueError(f"{path} must hold a JSON object")
-    return value
+    return json_object(text, str(path))
 
 
 def read_metrics(path: Path) -> list[dict]:

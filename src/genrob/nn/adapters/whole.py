@@ -12,15 +12,9 @@ from torch import nn
 from genrob.nn.adapters.family import AdapterFamily, MethodSpec
 
 
-class NoAdapter(AdapterFamily):
-    """Nothing injected, nothing trains: the base policy evaluated as it is."""
+class WholeNetwork(AdapterFamily):
+    """A family that injects nothing: every base parameter trains (``trains``) or none does."""
 
-    methods = {
-        "direct": MethodSpec("no training: the pre-trained hand policy as it is", "Direct-Transfer"),
-        "direct_align": MethodSpec("no training: the drawer policy on another task's observations aligned to its "
-                                   "layout", "Direct-Align"),
-    }
-    trains = False
     adds_layers = False
 
     def inject(self, container: nn.Module, method: str, cfg, adapter_name: str):
@@ -29,7 +23,18 @@ class NoAdapter(AdapterFamily):
 
     def mark_trainable(self, container: nn.Module, train_base: bool = False) -> None:
         for param in container.parameters():
-            param.requires_grad_(False)
+            param.requires_grad_(self.trains)
+
+
+class NoAdapter(WholeNetwork):
+    """Nothing trains: the base policy evaluated as it is; nothing is saved but the record."""
+
+    methods = {
+        "direct": MethodSpec("no training: the pre-trained hand policy as it is", "Direct-Transfer"),
+        "direct_align": MethodSpec("no training: the drawer policy on another task's observations aligned to its "
+                                   "layout", "Direct-Align"),
+    }
+    trains = False
 
     def state_dict(self, container: nn.Module, adapter_name: str) -> dict:
         return {}
@@ -38,19 +43,10 @@ class NoAdapter(AdapterFamily):
         return None
 
 
-class FullFineTune(AdapterFamily):
+class FullFineTune(WholeNetwork):
     """Every base parameter trains; the saved "adapter" is the whole tuned container."""
 
     methods = {"full": MethodSpec("fine-tune every parameter of actor and critics", "Full-Finetune")}
-    adds_layers = False
-
-    def inject(self, container: nn.Module, method: str, cfg, adapter_name: str):
-        self.mark_trainable(container)
-        return None
-
-    def mark_trainable(self, container: nn.Module, train_base: bool = False) -> None:
-        for param in container.parameters():
-            param.requires_grad_(True)
 
     def state_dict(self, container: nn.Module, adapter_name: str) -> dict:
         return {k: v.detach() for k, v in container.state_dict().items()}
