@@ -13,7 +13,6 @@ on CPU with one torch thread (tests/conftest.py).
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
 import os
