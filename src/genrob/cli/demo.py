@@ -114,6 +114,7 @@ def run_demo(args: DemoArgs, command: str = "genrob demo") -> int:
     from genrob.experiments import runs as layout
     from genrob.experiments.commands import base_path
     from genrob.experiments.grid import trains
+    from genrob.experiments.paper import label_method
     from genrob.experiments.report import write_report
     from genrob.experiments.runner import is_complete, run_local
 
@@ -153,7 +154,7 @@ def run_demo(args: DemoArgs, command: str = "genrob demo") -> int:
     print(f"{'method':<18}{'test success':>13}{'episode length':>16}{'reward':>10}{'episodes':>10}")
     for spec in specs:
         ev = layout.read_json(spec.run_dir / layout.EVAL) or {}
-        label = {"direct": "Direct-Transfer", "lora": "LoRA"}.get(spec.method, spec.method)
+        label = label_method(spec.method)
         if not ev:
             print(f"{label:<18}{'(no result)':>13}")
             continue

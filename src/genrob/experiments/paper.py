@@ -38,6 +38,13 @@ PAPER = {
     ("PushChair-v0", "hand", "gated_resadapter"): (54, 152.77, -1954.63),
 }
 MIN_EPISODES = 100  # the issue's bar for a test-set evaluation
+#: Each method's colour in every figure (a method not listed gets one of plots' spare colours).
+METHOD_COLORS = {"sac": "black", "direct": "#7f7f7f", "direct_align": "#7f7f7f", "full": "#d62728", "lora": "#1f77b4",
+                 "resadapter": "#2ca02c", "gated_resadapter": "#9467bd", "dora": "#17becf", "ia3": "#bcbd22",
+                 "loha": "#e377c2", "lokr": "#8c564b"}
+#: (method, baseline) whose success difference Tables I and III print, as the paper's arrows do.
+TABLE1_DELTA = ("lora", "full")
+TABLE3_DELTA = ("gated_resadapter", "full")
 #: The paper's qualitative claims (§IV-B/C): (a, b) reads "a beats b in test success".
 CLAIMS = (("lora", "direct"), ("lora", "full"), ("direct", "full"), ("lora", "resadapter"))
 

@@ -11,9 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-COLORS = {"sac": "black", "direct": "#7f7f7f", "direct_align": "#7f7f7f", "full": "#d62728", "lora": "#1f77b4",
-          "resadapter": "#2ca02c", "gated_resadapter": "#9467bd", "dora": "#17becf", "ia3": "#bcbd22",
-          "loha": "#e377c2", "lokr": "#8c564b"}
+from genrob.experiments.paper import METHOD_COLORS
+
 _EXTRA = ["#ff7f0e", "#aec7e8", "#98df8a", "#ff9896"]
 
 Series = tuple[np.ndarray, np.ndarray]
@@ -29,7 +28,7 @@ def _pyplot():
 
 
 def color(method: str) -> str:
-    return COLORS.get(method, _EXTRA[sum(map(ord, method)) % len(_EXTRA)])
+    return METHOD_COLORS.get(method, _EXTRA[sum(map(ord, method)) % len(_EXTRA)])
 
 
 def mean_curve(series: list[Series]) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:

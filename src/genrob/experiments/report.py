@@ -22,8 +22,10 @@ from genrob.experiments.grid import PRETRAIN_METHOD, trains
 from genrob.experiments.paper import (
     DRAWER,
     ROBOT_MEDIA_PREFERENCE,
+    TABLE1_DELTA,
     TABLE1_METHODS,
     TABLE2_METHODS,
+    TABLE3_DELTA,
     TABLE3_METHODS,
     TASK_MEDIA_PREFERENCE,
     label_method,
@@ -90,7 +92,7 @@ def _cross_robot(groups: dict, budget, suffix: str, tag: str, out: Path) -> list
                      key=method_key)
     blocks: list = []
     t1 = results_table("Table I: cross-robot generalization" + suffix, groups, cross_robot_rows(robots, TABLE1_METHODS),
-                       budget, ("lora", "full"), "table1")
+                       budget, TABLE1_DELTA, "table1")
     t2 = results_table("Table II: ResAdapter vs LoRA" + suffix, groups, cross_robot_rows(robots, TABLE2_METHODS),
                        budget, None, "table2")
     others = [m for m in methods if m not in TABLE1_METHODS + TABLE2_METHODS]
@@ -141,7 +143,7 @@ def _cross_task(groups: dict, budget, suffix: str, tag: str, out: Path) -> list[
     ordered = tuple(m for m in TABLE3_METHODS if m in methods) + tuple(m for m in methods if m not in TABLE3_METHODS)
     blocks: list = []
     t3 = results_table("Table III: cross-task generalization" + suffix, groups, cross_task_rows(tasks, ordered),
-                       budget, ("gated_resadapter", "full"), "table3")
+                       budget, TABLE3_DELTA, "table3")
     if t3 is not None:
         blocks.append(t3)
     robots = sorted({r for (t, r, m, b) in groups if t in tasks}, key=robot_key)
