@@ -12,7 +12,8 @@ from genrob.rl import checkpoint as ckpt
 from genrob.rl.sac import SACAgent, SACConfig
 
 OBS, ACT = 6, 2
-ADAPTERS = ["lora", "dora", "ia3", "loha", "lokr", "resadapter", "gated_resadapter"]
+#: Every registered method that adds adapter layers (the registry is the one list of methods).
+ADAPTERS = [m for m in adapters.methods() if adapters.family_of(m).adds_layers]
 CFG = AdapterConfig(rank=4, alpha=8, bottleneck=8, extra_obs_dim=2, gate_column=-1, gate_threshold=0.5)
 
 
@@ -26,7 +27,7 @@ def _inputs(method, seed=1, n=16):
     g = torch.Generator().manual_seed(seed)
     obs = torch.randn(n, OBS, generator=g)
     act = torch.rand(n, ACT, generator=g) * 2 - 1
-    if method == "gated_resadapter":  # [base_obs, extra_obs]; last column = d, half the rows near (d < d_ths)
+    if adapters.reads_extra_inputs(method):  # [base_obs, extra_obs]; last column = d, half the rows near (d < d_ths)
         d = torch.where(torch.arange(n) % 2 == 0, 0.1, 2.0).unsqueeze(1)
         obs = torch.cat([obs, torch.randn(n, 1, generator=g), d], dim=1)
     return obs, act
@@ -129,17 +130,26 @@ def test_adapter_from_another_base_is_refused(tmp_path):
         adapters.load_adapter(tmp_path / "x", _base(), "x", base_dir=tmp_path / "base2")
 
 
-@pytest.mark.parametrize("method", ["lora", "dora"])
-def test_merged_equals_unmerged(method):
+@pytest.mark.parametrize("method", [m for m in adapters.methods() if adapters.family_of(m).can_merge])
+def test_merge_gives_a_plain_network_with_the_adapted_forward(method):
     model = _base()
     obs, act = _inputs(method)
     adapters.inject(model, method, CFG, "r")
-    _train_a_little(model, obs, act)
-    unmerged = _outputs(model, obs, act).detach()
-    adapters.merge(model)
-    assert torch.allclose(_outputs(model, obs, act), unmerged, atol=1e-5)
-    adapters.unmerge(model)
-    assert torch.allclose(_outputs(model, obs, act), unmerged, atol=1e-5)
+    if adapters.trains(method):
+        _train_a_little(model, obs, act)
+    adapted = _outputs(model, obs, act).detach()
+    plain = adapters.merge(model)
+    assert {type(m) for m in plain.modules()} <= {type(m) for m in _base().modules()}  # no adapter layers left
+    assert torch.allclose(_outputs(plain, obs, act), adapted, atol=1e-5)
+    assert torch.equal(_outputs(model, obs, act), adapted)  # the adapted model itself is untouched
+
+
+@pytest.mark.parametrize("method", [m for m in adapters.methods() if not adapters.family_of(m).can_merge])
+def test_families_that_cannot_merge_say_why(method):
+    model = _base()
+    adapters.inject(model, method, CFG, "r")
+    with pytest.raises(ValueError, match="cannot merge: .*ReLU"):
+        adapters.merge(model)
 
 
 def test_gate_switches_the_residual_off_far_from_the_part():

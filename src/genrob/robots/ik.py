@@ -122,7 +122,12 @@ def _prepare(robot: Robot, q, target_pose, max_dev):
 
 
 def judge(robot: Robot, q0, q, pos_err, rot_err, max_dev, tol) -> np.ndarray:
-    """Items 1-5 of the definition, given the two pose errors (B,). The one place the rule is written.
+    """Items 1-5 of the definition, given the two pose errors (B,): the rule's NumPy form.
+
+    Its compiled form is ``ik_numba._feasible``; both follow the definition in this module's docstring and one
+    table of boundary cases holds both to it (tests/robots/test_feasibility.py). They are not one shared function
+    on purpose: numba's on-disk cache of the fused kernels is keyed by the kernel's own file and would keep a stale
+    rule after an edit of a rule imported from another file.
 
     Written with as few array calls as the rule allows: the follower calls it every control step at B = 1, where
     each NumPy call costs about a microsecond whatever the size."""

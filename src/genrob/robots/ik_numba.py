@@ -14,8 +14,10 @@ test_ik_numba.py`` checks the agreement and its tolerance).
 
 ``solve`` (what ``ik.solve_nearby`` calls when there are no restarts) also does the input preparation and the
 feasibility verdict in the same compiled call, because at B = 1 the ~40 NumPy calls of ``ik._prepare`` and
-``ik.judge`` cost several times the solve. The verdict (``_feasible``) is ``ik.judge``'s rule transcribed; the
-tests check the two agree on every boundary. Bad input is never reported here: the kernels return a status and
+``ik.judge`` cost several times the solve. The verdict (``_feasible``) is ``ik.judge``'s rule in compiled form;
+one table of boundary cases (tests/robots/test_feasibility.py) checks both against the definition in ``ik``. It is
+written here, not imported: ``cache=True`` reuses a kernel until *this* file changes, so a rule compiled in from
+another file could go stale on disk after an edit. Bad input is never reported here: the kernels return a status and
 ``ik`` reruns the NumPy path, which raises the error that names the problem.
 
 Compilation: ``cache=True`` keeps the machine code on disk (``__pycache__`` next to this file, or numba's cache
