@@ -15,7 +15,7 @@ class EpisodeResult:
     success: bool
     length: int
     reward: float
-    cabinet_id: str | None
+    object_id: str | None  # the cabinet, door or chair of the episode
     stages: list[int] = field(default_factory=list)
     frames: list[np.ndarray] = field(default_factory=list)
 
@@ -43,5 +43,5 @@ def run_episode(env, policy, seed: int | None = None, options: dict | None = Non
         if progress is not None:
             progress.update(1)
         done = terminated or truncated
-    return EpisodeResult(success=success, length=t, reward=total, cabinet_id=info.get("cabinet_id"),
+    return EpisodeResult(success=success, length=t, reward=total, object_id=info.get("object_id"),
                          stages=stages, frames=frames)

@@ -38,7 +38,7 @@ def test_registered_and_resolvable():
     env = gym.make("genrob/PushChair-v0", split="test")
     obs, info = env.reset(seed=0)
     assert obs.shape == (CHAIR_OBS_DIM,) and info["chair_id"] in chair_ids("test")
-    for key in ("tcp_pose", "success", "open_fraction", "handle_distance", "stage", "cabinet_id"):
+    for key in ("tcp_pose", "success", "open_fraction", "handle_distance", "stage", "object_id"):
         assert key in info
 
 
@@ -187,7 +187,7 @@ def _expert_runs(cids, episodes):
 @pytest.mark.parametrize("cid", FAST)
 def test_expert_pushes_chairs_onto_the_target(cid):
     results = _expert_runs([cid], 1)
-    assert all(r.success for r in results), [(r.cabinet_id, r.length) for r in results]
+    assert all(r.success for r in results), [(r.object_id, r.length) for r in results]
     assert all(STAGE_AT_CHAIR in r.stages for r in results)  # it got there by pushing
 
 

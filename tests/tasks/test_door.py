@@ -24,7 +24,7 @@ def test_registered_and_resolvable():
     env = gym.make("genrob/OpenDoor-v0", split="test")
     obs, info = env.reset(seed=0)
     assert obs.shape == (DOOR_OBS_DIM,) and info["door_id"] in door_ids("test")
-    for key in ("tcp_pose", "success", "open_fraction", "handle_distance", "stage", "cabinet_id"):
+    for key in ("tcp_pose", "success", "open_fraction", "handle_distance", "stage", "object_id"):
         assert key in info
 
 
@@ -132,10 +132,13 @@ def test_bad_input_gets_clear_errors():
         env.step(np.full(8, np.nan))
 
 
-def test_cabinet_id_option_is_accepted_for_the_shared_cli():
+def test_object_id_option_is_accepted_for_the_shared_cli():
     env = OpenDoorEnv(split="test")
-    _, info = env.reset(seed=0, options={"cabinet_id": "door-17"})
-    assert info["door_id"] == info["cabinet_id"] == "door-17"
+    _, info = env.reset(seed=0, options={"object_id": "door-17"})
+    assert info["door_id"] == info["object_id"] == "door-17"
+    assert "cabinet_id" not in info  # a door is not called a cabinet any more (issue 16 item 2)
+    with pytest.raises(ValueError, match="disagree"):
+        env.reset(seed=0, options={"object_id": "door-17", "door_id": "door-18"})
 
 
 def test_vector_env():
@@ -154,7 +157,7 @@ def _expert_runs(dids, episodes):
 @pytest.mark.parametrize("did", FAST)
 def test_expert_opens_doors(did):
     results = _expert_runs([did], 1)
-    assert all(r.success for r in results), [(r.cabinet_id, r.length) for r in results]
+    assert all(r.success for r in results), [(r.object_id, r.length) for r in results]
     for r in results:
         first_close = r.stages.index(1)
         assert r.stages[-1] == 3 and min(r.stages[first_close:]) >= 1

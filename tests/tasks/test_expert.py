@@ -20,7 +20,7 @@ def _run(cids, episodes):
 @pytest.mark.parametrize("cid", FAST)
 def test_expert_opens_drawers(cid):
     results = _run([cid], 2)
-    assert all(r.success for r in results), [(r.cabinet_id, r.length) for r in results]
+    assert all(r.success for r in results), [(r.object_id, r.length) for r in results]
     for r in results:
         # the stage never falls back once the hand holds the handle, and it ends on the last stage
         first_close = r.stages.index(1)

@@ -63,11 +63,11 @@ def render(args: RenderArgs) -> int:
     else:
         env = gym.make(task, **kwargs)
     policy = make_policy(args.policy, seed=args.seed)
-    options = {"cabinet_id": args.cabinet} if args.cabinet else None
+    options = {"object_id": args.cabinet} if args.cabinet else None
     with tqdm(total=env.unwrapped.max_episode_steps, desc=f"render {args.policy}", unit="step") as bar:
         ep = run_episode(env, policy, seed=args.seed, options=options, render=True, progress=bar)
     write_mp4(ep.frames, out, fps=int(env.metadata.get("render_fps", 20)))
-    print(f"{ep.cabinet_id}: success={ep.success} length={ep.length} reward={ep.reward:.1f}")
+    print(f"{ep.object_id}: success={ep.success} length={ep.length} reward={ep.reward:.1f}")
     print(f"video: {out}")
     if args.frames is not None:
         paths = write_pngs(ep.frames, args.frames, every=max(1, args.frame_every))

@@ -108,7 +108,7 @@ def write_media(run_dir: Path | str, width: int = WIDTH, height: int = HEIGHT, f
     # Success is what must agree; lengths after an autoreset may differ by a step in the evaluation's count.
     matches = None if plan["success"] is None else bool(ep.success) == bool(plan["success"])
     layout.write_json(out / INFO, {
-        "seed": plan["seed"], "episode_after_seed": plan["skip"], "cabinet_id": ep.cabinet_id,
+        "seed": plan["seed"], "episode_after_seed": plan["skip"], "object_id": ep.object_id,
         "success": bool(ep.success), "length": ep.length, "reward": round(float(ep.reward), 2),
         "matches_evaluation": matches, "evaluation_length": plan["length"], "robot": config.get("robot"),
         "method": config.get("method"), "size": [width, height], "files": [p.name for p in written],
@@ -150,7 +150,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     files = write_media(args.run, args.width, args.height, args.frames, args.seed)
     info = json.loads((args.run / layout.MEDIA / INFO).read_text())
-    print(f"media: {len(files)} files in {args.run / layout.MEDIA} ({info['cabinet_id']}, seed {info['seed']} + "
+    print(f"media: {len(files)} files in {args.run / layout.MEDIA} ({info["object_id"]}, seed {info['seed']} + "
           f"{info['episode_after_seed']} episodes, success={info['success']}, {info['length']} steps)")
     return 0
 

@@ -129,9 +129,9 @@ def _final_value(info: dict, i: int, key: str):
 
 
 def _final_object(info: dict, i: int) -> str | None:
-    """The object id (``cabinet_id``: drawer cabinets, doors and chairs all report it) of env ``i``'s finished
+    """The object id (``object_id``: drawer cabinets, doors and chairs all report it) of env ``i``'s finished
     episode, or None for tasks without one."""
-    value = _final_value(info, i, "cabinet_id")
+    value = _final_value(info, i, "object_id")
     return None if value is None else str(value)
 
 

@@ -11,6 +11,7 @@ furniture and floor but not itself.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
@@ -32,6 +33,48 @@ FURNITURE = 'contype="1" conaffinity="0"'
 HANDCOL = 'contype="2" conaffinity="1" condim="4" friction="1.5 0.02 0.001" solref="0.005 1"'
 
 
+@dataclass(frozen=True)
+class AgentMjcf:
+    """What an embodiment adds to a scene: world-body MJCF, actuators and contact exclusions (``<exclude>`` rows).
+
+    :mod:`genrob.sim.scene` compiles it beside the task's object; ``genrob.embodiment`` produces it (the free hand,
+    a physically simulated robot)."""
+
+    worldbody: str
+    actuators: str
+    contacts: str = ""
+
+
+def hand_body_xml(placement: str = f'xyaxes="{HAND_MOUNT_XYAXES}"', prefix: str = "") -> str:
+    """The Panda-sized hand (palm, flange, two slide fingers, the TCP and fingertip sites) as one body ``hand``.
+
+    ``placement`` is the body's frame in its parent (MJCF ``pos``/``quat``/``xyaxes`` attributes): the free hand
+    mounts it on its virtual joints, a whole-body robot on its hand link (:mod:`genrob.embodiment.robot_mjcf`), so
+    both grasp with exactly the same geometry, sites and contact settings. ``prefix`` indents the text.
+    """
+    return f"""{prefix}<body name="hand" {placement} gravcomp="1">
+{prefix}  <inertial pos="0 0 0.03" mass="0.73" diaginertia="0.0025 0.0005 0.0025"/>
+{prefix}  <geom name="palm" type="box" size="0.026 0.1 0.025" pos="0 0 0.033" rgba="0.92 0.92 0.94 1" {HANDCOL}/>
+{prefix}  <geom name="flange" type="cylinder" size="0.04 0.006" pos="0 0 0.002" rgba="0.3 0.3 0.32 1" {HANDCOL}/>
+{prefix}  <site name="tcp" pos="0 0 {TCP_OFFSET}" size="0.004" rgba="1 0 0 0.6" group="3"/>
+{prefix}  <site name="grip_mid" pos="0 0 {FINGER_BASE + 0.01}" size="0.004" group="3"/>
+{prefix}  <body name="left_finger" pos="0 0 {FINGER_BASE}" gravcomp="1">
+{prefix}    <joint name="finger_left" type="slide" axis="0 1 0" range="0 {FINGER_MAX}" armature="0.08"/>
+{prefix}    <inertial pos="0 0.01 0.03" mass="0.015" diaginertia="2e-6 2e-6 1e-6"/>
+{prefix}    <geom name="left_finger_geom" type="box" size="0.01 0.006 0.0275" pos="0 0.006 0.0275"
+{prefix}          rgba="0.25 0.25 0.27 1" {HANDCOL}/>
+{prefix}    <site name="left_tip" pos="0 0 {TCP_OFFSET - FINGER_BASE}" size="0.003" group="3"/>
+{prefix}  </body>
+{prefix}  <body name="right_finger" pos="0 0 {FINGER_BASE}" gravcomp="1">
+{prefix}    <joint name="finger_right" type="slide" axis="0 -1 0" range="0 {FINGER_MAX}" armature="0.08"/>
+{prefix}    <inertial pos="0 -0.01 0.03" mass="0.015" diaginertia="2e-6 2e-6 1e-6"/>
+{prefix}    <geom name="right_finger_geom" type="box" size="0.01 0.006 0.0275" pos="0 -0.006 0.0275"
+{prefix}          rgba="0.25 0.25 0.27 1" {HANDCOL}/>
+{prefix}    <site name="right_tip" pos="0 0 {TCP_OFFSET - FINGER_BASE}" size="0.003" group="3"/>
+{prefix}  </body>
+{prefix}</body>"""
+
+
 def hand_xml(slide_range: tuple[tuple[float, float], ...] = ((-1.5, 2.5), (-2.0, 2.0), (0.0, 2.0))) -> str:
     """The floating hand: 3 slides + 3 hinges on one body at the world origin, then the Panda-sized hand.
 
@@ -49,28 +92,14 @@ def hand_xml(slide_range: tuple[tuple[float, float], ...] = ((-1.5, 2.5), (-2.0,
       <joint name="hand_ry" type="hinge" axis="0 1 0" range="{-lim} {lim}" armature="0.02"/>
       <joint name="hand_rz" type="hinge" axis="0 0 1" range="{-lim} {lim}" armature="0.02"/>
       <inertial pos="0 0 0" mass="0.05" diaginertia="1e-4 1e-4 1e-4"/>
-      <body name="hand" xyaxes="{HAND_MOUNT_XYAXES}" gravcomp="1">
-        <inertial pos="0 0 0.03" mass="0.73" diaginertia="0.0025 0.0005 0.0025"/>
-        <geom name="palm" type="box" size="0.026 0.1 0.025" pos="0 0 0.033" rgba="0.92 0.92 0.94 1" {HANDCOL}/>
-        <geom name="flange" type="cylinder" size="0.04 0.006" pos="0 0 0.002" rgba="0.3 0.3 0.32 1" {HANDCOL}/>
-        <site name="tcp" pos="0 0 {TCP_OFFSET}" size="0.004" rgba="1 0 0 0.6" group="3"/>
-        <site name="grip_mid" pos="0 0 {FINGER_BASE + 0.01}" size="0.004" group="3"/>
-        <body name="left_finger" pos="0 0 {FINGER_BASE}" gravcomp="1">
-          <joint name="finger_left" type="slide" axis="0 1 0" range="0 {FINGER_MAX}" armature="0.08"/>
-          <inertial pos="0 0.01 0.03" mass="0.015" diaginertia="2e-6 2e-6 1e-6"/>
-          <geom name="left_finger_geom" type="box" size="0.01 0.006 0.0275" pos="0 0.006 0.0275"
-                rgba="0.25 0.25 0.27 1" {HANDCOL}/>
-          <site name="left_tip" pos="0 0 {TCP_OFFSET - FINGER_BASE}" size="0.003" group="3"/>
-        </body>
-        <body name="right_finger" pos="0 0 {FINGER_BASE}" gravcomp="1">
-          <joint name="finger_right" type="slide" axis="0 -1 0" range="0 {FINGER_MAX}" armature="0.08"/>
-          <inertial pos="0 -0.01 0.03" mass="0.015" diaginertia="2e-6 2e-6 1e-6"/>
-          <geom name="right_finger_geom" type="box" size="0.01 0.006 0.0275" pos="0 -0.006 0.0275"
-                rgba="0.25 0.25 0.27 1" {HANDCOL}/>
-          <site name="right_tip" pos="0 0 {TCP_OFFSET - FINGER_BASE}" size="0.003" group="3"/>
-        </body>
-      </body>
+{hand_body_xml(prefix="      ")}
     </body>"""
+
+
+def finger_actuators_xml(kp_finger: float = 1500, kv_finger: float = 20) -> list[str]:
+    """Position servos of the two fingers (the free hand and every robot's hand use the same ones)."""
+    return [f'<position name="act_{j}" joint="{j}" kp="{kp_finger}" kv="{kv_finger}" forcerange="-70 70" '
+            f'ctrlrange="0 {FINGER_MAX}"/>' for j in FINGER_JOINTS]
 
 
 def hand_actuators_xml(kp_lin: float = 1000, kv_lin: float = 100, kp_rot: float = 100, kv_rot: float = 10,
@@ -83,10 +112,13 @@ def hand_actuators_xml(kp_lin: float = 1000, kv_lin: float = 100, kp_rot: float 
     for j in HAND_JOINTS[3:]:
         rows.append(f'<position name="act_{j}" joint="{j}" kp="{kp_rot}" kv="{kv_rot}" forcerange="-20 20" '
                     f'ctrlrange="-3.5 3.5"/>')
-    for j in FINGER_JOINTS:
-        rows.append(f'<position name="act_{j}" joint="{j}" kp="{kp_finger}" kv="{kv_finger}" forcerange="-70 70" '
-                    f'ctrlrange="0 {FINGER_MAX}"/>')
+    rows += finger_actuators_xml(kp_finger, kv_finger)
     return "\n      ".join(rows)
+
+
+def hand_mjcf() -> AgentMjcf:
+    """The free hand's part of a scene."""
+    return AgentMjcf(hand_xml(), hand_actuators_xml())
 
 
 # ---- the cabinet ---------------------------------------------------------------------------------------------
@@ -218,7 +250,7 @@ def look_at(eye, target) -> str:
 
 # ---- the room ------------------------------------------------------------------------------------------------
 def scene_xml(worldbody: str, actuators: str, timestep: float, extra_worldbody_xml: str = "",
-              model_name: str = "genrob_scene") -> str:
+              model_name: str = "genrob_scene", contacts: str = "") -> str:
     """A complete MJCF document: floor, light, cameras and the given bodies and actuators.
 
     Shadows and MSAA are off (``shadowsize=0 offsamples=0``): rendering is ~25x faster headless, which makes
@@ -248,6 +280,6 @@ def scene_xml(worldbody: str, actuators: str, timestep: float, extra_worldbody_x
   </worldbody>
   <actuator>
       {actuators}
-  </actuator>
+  </actuator>{f"{chr(10)}  <contact>{chr(10)}    {contacts}{chr(10)}  </contact>" if contacts else ""}
 </mujoco>
 """

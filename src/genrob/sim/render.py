@@ -13,7 +13,7 @@ import numpy as np
 def render_frame(env, camera: str = "front") -> np.ndarray:
     """An RGB frame (H, W, 3) uint8 of ``env``'s current scene from a named camera."""
     sc = env.scene
-    key = env.cabinet_id
+    key = env.object_id
     r = env._renderers.get(key)
     if r is None:
         try:

@@ -1,6 +1,11 @@
-"""Compiled MuJoCo scenes: the hand in front of a cabinet, with the ids the task needs looked up once.
+"""Compiled MuJoCo scenes: an embodiment (the free hand or a robot) in front of a cabinet, ids looked up once.
 
-This module and :mod:`genrob.sim.render` are the only places that import mujoco.
+This module and :mod:`genrob.sim.render` are the only places that import mujoco, and the only code that writes
+MuJoCo *model* fields (per-episode object pose, joint friction and damping, geom friction): tasks call the
+``set_*`` methods of :class:`TaskScene` instead of touching ``model`` arrays.
+
+An *agent* is anything with ``mjcf() -> AgentMjcf`` and ``bind(model) -> ids`` (see :mod:`genrob.embodiment`); a
+builder called without one puts the free hand in the scene, exactly as before the embodiment seam existed.
 """
 
 from __future__ import annotations
@@ -11,7 +16,7 @@ import mujoco
 import numpy as np
 
 from genrob.scenes.cabinet import CabinetSpec
-from genrob.scenes.mjcf import FINGER_JOINTS, HAND_JOINTS, cabinet_xml, hand_actuators_xml, hand_xml, scene_xml
+from genrob.scenes.mjcf import FINGER_JOINTS, HAND_JOINTS, AgentMjcf, cabinet_xml, hand_mjcf, scene_xml
 
 
 @dataclass
@@ -82,13 +87,21 @@ class DrawerIds:
 
 
 @dataclass
-class HandScene:
-    """A compiled scene with the floating hand: the part every hand task shares."""
+class TaskScene:
+    """A compiled scene with an agent (the free hand or a robot): the part every task shares.
+
+    ``agent`` holds the ids its embodiment looked up (:class:`HandIds` for the free hand); every agent has the sites
+    ``tcp_site``, ``left_tip``, ``right_tip``, ``grip_mid`` and ``geoms`` that tasks measure with."""
 
     model: mujoco.MjModel
     data: mujoco.MjData
-    hand: HandIds
+    agent: object
     xml: str
+
+    @property
+    def hand(self):
+        """The agent's ids under their historical name (tests and scripts of the free hand use ``scene.hand``)."""
+        return self.agent
 
     def __post_init__(self) -> None:
         # NumPy views of MjData's arrays, taken once: every ``data.xpos``-style attribute access builds a new view
@@ -114,6 +127,57 @@ class HandScene:
         mujoco.mju_mat2Quat(q, self.site_xmat[site])
         return q
 
+    # ---- the only writers of model fields (per-episode randomisation) --------------------------------------
+    def set_body_pose(self, body: int, pos, quat) -> None:
+        """Move a fixed body (e.g. the cabinet) in the model: takes effect at the next ``forward``/``step``."""
+        self.model.body_pos[body] = pos
+        self.model.body_quat[body] = quat
+
+    def set_dof_resistance(self, dof: int, damping: float, friction: float) -> None:
+        """Viscous damping and dry friction (``frictionloss``) of one degree of freedom."""
+        self.model.dof_damping[dof] = damping
+        self.model.dof_frictionloss[dof] = friction
+
+    def geom_slide_friction(self, geoms: np.ndarray) -> np.ndarray:
+        return self.model.geom_friction[geoms, 0].copy()
+
+    def set_geom_slide_friction(self, geoms: np.ndarray, values) -> None:
+        self.model.geom_friction[geoms, 0] = values
+
+    # ---- measurements that need mujoco --------------------------------------------------------------------
+    def body_velocity(self, body: int) -> np.ndarray:
+        """(6,) world-frame (angular, linear) velocity of a body's origin."""
+        out = np.empty(6)
+        mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_BODY, body, out, 0)
+        return out
+
+    def contacts_between(self, geoms_a: np.ndarray, geoms_b: np.ndarray) -> tuple[int, float]:
+        """(count, largest normal force in N) of the active contacts between geom sets A and B (boolean masks over
+        all geoms of the model)."""
+        d = self.data
+        n = d.ncon
+        if n == 0:
+            return 0, 0.0
+        g1, g2 = d.contact.geom1[:n], d.contact.geom2[:n]
+        hit = np.flatnonzero((geoms_a[g1] & geoms_b[g2]) | (geoms_a[g2] & geoms_b[g1]))
+        force, f = 0.0, np.empty(6)
+        for i in hit:
+            mujoco.mj_contactForce(self.model, d, int(i), f)
+            force = max(force, abs(float(f[0])))
+        return len(hit), force
+
+    def snapshot(self) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+        """The dynamic state (time, qpos, qvel, act): what :meth:`restore` needs to undo a step that blew up."""
+        d = self.data
+        return d.time, d.qpos.copy(), d.qvel.copy(), d.act.copy()
+
+    def restore(self, state) -> None:
+        d = self.data
+        d.time = state[0]
+        d.qpos[:], d.qvel[:], d.act[:] = state[1], state[2], state[3]
+        d.qacc_warmstart[:] = 0.0
+        mujoco.mj_forward(self.model, d)
+
     def mocap_id(self, body: str) -> int:
         mid = int(self.model.body(body).mocapid[0])
         if mid < 0:
@@ -121,11 +185,32 @@ class HandScene:
         return mid
 
 
-def compile_hand_scene(object_xml: str, name: str, physics_hz: float, extra_worldbody_xml: str = ""):
-    """(model, data, xml) of the hand beside ``object_xml`` at ``physics_hz``; errors name the object."""
+#: Kept for code written before the embodiment seam.
+HandScene = TaskScene
+
+
+def compile_scene(object_xml: str, name: str, physics_hz: float, extra_worldbody_xml: str = "", agent=None):
+    """(model, data, xml, agent ids) of ``agent`` (default: the free hand) beside ``object_xml`` at
+    ``physics_hz``; errors name the object."""
     if not (np.isfinite(physics_hz) and 20 <= physics_hz <= 5000):
         raise ValueError(f"physics_hz={physics_hz!r} must be within [20, 5000]")
-    xml = scene_xml(hand_xml() + "\n    " + object_xml, hand_actuators_xml(), timestep=1.0 / physics_hz,
+    frag: AgentMjcf = hand_mjcf() if agent is None else agent.mjcf()
+    xml = scene_xml(frag.worldbody + "\n    " + object_xml, frag.actuators, timestep=1.0 / physics_hz,
+                    extra_worldbody_xml=extra_worldbody_xml, model_name=name, contacts=frag.contacts)
+    try:
+        model = mujoco.MjModel.from_xml_string(xml)
+    except ValueError as err:  # MuJoCo's compile errors are ValueErrors; say which object failed.
+        raise ValueError(f"could not build the scene {name}: {err}") from err
+    ids = hand_ids(model) if agent is None else agent.bind(model)
+    return model, mujoco.MjData(model), xml, ids
+
+
+def compile_hand_scene(object_xml: str, name: str, physics_hz: float, extra_worldbody_xml: str = ""):
+    """(model, data, xml) of the free hand beside ``object_xml`` (see :func:`compile_scene`)."""
+    if not (np.isfinite(physics_hz) and 20 <= physics_hz <= 5000):
+        raise ValueError(f"physics_hz={physics_hz!r} must be within [20, 5000]")
+    frag = hand_mjcf()
+    xml = scene_xml(frag.worldbody + "\n    " + object_xml, frag.actuators, timestep=1.0 / physics_hz,
                     extra_worldbody_xml=extra_worldbody_xml, model_name=name)
     try:
         model = mujoco.MjModel.from_xml_string(xml)
@@ -135,23 +220,24 @@ def compile_hand_scene(object_xml: str, name: str, physics_hz: float, extra_worl
 
 
 @dataclass
-class CabinetScene(HandScene):
-    """The hand in front of a cabinet, with its drawers looked up."""
+class CabinetScene(TaskScene):
+    """An agent in front of a cabinet, with its drawers looked up."""
 
     spec: CabinetSpec
     cabinet_body: int
     drawers: list[DrawerIds]
 
 
-def build_cabinet_scene(spec: CabinetSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "") -> CabinetScene:
-    """Compile the hand + cabinet scene for ``spec`` at the given physics rate."""
-    model, data, xml = compile_hand_scene(cabinet_xml(spec), f"cabinet_{spec.seed}", physics_hz,
-                                          extra_worldbody_xml)
+def build_cabinet_scene(spec: CabinetSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "",
+                        agent=None) -> CabinetScene:
+    """Compile the agent (default: the free hand) + cabinet scene for ``spec`` at the given physics rate."""
+    model, data, xml, ids = compile_scene(cabinet_xml(spec), f"cabinet_{spec.seed}", physics_hz,
+                                          extra_worldbody_xml, agent)
     drawers = []
     for i in range(spec.n_drawers):
         j = model.joint(f"drawer{i}_slide")
         drawers.append(DrawerIds(body=model.body(f"drawer{i}").id, qpos=int(j.qposadr[0]), qvel=int(j.dofadr[0]),
                                  dof=int(j.dofadr[0]), handle_site=model.site(f"drawer{i}_handle").id,
                                  range=(float(j.range[0]), float(j.range[1]))))
-    return CabinetScene(spec=spec, model=model, data=data, hand=hand_ids(model),
+    return CabinetScene(spec=spec, model=model, data=data, agent=ids,
                         cabinet_body=model.body("cabinet").id, drawers=drawers, xml=xml)

@@ -1,7 +1,7 @@
 """Compiled MuJoCo scenes for the door and chair tasks: the hand plus one object, ids looked up once.
 
 The counterparts of :mod:`genrob.sim.scene`'s ``CabinetScene`` for the other hand tasks; all of them extend
-:class:`genrob.sim.scene.HandScene`, the interface the shared hand code in :mod:`genrob.tasks.hand_task` relies on. Like ``genrob.sim.scene`` this module
+:class:`genrob.sim.scene.TaskScene`, the interface the shared hand code in :mod:`genrob.tasks.hand_task` relies on. Like ``genrob.sim.scene`` this module
 imports mujoco so the tasks do not have to.
 """
 
@@ -16,12 +16,12 @@ from genrob.scenes.chair import ChairSpec
 from genrob.scenes.chair_mjcf import chair_scene_xml
 from genrob.scenes.door import DoorSpec
 from genrob.scenes.door_mjcf import door_cabinet_xml
-from genrob.sim.scene import HandScene, compile_hand_scene, hand_ids
+from genrob.sim.scene import TaskScene, compile_scene
 
 
 @dataclass
-class DoorScene(HandScene):
-    """The hand in front of a door cabinet."""
+class DoorScene(TaskScene):
+    """An agent in front of a door cabinet."""
 
     spec: DoorSpec
     cabinet_body: int
@@ -33,20 +33,20 @@ class DoorScene(HandScene):
     handle_site: int
 
 
-def build_door_scene(spec: DoorSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "") -> DoorScene:
-    """Compile the hand + door cabinet scene for ``spec``."""
-    model, data, xml = compile_hand_scene(door_cabinet_xml(spec), f"door_{spec.seed}", physics_hz,
-                                          extra_worldbody_xml)
+def build_door_scene(spec: DoorSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "", agent=None) -> DoorScene:
+    """Compile the agent (default: the free hand) + door cabinet scene for ``spec``."""
+    model, data, xml, ids = compile_scene(door_cabinet_xml(spec), f"door_{spec.seed}", physics_hz,
+                                          extra_worldbody_xml, agent)
     j = model.joint("door_hinge")
-    return DoorScene(model=model, data=data, hand=hand_ids(model), xml=xml, spec=spec,
+    return DoorScene(model=model, data=data, agent=ids, xml=xml, spec=spec,
                      cabinet_body=model.body("cabinet").id, door_body=model.body("door").id, hinge_joint=int(j.id),
                      hinge_qpos=int(j.qposadr[0]), hinge_dof=int(j.dofadr[0]),
                      hinge_range=(float(j.range[0]), float(j.range[1])), handle_site=model.site("door_handle").id)
 
 
 @dataclass
-class ChairScene(HandScene):
-    """The hand behind a free-standing chair, with the target marker (a mocap body)."""
+class ChairScene(TaskScene):
+    """An agent behind a free-standing chair, with the target marker (a mocap body)."""
 
     spec: ChairSpec
     chair_body: int
@@ -57,13 +57,13 @@ class ChairScene(HandScene):
     chair_geoms: np.ndarray
 
 
-def build_chair_scene(spec: ChairSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "") -> ChairScene:
-    """Compile the hand + chair scene for ``spec``."""
-    model, data, xml = compile_hand_scene(chair_scene_xml(spec), f"chair_{spec.seed}", physics_hz,
-                                          extra_worldbody_xml)
+def build_chair_scene(spec: ChairSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "", agent=None) -> ChairScene:
+    """Compile the agent (default: the free hand) + chair scene for ``spec``."""
+    model, data, xml, ids = compile_scene(chair_scene_xml(spec), f"chair_{spec.seed}", physics_hz,
+                                          extra_worldbody_xml, agent)
     j = model.joint("chair_free")
     body = model.body("chair").id
     geoms = np.array([g for g in range(model.ngeom) if model.geom_bodyid[g] == body])
-    return ChairScene(model=model, data=data, hand=hand_ids(model), xml=xml, spec=spec, chair_body=body,
+    return ChairScene(model=model, data=data, agent=ids, xml=xml, spec=spec, chair_body=body,
                       free_qpos=int(j.qposadr[0]), free_dof=int(j.dofadr[0]), push_site=model.site("chair_push").id,
                       target_mocap=int(model.body("chair_target").mocapid[0]), chair_geoms=geoms)

@@ -37,7 +37,6 @@ import numpy as np
 
 from genrob.geometry import quat_from_yaw
 from genrob.scenes.chair import ChairSpec, chair_ids, get_chair
-from genrob.scenes.mjcf import FINGER_MAX
 from genrob.sim.task_scenes import ChairScene, build_chair_scene
 from genrob.tasks.chair_reward import (
     NEAR_DIST,
@@ -51,7 +50,7 @@ from genrob.tasks.chair_reward import (
     normalized_reward,
     stage_of,
 )
-from genrob.tasks.hand_task import HandTaskEnv
+from genrob.tasks.hand_task import AgentStart, HandTaskEnv
 
 CHAIR_OBS_LAYOUT: dict[str, slice] = {
     "chair": slice(0, 7),
@@ -91,6 +90,9 @@ class PushChairEnv(HandTaskEnv):
     dense_reward_fn = staticmethod(dense_reward)
     normalized_reward_fn = staticmethod(normalized_reward)
 
+    OBJECT_KEY = "chair_id"
+    OBJECT_KIND = "chairs"
+
     def __init__(
         self,
         split: str = "train",
@@ -103,90 +105,62 @@ class PushChairEnv(HandTaskEnv):
             split: 'train' (15 chairs), 'test' (10 held-out chairs) or 'all'.
             chairs: explicit chair ids (overrides ``split``).
             specs: explicit chair specs (e.g. freshly sampled ones) instead of named ids.
-            hand_options: the options every hand task shares (:class:`genrob.tasks.hand_task.HandTaskEnv`).
+            hand_options: the options every task shares (:class:`genrob.tasks.hand_task.HandTaskEnv`).
         """
         super().__init__(**hand_options)
         ids = chairs if chairs is not None else chair_ids(split)
         self._specs = self._select_specs(specs, ids, get_chair, "chairs")
         self.split = split
-        self._scenes: dict[str, ChairScene] = {}
         self._base_friction: dict[str, np.ndarray] = {}
         self.scene: ChairScene | None = None
 
     # ---- episode ----------------------------------------------------------------------------------------
     @property
     def chair_ids(self) -> list[str]:
-        return list(self._specs)
+        return self.object_ids
 
     @property
     def chair_id(self) -> str | None:
-        return self.cabinet_id
+        return self.object_id
 
-    def _scene(self, cid: str) -> ChairScene:
-        if cid not in self._scenes:
-            sc = build_chair_scene(self._specs[cid], self.physics_hz, self._extra_xml)
-            self._scenes[cid] = sc
-            self._base_friction[cid] = sc.model.geom_friction[sc.chair_geoms, 0].copy()
-        return self._scenes[cid]
+    def _build_scene(self, spec: ChairSpec) -> ChairScene:
+        sc = build_chair_scene(spec, self.physics_hz, self._extra_xml, agent=self.embodiment)
+        self._base_friction[f"seed-{spec.seed}"] = sc.geom_slide_friction(sc.chair_geoms)
+        return sc
 
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        """Start an episode. Options: ``chair_id`` (``cabinet_id`` is accepted too, for the shared CLI)."""
-        super().reset(seed=seed)
-        options = dict(options or {})
-        rng = self.np_random
-        cid = options.pop("chair_id", None)
-        alias = options.pop("cabinet_id", None)
-        cid = cid if cid is not None else alias
-        if options:
-            raise ValueError(f"unknown reset options {sorted(options)}")
-        if cid is None:
-            cid = self.chair_ids[int(rng.integers(len(self._specs)))]
-        elif cid not in self._specs:
-            raise ValueError(f"chair_id {cid!r} is not in this env's chairs {self.chair_ids}")
-        sc = self._scene(cid)
-        self.scene, self.cabinet_id, self._t = sc, cid, 0
+    def _initialize_episode(self, rng, task_options: dict) -> AgentStart:
+        sc = self.scene
         spec = sc.spec
-        self._bind_hand(sc)
         self._surface = _box_stack(spec.surface_boxes())
         self._n_operated = len(spec.operated_boxes())  # the surface list ends with the operated parts
-        self._probe_sites = np.array([sc.hand.left_tip, sc.hand.right_tip, sc.hand.tcp_site])
-        m, d = sc.model, sc.data
-        sc.reset()
-
+        ag = sc.agent
+        self._probe_sites = np.array([ag.left_tip, ag.right_tip, ag.tcp_site])
+        d = sc.data
+        base_friction = self._base_friction[f"seed-{spec.seed}"]
         if self.randomize:
             xy = rng.uniform(-START_XY, START_XY, 2)
             yaw = rng.uniform(-START_YAW, START_YAW)
             bearing = math.pi + yaw + rng.uniform(-TARGET_BEARING, TARGET_BEARING)
             dist = rng.uniform(*TARGET_DIST)
-            m.geom_friction[sc.chair_geoms, 0] = self._base_friction[cid] * rng.uniform(*FRICTION_SCALE)
+            sc.set_geom_slide_friction(sc.chair_geoms, base_friction * rng.uniform(*FRICTION_SCALE))
         else:
             xy, yaw, bearing, dist = np.zeros(2), 0.0, math.pi, float(np.mean(TARGET_DIST))
-            m.geom_friction[sc.chair_geoms, 0] = self._base_friction[cid]
+            sc.set_geom_slide_friction(sc.chair_geoms, base_friction)
         a = sc.free_qpos
         d.qpos[a:a + 3] = [xy[0], xy[1], spec.seat_height]
         d.qpos[a + 3:a + 7] = quat_from_yaw(yaw)
         self._target = np.array([xy[0] + dist * math.cos(bearing), xy[1] + dist * math.sin(bearing),
                                  spec.seat_height])
         d.mocap_pos[sc.target_mocap] = [self._target[0], self._target[1], 0.001]
-
-        # Hand start: behind the backrest, pointing at it, a little perturbed (the drawer's ranges).
-        c, s = math.cos(yaw), math.sin(yaw)
-        rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        # The agent starts behind the backrest, pointing at it, a little perturbed (the drawer's ranges).
         push, _ = spec.push_point()
-        if self.randomize:
-            local = push + np.array([rng.uniform(0.3, 0.45), rng.uniform(-0.12, 0.12), rng.uniform(-0.1, 0.1)])
-            angles = rng.uniform(-0.15, 0.15, 3)
-            fingers = rng.uniform(0.0, FINGER_MAX, 2)
-        else:
-            local, angles, fingers = push + np.array([0.35, 0.0, 0.0]), np.zeros(3), np.full(2, FINGER_MAX)
-        tcp = np.array([xy[0], xy[1], spec.seat_height]) + rz @ local
-        angles[2] += yaw
-        self._place_hand(sc, tcp, angles, fingers)
-        sc.forward()
+        return AgentStart(origin=np.array([xy[0], xy[1], spec.seat_height]), yaw=yaw, anchor=np.array(push),
+                          lateral=0.12, vertical=0.1)
+
+    def _on_episode_start(self) -> None:
+        sc = self.scene
         self._start = np.concatenate([sc.xpos[sc.chair_body], sc.xquat[sc.chair_body]])
         self._dist0 = max(float(np.linalg.norm(self._target[:2] - self._start[:2])), 1e-6)
-        info = self.evaluate()
-        return self._observation(), info
 
     # ---- state ------------------------------------------------------------------------------------------
     @property
@@ -241,22 +215,16 @@ class PushChairEnv(HandTaskEnv):
             "tilt": tilt,
             "target_dist": target_dist,
             "stage": stage_of(rin),
-            "tcp_pose": self.tcp_pose(),
             "reward_input": rin,
-            "cabinet_id": self.cabinet_id,
-            "chair_id": self.cabinet_id,
-            "elapsed_steps": self._t,
+            **self._common_info(),
         }
 
-    def _observation(self) -> np.ndarray:
+    def _get_obs_extra(self) -> tuple:
         sc = self.scene
-        h = sc.hand
         b = sc.chair_body
         rot = sc.xmat[b].reshape(3, 3)
         v = sc.qvel[sc.free_dof:sc.free_dof + 6]
         tilt = math.acos(min(max(float(rot[2, 2]), -1.0), 1.0))
         dist = math.hypot(self._target[0] - sc.xpos[b][0], self._target[1] - sc.xpos[b][1])
-        return np.concatenate((
-            sc.xpos[b], sc.xquat[b], v[:3], rot @ v[3:], self._start, self._target,
-            sc.site_xpos[sc.push_site], sc.site_quat(sc.push_site), (tilt, dist), sc.qpos[h.qpos], sc.qvel[h.qvel],
-        )).astype(np.float32)
+        return (sc.xpos[b], sc.xquat[b], v[:3], rot @ v[3:], self._start, self._target,
+                sc.site_xpos[sc.push_site], sc.site_quat(sc.push_site), (tilt, dist))

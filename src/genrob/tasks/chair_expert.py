@@ -69,7 +69,7 @@ class ChairExpert(DrawerExpert):
         normal /= max(np.linalg.norm(normal), 1e-9)
         up = np.array([0.0, 0.0, 1.0])
         rot = np.column_stack([np.cross(up, -normal), up, -normal])  # approach into the backrest, fingers vertical
-        tcp = env.scene.data.site_xpos[env.scene.hand.tcp_site].copy()
+        tcp = env.scene.data.site_xpos[env.scene.agent.tcp_site].copy()
         to_target = env.target[:2] - chair[:2]
         dist = float(np.linalg.norm(to_target))
         u = np.append(to_target / max(dist, 1e-9), 0.0)

@@ -37,9 +37,8 @@ from typing import Any
 
 import numpy as np
 
-from genrob.geometry import mat_to_quat, quat_from_yaw, rot_z
+from genrob.geometry import mat_to_quat, quat_from_yaw
 from genrob.scenes.door import SUCCESS_ANGLE, DoorSpec, door_ids, get_door
-from genrob.scenes.mjcf import FINGER_MAX
 from genrob.sim.task_scenes import DoorScene, build_door_scene
 from genrob.tasks.cabinet_reward import (
     CLOSE_DIST,
@@ -50,7 +49,8 @@ from genrob.tasks.cabinet_reward import (
     normalized_reward,
     stage_of,
 )
-from genrob.tasks.hand_task import HandTaskEnv
+from genrob.tasks.hand_task import AgentStart, HandTaskEnv
+from genrob.tasks.handle_distance import handle_box_sdf
 
 DOOR_OBS_LAYOUT: dict[str, slice] = {
     "cab": slice(0, 7),
@@ -88,6 +88,9 @@ class OpenDoorEnv(HandTaskEnv):
     dense_reward_fn = staticmethod(dense_reward)
     normalized_reward_fn = staticmethod(normalized_reward)
 
+    OBJECT_KEY = "door_id"
+    OBJECT_KIND = "doors"
+
     def __init__(
         self,
         split: str = "train",
@@ -100,82 +103,48 @@ class OpenDoorEnv(HandTaskEnv):
             split: 'train' (15 doors), 'test' (10 held-out doors) or 'all'.
             doors: explicit door ids (overrides ``split``).
             specs: explicit door specs (e.g. freshly sampled ones) instead of named ids.
-            hand_options: the options every hand task shares (:class:`genrob.tasks.hand_task.HandTaskEnv`).
+            hand_options: the options every task shares (:class:`genrob.tasks.hand_task.HandTaskEnv`).
         """
         super().__init__(**hand_options)
         ids = doors if doors is not None else door_ids(split)
         self._specs = self._select_specs(specs, ids, get_door, "doors")
         self.split = split
-        self._scenes: dict[str, DoorScene] = {}
         self.scene: DoorScene | None = None
 
     # ---- episode ----------------------------------------------------------------------------------------
     @property
     def door_ids(self) -> list[str]:
-        return list(self._specs)
+        return self.object_ids
 
     @property
     def door_id(self) -> str | None:
-        return self.cabinet_id
+        return self.object_id
 
-    def _scene(self, did: str) -> DoorScene:
-        if did not in self._scenes:
-            self._scenes[did] = build_door_scene(self._specs[did], self.physics_hz, self._extra_xml)
-        return self._scenes[did]
+    def _build_scene(self, spec: DoorSpec) -> DoorScene:
+        return build_door_scene(spec, self.physics_hz, self._extra_xml, agent=self.embodiment)
 
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        """Start an episode. Options: ``door_id`` (``cabinet_id`` is accepted too, for the shared CLI)."""
-        super().reset(seed=seed)
-        options = dict(options or {})
-        rng = self.np_random
-        did = options.pop("door_id", None)
-        alias = options.pop("cabinet_id", None)
-        did = did if did is not None else alias
-        if options:
-            raise ValueError(f"unknown reset options {sorted(options)}")
-        if did is None:
-            did = self.door_ids[int(rng.integers(len(self._specs)))]
-        elif did not in self._specs:
-            raise ValueError(f"door_id {did!r} is not in this env's doors {self.door_ids}")
-        sc = self._scene(did)
-        self.scene, self.cabinet_id, self._t = sc, did, 0
+    def _initialize_episode(self, rng, task_options: dict) -> AgentStart:
+        sc = self.scene
         spec = sc.spec
         self._handle_half_t = tuple(spec.handle_half_extents())
         self._link_radius = spec.link_radius()
         self._grasps9 = self._grasps_local().reshape(-1, 9)  # fixed per door: the evaluate() hot path reuses it
-        self._bind_hand(sc)
-        self._probe_sites = np.array([sc.hand.left_tip, sc.hand.right_tip, sc.hand.grip_mid, sc.hand.tcp_site])
-        m = sc.model
-        sc.reset()
-
+        ag = sc.agent
+        self._probe_sites = np.array([ag.left_tip, ag.right_tip, ag.grip_mid, ag.tcp_site])
         if self.randomize:
             xy = rng.uniform(-0.1, 0.1, 2)
             yaw = rng.uniform(-0.15, 0.15)
-            m.dof_damping[sc.hinge_dof] = rng.uniform(*HINGE_DAMPING)
-            m.dof_frictionloss[sc.hinge_dof] = rng.uniform(*HINGE_FRICTION)
+            sc.set_dof_resistance(sc.hinge_dof, rng.uniform(*HINGE_DAMPING), rng.uniform(*HINGE_FRICTION))
         else:
             xy, yaw = np.zeros(2), 0.0
-            m.dof_damping[sc.hinge_dof] = float(np.mean(HINGE_DAMPING))
-            m.dof_frictionloss[sc.hinge_dof] = float(np.mean(HINGE_FRICTION))
-        m.body_pos[sc.cabinet_body] = [xy[0], xy[1], 0.0]
-        m.body_quat[sc.cabinet_body] = quat_from_yaw(yaw)
+            sc.set_dof_resistance(sc.hinge_dof, float(np.mean(HINGE_DAMPING)), float(np.mean(HINGE_FRICTION)))
+        sc.set_body_pose(sc.cabinet_body, [xy[0], xy[1], 0.0], quat_from_yaw(yaw))
+        # The agent starts in front of the handle, pointing at the door, a little perturbed (the drawer's ranges).
+        return AgentStart(origin=np.array([xy[0], xy[1], 0.0]), yaw=yaw, anchor=np.array(spec.handle_centre()),
+                          min_height=0.12)
 
-        # Hand start: in front of the handle, pointing at the door, a little perturbed (the drawer's ranges).
-        hc = np.array(spec.handle_centre())
-        if self.randomize:
-            local = hc + np.array([rng.uniform(0.3, 0.45), rng.uniform(-0.15, 0.15), rng.uniform(-0.12, 0.12)])
-            angles = rng.uniform(-0.15, 0.15, 3)
-            fingers = rng.uniform(0.0, FINGER_MAX, 2)
-        else:
-            local, angles, fingers = hc + np.array([0.35, 0.0, 0.0]), np.zeros(3), np.full(2, FINGER_MAX)
-        local[2] = max(local[2], 0.12)
-        tcp = np.array([xy[0], xy[1], 0.0]) + rot_z(yaw) @ local
-        angles[2] += yaw
-        self._place_hand(sc, tcp, angles, fingers)
-        sc.forward()
+    def _on_episode_start(self) -> None:
         self._full_poses = self._pose_at_full_open()
-        info = self.evaluate()
-        return self._observation(), info
 
     def _pose_at_full_open(self) -> np.ndarray:
         """(14,) link and handle positions and the door's quaternion at the joint's upper limit.
@@ -224,22 +193,16 @@ class OpenDoorEnv(HandTaskEnv):
     def evaluate(self) -> dict[str, Any]:
         """Measure the state once: the info dict that reward, success and observation all read."""
         sc = self.scene
-        h = sc.hand
         lo, hi = sc.hinge_range
         q = float(sc.qpos[sc.hinge_qpos]) - lo
         qdot = float(sc.qvel[sc.hinge_dof])
         hpos = sc.site_xpos[sc.handle_site]
         hrot = sc.site_xmat[sc.handle_site].reshape(3, 3)
-        hx, hy, hz = self._handle_half_t
-        sdf = []
-        for x, y, z in ((sc.site_xpos[self._probe_sites] - hpos) @ hrot).tolist():
-            ax, ay, az = abs(x) - hx, abs(y) - hy, abs(z) - hz
-            outside = math.sqrt(max(ax, 0.0) ** 2 + max(ay, 0.0) ** 2 + max(az, 0.0) ** 2)
-            sdf.append(outside + min(max(ax, ay, az), 0.0))
+        sdf = handle_box_sdf(sc.site_xpos[self._probe_sites], hpos, hrot, self._handle_half_t)
         finger_dists = (max(sdf[0], 0.0), max(sdf[1], 0.0))
         mid_dist = sdf[2]
         # The door turns, so its grasp frames do too: angle to G_k via the TCP rotation in the handle frame.
-        tcp_rot = sc.site_xmat[h.tcp_site].reshape(3, 3)
+        tcp_rot = sc.site_xmat[sc.agent.tcp_site].reshape(3, 3)
         rel = (hrot.T @ tcp_rot).reshape(9)
         cos = (float((self._grasps9 @ rel).max()) - 1.0) / 2.0
         angle_err = math.acos(min(max(cos, -1.0), 1.0))
@@ -258,23 +221,17 @@ class OpenDoorEnv(HandTaskEnv):
             "handle_distance": max(sdf[3], 0.0),
             "angle_err": angle_err,
             "stage": stage_of(rin),
-            "tcp_pose": self.tcp_pose(),
             "reward_input": rin,
-            "cabinet_id": self.cabinet_id,
-            "door_id": self.cabinet_id,
-            "elapsed_steps": self._t,
+            **self._common_info(),
         }
 
-    def _observation(self) -> np.ndarray:
+    def _get_obs_extra(self) -> tuple:
         sc = self.scene
-        h = sc.hand
         lo, hi = sc.hinge_range
         q = float(sc.qpos[sc.hinge_qpos]) - lo
         link_quat = sc.xquat[sc.door_body]
         full = self._full_poses
         cab = sc.cabinet_body
-        return np.concatenate((
-            sc.xpos[cab], sc.xquat[cab], sc.xpos[sc.door_body], link_quat, full[:7],
-            sc.site_xpos[sc.handle_site], link_quat, full[7:], sc.xanchor[sc.hinge_joint], sc.xaxis[sc.hinge_joint],
-            (sc.spec.handle_radius(), hi - lo, q), sc.qpos[h.qpos], sc.qvel[h.qvel],
-        )).astype(np.float32)
+        return (sc.xpos[cab], sc.xquat[cab], sc.xpos[sc.door_body], link_quat, full[:7],
+                sc.site_xpos[sc.handle_site], link_quat, full[7:], sc.xanchor[sc.hinge_joint],
+                sc.xaxis[sc.hinge_joint], (sc.spec.handle_radius(), hi - lo, q))

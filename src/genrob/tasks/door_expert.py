@@ -34,8 +34,8 @@ class DoorExpert(DrawerExpert):
         hpos, hrot = env.handle_frame()
         normal = hrot[:, 0]
         d = env.scene.data
-        tcp = d.site_xpos[env.scene.hand.tcp_site]
-        tcp_rot = d.site_xmat[env.scene.hand.tcp_site].reshape(3, 3)
+        tcp = d.site_xpos[env.scene.agent.tcp_site]
+        tcp_rot = d.site_xmat[env.scene.agent.tcp_site].reshape(3, 3)
         options = env.grasp_rotations(hrot)
         if self.grasp_k is None:
             self.grasp_k = int(np.argmax([np.sum(g * tcp_rot) for g in options]))

@@ -34,10 +34,9 @@ from typing import Any
 
 import numpy as np
 
-from genrob.geometry import quat_from_yaw, rot_z
+from genrob.geometry import quat_from_yaw
 from genrob.scenes.cabinet import CabinetSpec
 from genrob.scenes.catalog import cabinet_ids, get_cabinet
-from genrob.scenes.mjcf import FINGER_MAX
 from genrob.sim.scene import CabinetScene, build_cabinet_scene
 from genrob.tasks.cabinet_reward import (
     CLOSE_DIST,
@@ -54,9 +53,11 @@ from genrob.tasks.hand_task import (  # noqa: F401  (re-exported: the drawer's n
     MAX_VEL,
     REWARD_MODES,
     TARGET_BAND,
+    AgentStart,
     HandTaskEnv,
     hand_rotation,
 )
+from genrob.tasks.handle_distance import handle_box_sdf
 
 OBS_LAYOUT: dict[str, slice] = {
     "cab": slice(0, 7),
@@ -84,6 +85,9 @@ class OpenDrawerEnv(HandTaskEnv):
     dense_reward_fn = staticmethod(dense_reward)
     normalized_reward_fn = staticmethod(normalized_reward)
 
+    OBJECT_KEY = "cabinet_id"
+    OBJECT_KIND = "cabinets"
+
     def __init__(
         self,
         split: str = "train",
@@ -96,16 +100,14 @@ class OpenDrawerEnv(HandTaskEnv):
             split: 'train' (15 cabinets), 'test' (10 held-out cabinets) or 'all'.
             cabinets: explicit cabinet ids (overrides ``split``).
             specs: explicit cabinet specs (e.g. freshly sampled ones) instead of named ids.
-            hand_options: the options every hand task shares (physics_hz, control_hz, reward_mode, randomize,
-                render_mode, ...; see :class:`genrob.tasks.hand_task.HandTaskEnv`).
+            hand_options: the options every task shares (physics_hz, control_hz, reward_mode, randomize,
+                render_mode, embodiment, ...; see :class:`genrob.tasks.hand_task.HandTaskEnv`).
         """
         super().__init__(**hand_options)
         ids = cabinets if cabinets is not None else cabinet_ids(split)
         self._specs = self._select_specs(specs, ids, get_cabinet, "cabinets")
         self.split = split
-        self._scenes: dict[str, CabinetScene] = {}
         self._grasp_cache: dict[str, np.ndarray] = {}
-        self._obs_buf = np.zeros(OBS_DIM, dtype=np.float32)
         self._handle_half_t = (0.0, 0.0, 0.0)
         self.scene: CabinetScene | None = None
         self.drawer = 0
@@ -113,71 +115,51 @@ class OpenDrawerEnv(HandTaskEnv):
     # ---- episode ----------------------------------------------------------------------------------------
     @property
     def cabinet_ids(self) -> list[str]:
-        return list(self._specs)
+        return self.object_ids
 
-    def _scene(self, cid: str) -> CabinetScene:
-        if cid not in self._scenes:
-            self._scenes[cid] = build_cabinet_scene(self._specs[cid], self.physics_hz, self._extra_xml)
-        return self._scenes[cid]
+    @property
+    def cabinet_id(self) -> str | None:
+        return self.object_id
 
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        super().reset(seed=seed)
-        options = dict(options or {})
-        rng = self.np_random
-        cid = options.pop("cabinet_id", None)
-        if cid is None:
-            cid = self.cabinet_ids[int(rng.integers(len(self._specs)))]
-        elif cid not in self._specs:
-            raise ValueError(f"cabinet_id {cid!r} is not in this env's cabinets {self.cabinet_ids}")
-        sc = self._scene(cid)
-        drawer = options.pop("drawer", None)
+    def _build_scene(self, spec: CabinetSpec) -> CabinetScene:
+        return build_cabinet_scene(spec, self.physics_hz, self._extra_xml, agent=self.embodiment)
+
+    def _pop_task_options(self, options: dict) -> dict:
+        return {"drawer": options.pop("drawer", None)}
+
+    def _initialize_episode(self, rng, task_options: dict) -> AgentStart:
+        sc = self.scene
+        drawer = task_options["drawer"]
         if drawer is None:
             drawer = int(rng.integers(len(sc.drawers)))
         elif not (0 <= int(drawer) < len(sc.drawers)):
-            raise ValueError(f"drawer {drawer!r} out of range: cabinet {cid} has {len(sc.drawers)} drawers")
-        if options:
-            raise ValueError(f"unknown reset options {sorted(options)}")
-        self.scene, self.cabinet_id, self.drawer, self._t = sc, cid, int(drawer), 0
+            raise ValueError(f"drawer {drawer!r} out of range: cabinet {self.object_id} has {len(sc.drawers)} "
+                             "drawers")
+        self.drawer = int(drawer)
         self._handle_half_t = tuple(sc.spec.handle_half_extents())
-        self._bind_hand(sc)
+        ag = sc.agent
         # Points whose distance to the handle the reward needs: fingertips, grip midpoint, TCP.
-        self._probe_sites = np.array([sc.hand.left_tip, sc.hand.right_tip, sc.hand.grip_mid, sc.hand.tcp_site])
-        m = sc.model
-        sc.reset()
+        self._probe_sites = np.array([ag.left_tip, ag.right_tip, ag.grip_mid, ag.tcp_site])
 
         # Cabinet pose, joint friction and damping (ManiSkill: friction 0.05-0.15, damping 5-20).
         if self.randomize:
             xy = rng.uniform(-0.1, 0.1, 2)
             yaw = rng.uniform(-0.15, 0.15)
             for dr in sc.drawers:
-                m.dof_damping[dr.dof] = rng.uniform(5.0, 20.0)
-                m.dof_frictionloss[dr.dof] = rng.uniform(0.05, 0.15)
+                sc.set_dof_resistance(dr.dof, rng.uniform(5.0, 20.0), rng.uniform(0.05, 0.15))
         else:
             xy, yaw = np.zeros(2), 0.0
             for dr in sc.drawers:
-                m.dof_damping[dr.dof], m.dof_frictionloss[dr.dof] = 10.0, 0.1
-        m.body_pos[sc.cabinet_body] = [xy[0], xy[1], 0.0]
-        m.body_quat[sc.cabinet_body] = quat_from_yaw(yaw)
+                sc.set_dof_resistance(dr.dof, 10.0, 0.1)
+        sc.set_body_pose(sc.cabinet_body, [xy[0], xy[1], 0.0], quat_from_yaw(yaw))
+        # The agent starts in front of the target handle, pointing at the cabinet, a little perturbed.
+        return AgentStart(origin=np.array([xy[0], xy[1], 0.0]), yaw=yaw,
+                          anchor=np.array(sc.spec.handle_centre(self.drawer)), min_height=0.12)
 
-        # Hand start: in front of the target handle, pointing at the cabinet, a little perturbed.
-        spec = sc.spec
-        hc = np.array(spec.handle_centre(self.drawer))
-        if self.randomize:
-            local = hc + np.array([rng.uniform(0.3, 0.45), rng.uniform(-0.15, 0.15), rng.uniform(-0.12, 0.12)])
-            angles = rng.uniform(-0.15, 0.15, 3)
-            fingers = rng.uniform(0.0, FINGER_MAX, 2)
-        else:
-            local, angles, fingers = hc + np.array([0.35, 0.0, 0.0]), np.zeros(3), np.full(2, FINGER_MAX)
-        local[2] = max(local[2], 0.12)
-        cab_r = rot_z(yaw)
-        tcp = np.array([xy[0], xy[1], 0.0]) + cab_r @ local
-        angles[2] += yaw  # face the cabinet
-        self._place_hand(sc, tcp, angles, fingers)
-        sc.forward()
+    def _on_episode_start(self) -> None:
+        sc = self.scene
         hrot = sc.site_xmat[sc.drawers[self.drawer].handle_site].reshape(3, 3)
         self._grasps_world9 = np.stack([hrot @ g for g in self._grasps_local()]).reshape(-1, 9)
-        info = self.evaluate()
-        return self._observation(), info
 
     # ---- state ------------------------------------------------------------------------------------------
     def handle_frame(self) -> tuple[np.ndarray, np.ndarray]:
@@ -203,7 +185,6 @@ class OpenDrawerEnv(HandTaskEnv):
     def evaluate(self) -> dict[str, Any]:
         """Measure the state once: the info dict that reward, success and observation all read."""
         sc = self.scene
-        h = sc.hand
         dr = sc.drawers[self.drawer]
         lo, hi = dr.range
         q = float(sc.qpos[dr.qpos]) - lo
@@ -211,18 +192,11 @@ class OpenDrawerEnv(HandTaskEnv):
         q_target = OPEN_FRACTION * (hi - lo)
         hpos = sc.site_xpos[dr.handle_site]
         hrot = sc.site_xmat[dr.handle_site].reshape(3, 3)
-        # Signed distances of fingertips, grip midpoint and TCP to the handle box, in one vectorised pass.
-        # Signed distances of fingertips, grip midpoint and TCP to the handle box (one matmul, then plain floats:
-        # for four points Python scalars beat a chain of tiny NumPy calls several times over).
-        hx, hy, hz = self._handle_half_t
-        sdf = []
-        for x, y, z in ((sc.site_xpos[self._probe_sites] - hpos) @ hrot).tolist():
-            qx, qy, qz = abs(x) - hx, abs(y) - hy, abs(z) - hz
-            outside = math.sqrt(max(qx, 0.0) ** 2 + max(qy, 0.0) ** 2 + max(qz, 0.0) ** 2)
-            sdf.append(outside + min(max(qx, qy, qz), 0.0))
+        # Signed distances of fingertips, grip midpoint and TCP to the handle box.
+        sdf = handle_box_sdf(sc.site_xpos[self._probe_sites], hpos, hrot, self._handle_half_t)
         finger_dists = (max(sdf[0], 0.0), max(sdf[1], 0.0))
         mid_dist = sdf[2]
-        tcp_rot = sc.site_xmat[h.tcp_site].reshape(3, 3)
+        tcp_rot = sc.site_xmat[sc.agent.tcp_site].reshape(3, 3)
         # cos of the angle to each grasp frame G_k: (trace(R_tcp^T G_k) - 1) / 2, all k in one product. A drawer
         # keeps its orientation, so the grasps' world frames are fixed for the episode (computed at reset).
         cos = (float((self._grasps_world9 @ tcp_rot.reshape(9)).max()) - 1.0) / 2.0
@@ -240,16 +214,13 @@ class OpenDrawerEnv(HandTaskEnv):
             "handle_distance": max(sdf[3], 0.0),
             "angle_err": angle_err,
             "stage": stage_of(rin),
-            "tcp_pose": self.tcp_pose(),
             "reward_input": rin,
-            "cabinet_id": self.cabinet_id,
             "drawer": self.drawer,
-            "elapsed_steps": self._t,
+            **self._common_info(),
         }
 
-    def _observation(self) -> np.ndarray:
+    def _get_obs_extra(self) -> tuple:
         sc = self.scene
-        h = sc.hand
         dr = sc.drawers[self.drawer]
         lo, hi = dr.range
         qd = float(sc.qpos[dr.qpos])
@@ -257,7 +228,5 @@ class OpenDrawerEnv(HandTaskEnv):
         hpos = sc.site_xpos[dr.handle_site]
         remaining = (hi - qd) * sc.xmat[dr.body][0::3]  # the drawer's x axis (first column of its rotation)
         cab = sc.cabinet_body
-        return np.concatenate((
-            sc.xpos[cab], sc.xquat[cab], link_pos, link_quat, link_pos + remaining, link_quat,
-            hpos, link_quat, hpos + remaining, link_quat, (hi - lo, qd - lo), sc.qpos[h.qpos], sc.qvel[h.qvel],
-        )).astype(np.float32)
+        return (sc.xpos[cab], sc.xquat[cab], link_pos, link_quat, link_pos + remaining, link_quat,
+                hpos, link_quat, hpos + remaining, link_quat, (hi - lo, qd - lo))

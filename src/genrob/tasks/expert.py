@@ -31,14 +31,14 @@ class DrawerExpert:
         self.grasp_pos: np.ndarray | None = None
 
     def _joint_targets(self, env: OpenDrawerEnv, tcp_pos: np.ndarray, rot: np.ndarray) -> np.ndarray:
-        q = env.scene.data.qpos[env.scene.hand.qpos[:6]]
+        q = env.ee_qpos()[:6]
         angles = euler_xyz_from_mat(rot @ HAND_MOUNT.T)
         angles = q[3:] + (angles - q[3:] + np.pi) % (2 * np.pi) - np.pi  # nearest equivalent angle
         base = tcp_pos - rot @ np.array([0.0, 0.0, TCP_OFFSET])
         return np.concatenate([base, angles])
 
     def _servo(self, env: OpenDrawerEnv, q_des: np.ndarray) -> np.ndarray:
-        q = env.scene.data.qpos[env.scene.hand.qpos[:6]]
+        q = env.ee_qpos()[:6]
         return np.clip(self.gain * (q_des - q) / (MAX_VEL * env.dt), -1.0, 1.0)
 
     def act(self, env: OpenDrawerEnv) -> np.ndarray:
@@ -48,8 +48,8 @@ class DrawerExpert:
         hpos, hrot = env.handle_frame()
         axis = hrot[:, 0]
         d = env.scene.data
-        tcp = d.site_xpos[env.scene.hand.tcp_site]
-        tcp_rot = d.site_xmat[env.scene.hand.tcp_site].reshape(3, 3)
+        tcp = d.site_xpos[env.scene.agent.tcp_site]
+        tcp_rot = d.site_xmat[env.scene.agent.tcp_site].reshape(3, 3)
         if self.grasp_rot is None:
             options = env.grasp_rotations(hrot)
             self.grasp_rot = max(options, key=lambda g: np.sum(g * tcp_rot))

@@ -1,53 +1,81 @@
-"""What every hand task shares: the floating hand's action space, servo law, start placement, TCP pose, mocap
-bodies for videos and rendering.
+"""What every task shares: options, object choice, the episode's skeleton, stepping through an embodiment,
+the TCP pose, mocap bodies for videos and rendering.
 
-``genrob/OpenDrawer-v0``, ``genrob/OpenDoor-v0`` and ``genrob/PushChair-v0`` all move the same disembodied hand
-with the same 8-float action, so a policy (or the follower that turns the hand's TCP into robot IK targets) can
-move between them. A subclass builds its scene, places the object and the hand in ``reset`` and implements
-:meth:`HandTaskEnv.evaluate` (the info dict), :meth:`HandTaskEnv._reward` and :meth:`HandTaskEnv._observation`.
+``genrob/OpenDrawer-v0``, ``genrob/OpenDoor-v0`` and ``genrob/PushChair-v0`` all take the same 8-float hand action,
+so a policy (or the follower that turns the hand's TCP into robot IK targets) can move between them. What acts in
+the scene is an *embodiment* (:mod:`genrob.embodiment.base`): the free hand by default, or a physically simulated
+robot (``embodiment="physical", robot="hsr"``); tasks never touch its joints.
 
-The scene object a subclass stores in ``self.scene`` must expose what :func:`genrob.sim.scene.hand_ids` and
-``CabinetScene`` provide: ``model``, ``data``, ``hand`` (:class:`genrob.sim.scene.HandIds`), the cached MjData views
-``qpos``, ``qvel``, ``ctrl``, ``site_xpos``, ``site_xmat``, and ``step``, ``forward``, ``reset``, ``site_quat``,
-``mocap_id``.
+:meth:`HandTaskEnv.reset` does the shared steps (reset options, object choice, binding the scene, placing the
+agent, the first observation) and calls the task's hooks for what differs, in the spirit of ManiSkill3's
+``_load_scene`` / ``_initialize_episode`` / ``evaluate`` / ``_get_obs_extra``:
 
-``self.cabinet_id`` holds the id of the current object (a cabinet, a door cabinet or a chair): the name is the
-drawer task's, kept so the shared renderer (it caches one renderer per object) and ``genrob.rollout`` treat every
-hand task alike.
+- :meth:`HandTaskEnv._build_scene` compiles one object's scene (cached per object id);
+- :meth:`HandTaskEnv._pop_task_options` takes the task's own reset options (the drawer's ``drawer``);
+- :meth:`HandTaskEnv._initialize_episode` randomises the object for the episode and says where the agent starts
+  (an :class:`AgentStart`: the point it faces and the ranges of its perturbation);
+- :meth:`HandTaskEnv._on_episode_start` caches what needs the placed, forwarded state;
+- :meth:`HandTaskEnv.evaluate` measures the state once into the info dict reward and success read;
+- :meth:`HandTaskEnv._get_obs_extra` is the task's part of the observation (the agent's ``s_ee`` is appended).
+
+``self.object_id`` holds the id of the current object (a cabinet, a door cabinet or a chair); ``info["object_id"]``
+reports it for every task and ``reset(options={"object_id": ...})`` selects it.
 """
 
 from __future__ import annotations
 
+import logging
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
-from genrob.geometry import euler_xyz_from_mat, quat_to_mat, rot_x, rot_y, rot_z
-from genrob.scenes.mjcf import FINGER_MAX, TCP_OFFSET
+from genrob.embodiment.hand import (  # noqa: F401  (re-exported: the hand's names predate the embodiment seam)
+    ACT_DIM,
+    HAND_MOUNT,
+    MAX_VEL,
+    TARGET_BAND,
+    FreeHand,
+    hand_rotation,
+)
+from genrob.geometry import euler_xyz_from_mat, quat_to_mat, rot_z
+from genrob.scenes.mjcf import FINGER_MAX
 
-ACT_DIM = 8
-#: Velocity scale of the 6 virtual joints at |action| = 1: m/s for the slides, rad/s for the hinges.
-MAX_VEL = np.array([0.4, 0.4, 0.4, 1.2, 1.2, 1.2])
-#: How far a servo target may lead its joint (m, rad): bounds the force a blocked hand builds up.
-TARGET_BAND = np.array([0.05, 0.05, 0.05, 0.3, 0.3, 0.3])
 REWARD_MODES = ("dense", "normalized_dense", "sparse")
-#: Hand frame at zero hinge angles (columns: hand x, y, z in world): approach along -x, fingers along +z.
-HAND_MOUNT = np.array([[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+#: A joint speed (m/s or rad/s) no embodiment or object reaches unless the simulation has blown up.
+RUNAWAY_SPEED = 1.0e3
+log = logging.getLogger(__name__)
 
 
-def hand_rotation(angles: np.ndarray) -> np.ndarray:
-    """World rotation of the hand for hinge angles (rx, ry, rz): the hinges act in series x, y, z."""
-    return rot_x(angles[0]) @ rot_y(angles[1]) @ rot_z(angles[2]) @ HAND_MOUNT
+@dataclass
+class AgentStart:
+    """Where the agent starts an episode, in the object's frame (origin ``origin``, turned by ``yaw`` about z).
+
+    The TCP starts ``0.3-0.45 m`` in front of ``anchor`` (along the frame's +x), ``+-lateral`` sideways and
+    ``+-vertical`` up or down (0.35 m straight in front without randomisation), at least ``min_height`` above the
+    frame's origin when given, pointing at the object, hinges perturbed by +-0.15 rad, fingers anywhere."""
+
+    origin: np.ndarray
+    yaw: float
+    anchor: np.ndarray
+    lateral: float = 0.15
+    vertical: float = 0.12
+    min_height: float | None = None
 
 
 class HandTaskEnv(gym.Env):
-    """Base class of the hand tasks: spaces, action check, servo step, TCP pose, mocap and rendering."""
+    """Base class of the tasks: spaces, action check, episode skeleton, stepping, TCP pose, mocap and rendering."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
     #: Observation length of the subclass (set by each task).
     OBS_DIM: int = 0
+    #: The task's own name for the reset option / info key of the object id (``cabinet_id``, ``door_id``, ...);
+    #: ``object_id`` is accepted by every task.
+    OBJECT_KEY: str = "object_id"
+    #: What the objects are called in error messages.
+    OBJECT_KIND: str = "objects"
 
     def __init__(
         self,
@@ -63,8 +91,11 @@ class HandTaskEnv(gym.Env):
         height: int = 240,
         camera: str = "front",
         extra_worldbody_xml: str = "",
+        embodiment: Any = "hand",
+        robot: Any = None,
+        robot_config: Any = None,
     ):
-        """Options every hand task shares (subclasses take them as keyword arguments):
+        """Options every task shares (subclasses take them as keyword arguments):
 
         Args:
             physics_hz, control_hz: simulation and control rates; physics must be a multiple of control.
@@ -75,6 +106,10 @@ class HandTaskEnv(gym.Env):
             clip_actions: clip actions outside [-1, 1] instead of rejecting them.
             render_mode: None or 'rgb_array'; width, height, camera: the rendered view.
             extra_worldbody_xml: MJCF fragments added to the world (visual-only bodies for videos).
+            embodiment: what acts in the scene: 'hand' (the free hand, default), 'physical' (a physically
+                simulated ``robot``) or an :class:`genrob.embodiment.base.Embodiment` instance (one per env).
+            robot: with 'physical': a robot name, a ``Robot`` or a robot spec file (``genrob.robots.spec``).
+            robot_config: with 'physical': a :class:`genrob.embodiment.FollowerConfig` (IK box, tolerance, R_ik).
         """
         if reward_mode not in REWARD_MODES:
             raise ValueError(f"unknown reward_mode {reward_mode!r}; expected one of {REWARD_MODES}")
@@ -97,10 +132,14 @@ class HandTaskEnv(gym.Env):
         self.width, self.height, self.camera = width, height, camera
         self._extra_xml = extra_worldbody_xml
         self._renderers: dict[str, Any] = {}
+        self.embodiment = _make_embodiment(embodiment, robot, robot_config)
+        self.embodiment.configure(self.dt, self.n_substeps)
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (self.OBS_DIM,), np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (ACT_DIM,), np.float32)
         self.scene = None
-        self.cabinet_id: str | None = None
+        self.object_id: str | None = None
+        self._specs: dict = {}
+        self._scenes: dict = {}
         self._t = 0
 
     @staticmethod
@@ -111,44 +150,102 @@ class HandTaskEnv(gym.Env):
             raise ValueError(f"no {what} selected")
         return selected
 
-    # ---- episode start ----------------------------------------------------------------------------------
-    def _bind_hand(self, sc) -> None:
-        """Cache what :meth:`step` needs of a freshly selected scene (velocity step, joint ranges)."""
-        self._vel_step = MAX_VEL * self.dt
-        self._range_lo, self._range_hi = sc.hand.jnt_range[:6, 0].copy(), sc.hand.jnt_range[:6, 1].copy()
+    @property
+    def object_ids(self) -> list[str]:
+        return list(self._specs)
 
-    @staticmethod
-    def _place_hand(sc, tcp: np.ndarray, angles: np.ndarray, fingers: np.ndarray) -> None:
-        """Put the hand's TCP at ``tcp`` with hinge ``angles`` and finger openings, servo targets on the spot."""
-        r_hand = hand_rotation(angles)
-        base = tcp - r_hand @ np.array([0.0, 0.0, TCP_OFFSET])
-        h = sc.hand
-        sc.data.qpos[h.qpos] = np.concatenate([base, angles, fingers])
-        sc.data.ctrl[h.ctrl] = sc.data.qpos[h.qpos]
+    def _scene(self, oid: str):
+        if oid not in self._scenes:
+            self._scenes[oid] = self._build_scene(self._specs[oid])
+        return self._scenes[oid]
+
+    # ---- episode start ----------------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start an episode. Options: ``object_id`` (or the task's own name for it, e.g. ``door_id``) and the
+        task's own options."""
+        super().reset(seed=seed)
+        self.embodiment.seed(seed)
+        options = dict(options or {})
+        rng = self.np_random
+        oid = self._pop_object_id(options)
+        task_options = self._pop_task_options(options)
+        if options:
+            raise ValueError(f"unknown reset options {sorted(options)}")
+        if oid is None:
+            oid = self.object_ids[int(rng.integers(len(self._specs)))]
+        elif oid not in self._specs:
+            raise ValueError(f"{self.OBJECT_KEY} {oid!r} is not in this env's {self.OBJECT_KIND} {self.object_ids}")
+        sc = self._scene(oid)
+        self.scene, self.object_id, self._t = sc, oid, 0
+        sc.reset()
+        start = self._initialize_episode(rng, task_options)
+        tcp, angles, fingers = self._sample_agent_start(rng, start)
+        self.embodiment.place(sc, tcp, angles, fingers)
+        sc.forward()
+        self._on_episode_start()
+        info = self.evaluate()
+        info["sim_unstable"] = False
+        extra = self.embodiment.start_info()
+        if extra:
+            info.update(extra)
+        return self._observation(), info
+
+    def _pop_object_id(self, options: dict) -> str | None:
+        own = options.pop(self.OBJECT_KEY, None) if self.OBJECT_KEY != "object_id" else None
+        generic = options.pop("object_id", None)
+        if own is not None and generic is not None and own != generic:
+            raise ValueError(f"reset options {self.OBJECT_KEY}={own!r} and object_id={generic!r} disagree")
+        return own if own is not None else generic
+
+    def _sample_agent_start(self, rng, start: AgentStart) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(TCP position, hinge angles, finger openings) of the agent's start (see :class:`AgentStart`)."""
+        anchor = np.asarray(start.anchor, dtype=float)
+        if self.randomize:
+            local = anchor + np.array([rng.uniform(0.3, 0.45), rng.uniform(-start.lateral, start.lateral),
+                                       rng.uniform(-start.vertical, start.vertical)])
+            angles = rng.uniform(-0.15, 0.15, 3)
+            fingers = rng.uniform(0.0, FINGER_MAX, 2)
+        else:
+            local, angles, fingers = anchor + np.array([0.35, 0.0, 0.0]), np.zeros(3), np.full(2, FINGER_MAX)
+        if start.min_height is not None:
+            local[2] = max(local[2], start.min_height)
+        tcp = np.asarray(start.origin, dtype=float) + rot_z(start.yaw) @ local
+        angles[2] += start.yaw  # face the object
+        return tcp, angles, fingers
 
     # ---- stepping ---------------------------------------------------------------------------------------
     def step(self, action):
         if self.scene is None:
             raise RuntimeError("call reset() before step()")
         a = self._check_action(action)
+        return self._advance(self.embodiment.act, a)
+
+    def _advance(self, drive, *args):
+        """One control period: ``drive(scene, *args)`` moves the agent (physics substeps included); then the
+        shared bookkeeping. A blown-up simulation (NaN/inf or a runaway joint speed) is rolled back to the state
+        before the step and ends the episode (``truncated``, ``info['sim_unstable']``) with a logged warning."""
         sc = self.scene
-        h = sc.hand
-        q = sc.qpos[h.qpos_s][:6]
-        ctrl = sc.ctrl[h.ctrl_s]  # a view: writes go to the model's controls
-        # Move the servo targets by v * dt, within a band around the joints and within the joint ranges.
-        target = ctrl[:6] + a[:6] * self._vel_step
-        target = np.minimum(np.maximum(target, q - TARGET_BAND), q + TARGET_BAND)
-        ctrl[:6] = np.minimum(np.maximum(target, self._range_lo), self._range_hi)
-        ctrl[6:] = (a[6:] + 1.0) * (0.5 * FINGER_MAX)
-        sc.step(self.n_substeps)
-        if not math.isfinite(sc.qpos[h.qpos_s].sum()):
-            raise FloatingPointError(f"simulation diverged on {self.cabinet_id} at step {self._t}")
+        before = sc.snapshot()
+        extra = drive(sc, *args)
+        unstable = self._blew_up(sc)
+        if unstable:
+            log.warning("simulation became unstable on %s at step %d (%s); episode ended, state rolled back",
+                        self.object_id, self._t, self.embodiment.name)
+            sc.restore(before)
         self._t += 1
         info = self.evaluate()
-        reward = self._reward(info)
+        if extra:
+            info.update(extra)
+        reward = self.embodiment.shape_reward(self._reward(info), info)
+        info["sim_unstable"] = unstable
         terminated = bool(info["success"]) and self.terminate_on_success
-        truncated = self._t >= self.max_episode_steps
+        truncated = self._t >= self.max_episode_steps or unstable
         return self._observation(), reward, terminated, truncated, info
+
+    @staticmethod
+    def _blew_up(sc) -> bool:
+        peak = float(np.abs(sc.qvel).max()) if sc.qvel.size else 0.0
+        return not (math.isfinite(sc.qpos.sum()) and peak < RUNAWAY_SPEED)
 
     def _check_action(self, action) -> np.ndarray:
         a = np.asarray(action, dtype=np.float64)
@@ -163,9 +260,29 @@ class HandTaskEnv(gym.Env):
             a = np.clip(a, -1.0, 1.0)
         return a
 
-    # ---- the task's part --------------------------------------------------------------------------------
+    # ---- the task's part (hooks) ------------------------------------------------------------------------
+    def _build_scene(self, spec):
+        """Compile the scene of one object spec with ``self.embodiment`` in it."""
+        raise NotImplementedError
+
+    def _pop_task_options(self, options: dict) -> dict:
+        """Remove and return the task's own reset options (default: none)."""
+        return {}
+
+    def _initialize_episode(self, rng: np.random.Generator, task_options: dict) -> AgentStart:
+        """Randomise the object for this episode (through the scene's ``set_*`` methods) and say where the
+        agent starts."""
+        raise NotImplementedError
+
+    def _on_episode_start(self) -> None:
+        """Cache what needs the placed, forwarded state (default: nothing)."""
+
     def evaluate(self) -> dict[str, Any]:
         """Measure the state once: the info dict that reward, success and observation all read."""
+        raise NotImplementedError
+
+    def _get_obs_extra(self) -> tuple:
+        """The task's part of the observation (float arrays; the agent's ``s_ee`` is appended to it)."""
         raise NotImplementedError
 
     #: The task's staged reward functions, ``(reward_input, stage) -> (reward, stage)``; set by each task as
@@ -180,13 +297,23 @@ class HandTaskEnv(gym.Env):
         return fn(info["reward_input"], info["stage"])[0]
 
     def _observation(self) -> np.ndarray:
-        raise NotImplementedError
+        qpos, qvel = self.embodiment.ee_state(self.scene)
+        return np.concatenate((*self._get_obs_extra(), qpos, qvel)).astype(np.float32)
 
-    # ---- the hand ---------------------------------------------------------------------------------------
+    def _common_info(self) -> dict[str, Any]:
+        """The keys every task's info ends with."""
+        return {"tcp_pose": self.tcp_pose(), "object_id": self.object_id, self.OBJECT_KEY: self.object_id,
+                "elapsed_steps": self._t}
+
+    # ---- the agent --------------------------------------------------------------------------------------
     def tcp_pose(self) -> np.ndarray:
-        """World pose of the hand's TCP as (x, y, z, qw, qx, qy, qz)."""
+        """World pose of the agent's TCP as (x, y, z, qw, qx, qy, qz)."""
         sc = self.scene
-        return np.concatenate([sc.site_xpos[sc.hand.tcp_site], sc.site_quat(sc.hand.tcp_site)])
+        return np.concatenate([sc.site_xpos[sc.agent.tcp_site], sc.site_quat(sc.agent.tcp_site)])
+
+    def ee_qpos(self) -> np.ndarray:
+        """The agent's 8 coordinates in the free hand's joint layout (what the scripted experts servo)."""
+        return np.array(self.embodiment.ee_state(self.scene)[0], dtype=float)
 
     def move_hand(self, tcp_pose) -> tuple[np.ndarray, dict[str, Any]]:
         """Start this episode with the TCP at ``tcp_pose`` (x, y, z, qw, qx, qy, qz) instead; returns (obs, info).
@@ -206,8 +333,8 @@ class HandTaskEnv(gym.Env):
             raise ValueError(f"tcp_pose quaternion must be unit length, got norm {norm:.4f}")
         sc = self.scene
         angles = euler_xyz_from_mat(quat_to_mat(pose[3:]) @ HAND_MOUNT.T)
-        fingers = sc.qpos[sc.hand.qpos_s][6:].copy()
-        self._place_hand(sc, pose[:3], angles, fingers)
+        fingers = np.array(self.embodiment.ee_state(sc)[0][6:], dtype=float)
+        self.embodiment.place(sc, pose[:3], angles, fingers)
         sc.forward()
         return self._observation(), self.evaluate()
 
@@ -228,3 +355,23 @@ class HandTaskEnv(gym.Env):
         for r in self._renderers.values():
             r.close()
         self._renderers.clear()
+
+
+def _make_embodiment(embodiment, robot, robot_config):
+    if not isinstance(embodiment, str):
+        if robot is not None or robot_config is not None:
+            raise ValueError("robot / robot_config are options of embodiment='physical'; an embodiment instance "
+                             "carries its own")
+        return embodiment
+    if embodiment == "hand":
+        if robot is not None:
+            raise ValueError(f"robot={robot!r} needs embodiment='physical' (the free hand has no robot); for the "
+                             "kinematic follower wrap the hand env (genrob.embodiment.make_follower_env)")
+        return FreeHand()
+    if embodiment == "physical":
+        if robot is None:
+            raise ValueError("embodiment='physical' needs robot=NAME (a registered robot, a Robot or a spec file)")
+        from genrob.embodiment.physical import PhysicalRobot
+
+        return PhysicalRobot(robot, robot_config)
+    raise ValueError(f"unknown embodiment {embodiment!r}; expected 'hand' or 'physical'")
