@@ -162,6 +162,16 @@ class Robot:
         return self.kin.n
 
     @property
+    def urdf_model(self) -> URDFModel:
+        """The parsed URDF this robot was built from (links, shapes, inertials, joint efforts)."""
+        return self._model
+
+    @property
+    def tcp_offset(self) -> np.ndarray:
+        """4x4 from ``ee_link`` to the TCP."""
+        return self._tcp
+
+    @property
     def n_base(self) -> int:
         return len(BASE_TYPES[self.base])
 

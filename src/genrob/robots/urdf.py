@@ -36,6 +36,16 @@ class Shape:
 
 
 @dataclass
+class Inertial:
+    """A link's ``<inertial>``: mass (kg), centre of mass frame (4x4 in the link frame) and the inertia tensor
+    (3x3, kg m^2) about the centre of mass in that frame's axes."""
+
+    mass: float
+    origin: np.ndarray
+    inertia: np.ndarray
+
+
+@dataclass
 class Joint:
     name: str
     type: str
@@ -47,6 +57,7 @@ class Joint:
     upper: float = math.inf
     velocity: float = math.inf
     mimic: str | None = None
+    effort: float = math.inf  # <limit effort>: force (N) or torque (N m) limit; inf when the URDF gives none
 
 
 @dataclass
@@ -55,6 +66,7 @@ class URDFModel:
     source: str  # file path or "<string>", used in error messages
     links: dict[str, list[Shape]] = field(default_factory=dict)
     joints: dict[str, Joint] = field(default_factory=dict)
+    inertials: dict[str, Inertial] = field(default_factory=dict)  # links that have an <inertial>
 
     @property
     def parent_joint(self) -> dict[str, Joint]:
@@ -142,6 +154,25 @@ def _shapes(link: ET.Element, where: str) -> list[Shape]:
     return shapes
 
 
+def _inertial(link: ET.Element, where: str) -> Inertial | None:
+    elem = link.find("inertial")
+    if elem is None:
+        return None
+    m = elem.find("mass")
+    mass = _floats(m.get("value") if m is not None else None, 1, None, f"{where} <inertial><mass value>")[0]
+    if mass < 0:
+        raise URDFError(f"{where} <inertial><mass value>: negative mass {mass}")
+    i = elem.find("inertia")
+    keys = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+    if i is None:
+        vals = (0.0,) * 6
+    else:
+        vals = tuple(_floats(i.get(k, "0"), 1, None, f"{where} <inertia {k}>")[0] for k in keys)
+    ixx, ixy, ixz, iyy, iyz, izz = vals
+    tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    return Inertial(mass=mass, origin=_origin(elem.find("origin"), f"{where} <inertial>"), inertia=tensor)
+
+
 def parse_urdf(source: str | Path) -> URDFModel:
     """Parse a URDF file path or an XML string. Raises :class:`URDFError` naming the problem."""
     text, label = _read(source)
@@ -159,6 +190,9 @@ def parse_urdf(source: str | Path) -> URDFModel:
         if name in model.links:
             raise URDFError(f"{label}: link {name!r} is defined twice")
         model.links[name] = _shapes(link, f"{label}: link {name!r}")
+        inertial = _inertial(link, f"{label}: link {name!r}")
+        if inertial is not None:
+            model.inertials[name] = inertial
     if not model.links:
         raise URDFError(f"{label}: no <link> elements")
     seen_children: dict[str, str] = {}
@@ -221,11 +255,16 @@ def _joint(elem: ET.Element, label: str) -> Joint:
         velocity = _floats(lim.get("velocity"), 1, None, f"{where} <limit velocity>")[0]
         if velocity <= 0:
             raise URDFError(f"{where}: velocity limit must be positive, got {velocity}")
+    effort = math.inf
+    if lim is not None and lim.get("effort") is not None:
+        effort = _floats(lim.get("effort"), 1, None, f"{where} <limit effort>")[0]
+        if effort <= 0:
+            raise URDFError(f"{where}: effort limit must be positive, got {effort}")
     mimic = elem.find("mimic")
     return Joint(
         name=name, type=jtype, parent=parent.get("link"), child=child.get("link"),
         origin=_origin(elem.find("origin"), where), axis=axis, lower=lower, upper=upper, velocity=velocity,
-        mimic=mimic.get("joint") if mimic is not None else None,
+        mimic=mimic.get("joint") if mimic is not None else None, effort=effort,
     )
 
 

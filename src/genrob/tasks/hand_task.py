@@ -220,6 +220,36 @@ class HandTaskEnv(gym.Env):
         a = self._check_action(action)
         return self._advance(self.embodiment.act, a)
 
+    # ---- the physical robot's joint-level interface (for deployment) ----------------------------------------
+    def robot_joint_positions(self) -> np.ndarray:
+        """The physically simulated robot's measured joint positions (base then arm joints, the robot's IK order,
+        ``robot.joint_names``). Only with ``embodiment='physical'``."""
+        return self._physical("robot_joint_positions").joint_positions(self.scene)
+
+    def step_joint_targets(self, q_target, finger_target):
+        """One control period driving the robot's actuators to joint targets ``q_target`` (robot's IK order; each
+        joint moves at most its velocity limit × dt toward it) and the fingers to ``finger_target`` (2 openings,
+        m); returns ``(obs, reward, terminated, truncated, info)`` with the task's reward and success as in
+        :meth:`step` (``step(action)`` is: hand action -> TCP target -> IK -> this). Only with
+        ``embodiment='physical'``."""
+        emb = self._physical("step_joint_targets")
+        if self.scene is None:
+            raise RuntimeError("call reset() before step_joint_targets()")
+        q = np.asarray(q_target, dtype=float)
+        f = np.asarray(finger_target, dtype=float)
+        if q.shape != (emb.robot.dof,) or not np.isfinite(q).all():
+            raise ValueError(f"q_target must be {emb.robot.dof} finite joint positions "
+                             f"({', '.join(emb.robot.joint_names)}), got {q.tolist()}")
+        if f.shape != (2,) or not np.isfinite(f).all():
+            raise ValueError(f"finger_target must be 2 finite openings in [0, {FINGER_MAX}] m, got {f.tolist()}")
+        return self._advance(emb.drive_joint_targets, q, f)
+
+    def _physical(self, what: str):
+        if not hasattr(self.embodiment, "drive_joint_targets"):
+            raise TypeError(f"{what}() needs embodiment='physical' (this env's embodiment is "
+                            f"{self.embodiment.name!r})")
+        return self.embodiment
+
     def _advance(self, drive, *args):
         """One control period: ``drive(scene, *args)`` moves the agent (physics substeps included); then the
         shared bookkeeping. A blown-up simulation (NaN/inf or a runaway joint speed) is rolled back to the state

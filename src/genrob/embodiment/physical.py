@@ -1,0 +1,337 @@
+"""A physically simulated whole-body robot as an embodiment (issue 12 §3-§4): the robot itself opens the drawer.
+
+Each 20 Hz control step (:meth:`PhysicalRobot.act`):
+
+1. the policy's hand action moves a *commanded* hand pose exactly as it moves the free hand's servo targets
+   (velocity × dt, kept within :data:`genrob.embodiment.hand.TARGET_BAND` of the robot's actual hand pose, so a
+   blocked robot winds up no command), which gives the next TCP target;
+2. ``solve_nearby`` from the robot's measured configuration, box = velocity limit × dt per joint
+   (:class:`genrob.embodiment.follower.FollowerConfig` semantics: ``R_ik``, ``on_infeasible``, tolerances), gives
+   the joint targets;
+3. :meth:`PhysicalRobot.drive` spreads the step from the last target to the new one over :attr:`ServoConfig.chunks`
+   equal slices of the physics substeps and adds a small velocity feed-forward (DESIGN §9: one target per step
+   tracked at 21-25 mm; spread plus feed-forward at 1.8-4.3 mm); the fingers get the action's finger targets.
+
+The observation's ``s_ee`` is the robot's actual TCP pose, velocity and finger state in the free hand's layout
+(virtual slides x, y, z of the hand base, hinges rx, ry, rz, two fingers; :meth:`ee_state`). ``info`` adds the
+IK keys of the follower (``ik_feasible``, ``r_ik``, ``ik_pos_err``, ``ik_rot_err``, ``ik_iterations``,
+``robot_q``, ``infeasible_steps``, ``trajectory_feasible``) plus ``tracking_error`` / ``tracking_rot_error``
+(commanded TCP target vs actual TCP after the step, m / rad), ``robot_contacts`` / ``robot_contact_force``
+(robot links — not the hand — touching furniture or objects: count, largest normal force N), ``r_ms`` (the task's
+reward), ``task_success`` (= ``success``: the task's success achieved by the robot's own body and fingers) and
+``success_strict`` (also every step's IK feasible, the paper's strict rule).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from genrob.embodiment.follower import PLACEMENT_SALT, FollowerConfig
+from genrob.embodiment.hand import HAND_MOUNT, MAX_VEL, TARGET_BAND, finger_targets, hand_base, hand_rotation
+from genrob.embodiment.placement import PlacementError, place_base
+from genrob.embodiment.robot_mjcf import PREFIX, RobotMjcf, robot_mjcf
+from genrob.geometry import euler_xyz_from_mat, mat_to_quat
+from genrob.robots.ik import solve_nearby
+from genrob.robots.robot import Robot
+from genrob.robots.transforms import matrix_to_quat
+from genrob.scenes.mjcf import FINGER_MAX, TCP_OFFSET, AgentMjcf
+from genrob.sim.robot_servos import touching_pairs, tune_position_servos
+
+log = logging.getLogger(__name__)
+#: The free hand's slide ranges (genrob.scenes.mjcf.hand_xml) and hinge range: the commanded pose stays inside
+#: what the free hand could be commanded to.
+HAND_LO = np.array([-1.5, -2.0, 0.0, -math.pi, -math.pi, -math.pi])
+HAND_HI = np.array([2.5, 2.0, 2.0, math.pi, math.pi, math.pi])
+
+
+@dataclass
+class ServoConfig:
+    """How the joint servos track their targets (DESIGN §9)."""
+
+    omega: float = 60.0
+    """servo bandwidth (rad/s): kp = I·omega², kv = 2·zeta·I·omega per joint (I from the compiled model)"""
+    zeta: float = 1.0
+    """damping ratio"""
+    chunks: int = 5
+    """slices of the physics substeps over which a new target is spread (linear interpolation)"""
+    feedforward: float = 1.0
+    """velocity feed-forward gain: ctrl = target + feedforward·(kv/kp)·v_target, i.e. the servo's damping term
+    pulls toward the target's speed instead of zero"""
+
+
+@dataclass
+class RobotIds:
+    """Addresses of a physically simulated robot in one compiled scene."""
+
+    qpos: slice  # robot joints, IK order
+    qvel: slice
+    ctrl: slice
+    finger_qpos: slice
+    finger_qvel: slice
+    finger_ctrl: slice
+    tcp_site: int
+    left_tip: int
+    right_tip: int
+    grip_mid: int
+    hand_body: int
+    geoms: np.ndarray  # every geom of the robot (links and hand)
+    link_geoms: np.ndarray  # (ngeom,) bool: robot link geoms (not the hand)
+    object_geoms: np.ndarray  # (ngeom,) bool: geoms that are neither the robot's nor the world's (furniture)
+    kp: np.ndarray
+    kv: np.ndarray
+
+
+def resolve_robot(robot) -> Robot:
+    """A ``Robot``, a registered name or a robot spec file (``genrob.robots.spec``)."""
+    if isinstance(robot, Robot):
+        return robot
+    from genrob.robots.spec import load_robot
+
+    return load_robot(robot)
+
+
+class PhysicalRobot:
+    """A whole-body robot simulated in the task's scene; see the module docstring. One instance per env."""
+
+    name = "physical"
+
+    def __init__(self, robot, config: FollowerConfig | None = None, servo: ServoConfig | None = None):
+        self.robot = resolve_robot(robot)
+        self.config = config or FollowerConfig()
+        self.servo = servo or ServoConfig()
+        if self.servo.chunks < 1:
+            raise ValueError(f"ServoConfig.chunks must be >= 1, got {self.servo.chunks}")
+        self._built: RobotMjcf | None = None
+        self._ff_gain: dict[int, np.ndarray] = {}  # per bound scene: feedforward * (kv / kp) / dt
+        self._agent_mjcf: AgentMjcf | None = None
+        self._rng: np.random.Generator | None = None
+        self.dt, self.n_substeps = 0.05, 25
+        self.configure(self.dt, self.n_substeps)
+        self.infeasible = 0
+        self._q_target = self.robot.home.copy()
+        self._cmd = np.zeros(6)
+        self._coords = np.zeros(6)
+        self._last_target_pose = np.zeros(7)
+
+    # ---- scene --------------------------------------------------------------------------------------------
+    def mjcf(self) -> AgentMjcf:
+        if self._agent_mjcf is None:
+            built = robot_mjcf(self.robot)
+            for w in built.warnings:
+                log.warning("%s", w)
+            home_overlaps = touching_pairs(built.worldbody, built.actuators, built.contact_xml(),
+                                           built.joint_names, self.robot.home, PREFIX)
+            self._built = built
+            self._agent_mjcf = AgentMjcf(built.worldbody, built.actuators, built.contact_xml(home_overlaps))
+        return self._agent_mjcf
+
+    def bind(self, model) -> RobotIds:
+        built = self._built if self._built is not None else (self.mjcf() and self._built)
+        jids = [model.joint(j).id for j in built.joint_names]
+        qadr = np.array([model.jnt_qposadr[j] for j in jids])
+        vadr = np.array([model.jnt_dofadr[j] for j in jids])
+        aids = np.array([model.actuator(a).id for a in built.actuator_names])
+        fj = [model.joint(f"finger_{s}").id for s in ("left", "right")]
+        fq = np.array([model.jnt_qposadr[j] for j in fj])
+        fv = np.array([model.jnt_dofadr[j] for j in fj])
+        fa = np.array([model.actuator(f"act_finger_{s}").id for s in ("left", "right")])
+        spans = {}
+        for label, idx in (("qpos", qadr), ("qvel", vadr), ("ctrl", aids), ("finger qpos", fq),
+                           ("finger qvel", fv), ("finger ctrl", fa)):
+            if not np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
+                raise ValueError(f"robot {self.robot.name!r}: {label} addresses are not contiguous: {idx.tolist()}")
+            spans[label] = slice(int(idx[0]), int(idx[0]) + len(idx))
+        robot_bodies = {model.body(b).id for b in built.body_names}
+        hand_root = model.body("hand").id
+        geom_body = model.geom_bodyid
+        link = np.array([int(geom_body[g]) in robot_bodies for g in range(model.ngeom)])
+        hand = np.array([_below(model, int(geom_body[g]), hand_root) for g in range(model.ngeom)])
+        world = np.array([int(geom_body[g]) == 0 for g in range(model.ngeom)])
+        kp, kv = tune_position_servos(model, built.joint_names, built.actuator_names, self.robot.home,
+                                      self.servo.omega, self.servo.zeta)
+        ids = RobotIds(qpos=spans["qpos"], qvel=spans["qvel"], ctrl=spans["ctrl"], finger_qpos=spans["finger qpos"],
+                        finger_qvel=spans["finger qvel"], finger_ctrl=spans["finger ctrl"],
+                        tcp_site=model.site("tcp").id, left_tip=model.site("left_tip").id,
+                        right_tip=model.site("right_tip").id, grip_mid=model.site("grip_mid").id,
+                        hand_body=hand_root, geoms=np.flatnonzero(link | hand), link_geoms=link,
+                        object_geoms=~(link | hand | world), kp=kp, kv=kv)
+        self._ff_gain[id(ids)] = self.servo.feedforward * (kv / kp) / self.dt
+        return ids
+
+    def configure(self, dt: float, n_substeps: int) -> None:
+        self.dt, self.n_substeps = float(dt), int(n_substeps)
+        self._vel_step = MAX_VEL * self.dt
+        r = self.robot
+        self._max_dev = np.where(np.isfinite(r.velocity), r.velocity * self.dt, 0.1) \
+            if self.config.max_dev == "velocity" else np.full(r.dof, float(self.config.max_dev))
+        self._step_limit = np.where(np.isfinite(r.velocity), r.velocity * self.dt, np.inf)
+        sizes = np.full(min(self.servo.chunks, self.n_substeps), self.n_substeps // min(self.servo.chunks,
+                                                                                         self.n_substeps))
+        sizes[: self.n_substeps - sizes.sum()] += 1
+        self._chunks = [int(s) for s in sizes]
+        self._fractions = np.cumsum(sizes) / self.n_substeps
+
+    def seed(self, seed: int | None) -> None:
+        if seed is not None:
+            self._rng = np.random.default_rng([int(seed), PLACEMENT_SALT])
+        elif self._rng is None:
+            self._rng = np.random.default_rng()
+
+    # ---- episode start ------------------------------------------------------------------------------------
+    def place(self, scene, tcp: np.ndarray, angles: np.ndarray, fingers: np.ndarray) -> None:
+        """Base placement (as the follower's: behind the hand, IK onto the start pose), then the robot is put
+        there at rest with its servos holding. Unreachable starts follow ``FollowerConfig.unreachable_start``."""
+        if self._rng is None:
+            self.seed(None)
+        cfg = self.config
+        rot = hand_rotation(angles)
+        pose = np.concatenate([tcp, matrix_to_quat(rot)])
+        q, reached = place_base(self.robot, pose, self._rng, tol=cfg.tol, candidates=cfg.placement_candidates,
+                                fallback=cfg.unreachable_start != "raise")
+        self.infeasible = 0
+        if not reached:
+            shift = float(np.linalg.norm(self.robot.fk(q[None])[0, :3] - tcp))
+            if cfg.unreachable_start == "move_hand" and shift > cfg.max_start_shift:
+                raise PlacementError(
+                    f"robot {self.robot.name!r} cannot get its TCP within {cfg.max_start_shift} m of the start pose "
+                    f"{np.round(pose, 3).tolist()} (closest: {shift:.3f} m away)")
+            self.infeasible = 0 if cfg.unreachable_start == "move_hand" else 1
+        ids = scene.agent
+        d = scene.data
+        d.qpos[ids.qpos] = q
+        d.qvel[ids.qvel] = 0.0
+        d.ctrl[ids.ctrl] = q
+        d.qpos[ids.finger_qpos] = fingers
+        d.ctrl[ids.finger_ctrl] = fingers
+        self._q_target = q.copy()
+        scene.forward()
+        self._coords = self._measure_coords(scene, None)
+        self._cmd = self._coords.copy()
+        self._last_target_pose = self._tcp_pose(scene)
+
+    def start_info(self) -> dict[str, Any]:
+        info = self._ik_info(self.infeasible == 0, 0.0, 0.0, 0)
+        info.update(tracking_error=0.0, tracking_rot_error=0.0, robot_contacts=0, robot_contact_force=0.0,
+                    r_ik=0.0)
+        return info
+
+    # ---- stepping -----------------------------------------------------------------------------------------
+    def act(self, scene, action: np.ndarray) -> dict[str, Any]:
+        """Hand action -> commanded hand pose -> TCP target -> IK -> :meth:`drive`."""
+        coords = self._coords
+        cmd = self._cmd + action[:6] * self._vel_step
+        cmd = np.minimum(np.maximum(cmd, coords - TARGET_BAND), coords + TARGET_BAND)
+        self._cmd = np.minimum(np.maximum(cmd, HAND_LO), HAND_HI)
+        rot = hand_rotation(self._cmd[3:])
+        target = np.concatenate([self._cmd[:3] + rot[:, 2] * TCP_OFFSET, mat_to_quat(rot)])
+        # measured q may sit a hair past a limit (contact with the limit is soft): IK needs a start inside them
+        r = self.robot
+        q_now = np.minimum(np.maximum(scene.qpos[scene.agent.qpos], r.lower), r.upper)
+        cfg = self.config
+        res = solve_nearby(self.robot, q_now[None], target[None], self._max_dev, cfg.tol, cfg.max_iters,
+                           backend=cfg.backend)
+        ok = bool(res.success[0])
+        q_target = res.q[0] if ok or cfg.on_infeasible == "best" else self._q_target
+        self.infeasible += not ok
+        info = self.drive(scene, q_target, finger_targets(action), _target_pose=target)
+        info.update(self._ik_info(ok, float(res.pos_err[0]), float(res.rot_err[0]), int(res.iterations[0])))
+        info["r_ik"] = float(cfg.r_feasible if ok else cfg.r_infeasible)
+        return info
+
+    def drive(self, scene, q_target: np.ndarray, finger_target: np.ndarray, _target_pose=None) -> dict[str, Any]:
+        """One control period tracking joint targets: each joint's target moves at most its velocity limit × dt
+        from the last one (the velocity-limited actuators), spread over :attr:`ServoConfig.chunks` slices of the
+        substeps with a velocity feed-forward; fingers to ``finger_target`` (m). Returns tracking/contact info."""
+        ids = scene.agent
+        r = self.robot
+        q_target = np.minimum(np.maximum(q_target, r.lower), r.upper)
+        prev = self._q_target
+        delta = np.minimum(np.maximum(q_target - prev, -self._step_limit), self._step_limit)
+        ctrl = scene.ctrl
+        ctrl[ids.finger_ctrl] = np.minimum(np.maximum(finger_target, 0.0), FINGER_MAX)
+        joint_ctrl = ctrl[ids.ctrl]  # a view
+        base = prev + self._ff_gain[id(ids)] * delta  # the feed-forward lead, constant over the period
+        for frac, n in zip(self._fractions, self._chunks):
+            np.add(base, frac * delta, out=joint_ctrl)
+            scene.step(n)
+        self._q_target = prev + delta
+        target_pose = _target_pose if _target_pose is not None else self.robot.fk(self._q_target[None])[0]
+        self._last_target_pose = target_pose
+        actual = self._tcp_pose(scene)
+        self._coords = self._measure_coords(scene, self._coords)
+        n_contacts, force = scene.contacts_between(ids.link_geoms, ids.object_geoms)
+        return {"tracking_error": float(np.linalg.norm(actual[:3] - target_pose[:3])),
+                "tracking_rot_error": _quat_angle(actual[3:], target_pose[3:]),
+                "robot_contacts": int(n_contacts), "robot_contact_force": float(force)}
+
+    def drive_joint_targets(self, scene, q_target: np.ndarray, finger_target: np.ndarray) -> dict[str, Any]:
+        """:meth:`drive` as a whole control step of its own (``env.step_joint_targets``): no IK, so the IK keys
+        report a feasible step."""
+        info = self.drive(scene, q_target, finger_target)
+        info.update(self._ik_info(True, 0.0, 0.0, 0))
+        info["r_ik"] = float(self.config.r_feasible)
+        self._cmd = self._coords.copy()  # a later step(action) starts from where the robot is
+        return info
+
+    def shape_reward(self, reward: float, info: dict[str, Any]) -> float:
+        info["r_ms"] = float(reward)
+        info["task_success"] = bool(info["success"])
+        info["success_strict"] = bool(info["success"]) and bool(info["trajectory_feasible"])
+        return self.config.w_ms * float(reward) + self.config.w_ik * float(info["r_ik"])
+
+    def _ik_info(self, ok: bool, pos_err: float, rot_err: float, iters: int) -> dict[str, Any]:
+        return {"ik_feasible": ok, "ik_pos_err": pos_err, "ik_rot_err": rot_err, "ik_iterations": iters,
+                "robot_q": self._q_target.copy(), "infeasible_steps": int(self.infeasible),
+                "trajectory_feasible": self.infeasible <= self.config.max_infeasible_steps}
+
+    # ---- measurements -------------------------------------------------------------------------------------
+    def joint_positions(self, scene) -> np.ndarray:
+        return scene.qpos[scene.agent.qpos].copy()
+
+    def ee_state(self, scene) -> tuple[np.ndarray, np.ndarray]:
+        """The robot's actual hand in the free hand's layout: hand-base position, hinge angles (continuous over
+        the episode), fingers; their rates from the hand body's velocity."""
+        ids = scene.agent
+        w_v = scene.body_velocity(ids.hand_body)
+        a = self._coords[3:]
+        ca, sa, cb, sb = math.cos(a[0]), math.sin(a[0]), math.cos(a[1]), math.sin(a[1])
+        # omega = e_x·ra + Rx(a) e_y·rb + Rx(a) Ry(b) e_z·rc (the hinges in series x, y, z)
+        e = np.array([[1.0, 0.0, sb], [0.0, ca, -sa * cb], [0.0, sa, ca * cb]]) if abs(cb) <= 1e-6 else None
+        if abs(cb) > 1e-6:  # e's inverse in closed form (det = cos b)
+            wx, wy, wz = w_v[0], w_v[1], w_v[2]
+            rb = ca * wy + sa * wz
+            rc = (ca * wz - sa * wy) / cb
+            rates = np.array([wx - sb * rc, rb, rc])
+        else:  # gimbal lock: the least-squares rates
+            rates = np.linalg.lstsq(e, w_v[:3], rcond=None)[0]
+        qpos = np.concatenate([self._coords, scene.qpos[ids.finger_qpos]])
+        qvel = np.concatenate([w_v[3:], rates, scene.qvel[ids.finger_qvel]])
+        return qpos, qvel
+
+    def _tcp_pose(self, scene) -> np.ndarray:
+        s = scene.agent.tcp_site
+        return np.concatenate([scene.site_xpos[s], scene.site_quat(s)])
+
+    def _measure_coords(self, scene, previous: np.ndarray | None) -> np.ndarray:
+        rot = scene.site_xmat[scene.agent.tcp_site].reshape(3, 3)
+        angles = euler_xyz_from_mat(rot @ HAND_MOUNT.T)
+        if previous is not None:  # keep the angles continuous (no jumps of 2 pi in the observation)
+            angles = previous[3:] + (angles - previous[3:] + math.pi) % (2 * math.pi) - math.pi
+        return np.concatenate([hand_base(scene.site_xpos[scene.agent.tcp_site], rot), angles])
+
+
+def _quat_angle(q1: np.ndarray, q2: np.ndarray) -> float:
+    return float(2.0 * math.acos(min(1.0, abs(float(np.dot(q1, q2))))))
+
+
+def _below(model, body: int, ancestor: int) -> bool:
+    while body > 0:
+        if body == ancestor:
+            return True
+        body = int(model.body_parentid[body])
+    return False

@@ -1,0 +1,53 @@
+"""A robot given by name or by a small spec file: what ``--robot`` accepts everywhere (issue 12 §3).
+
+A spec file is JSON naming a URDF (relative paths are relative to the spec file) and the arguments of
+``Robot.from_urdf``::
+
+    {"urdf": "ur5.urdf", "base": "xy_yaw", "ee_link": "tool0", "tcp_xyz": [0, 0, 0.1], "tcp_rpy": [0, 0, 0],
+     "name": "ur5_mobile", "base_limits": {"z": [0, 0.5]}, "base_velocity": {"x": 0.5}, "home": {"shoulder": -1}}
+
+Only ``urdf`` is required (``base`` defaults to ``xy_yaw``: a mobile base, which the tasks need). The same robot
+then runs kinematically (the follower) and physically (``--embodiment physical``).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from genrob.robots.registry import ROBOTS, make_robot
+from genrob.robots.robot import Robot
+
+SPEC_KEYS = {"urdf", "base", "ee_link", "tcp_xyz", "tcp_rpy", "name", "base_limits", "base_velocity", "home"}
+
+
+def load_robot(robot: str | Path | Robot) -> Robot:
+    """A ``Robot`` from a registered name, a spec file (``.json``) or a ``Robot`` (returned as is)."""
+    if isinstance(robot, Robot):
+        return robot
+    text = str(robot)
+    if text in ROBOTS:
+        return make_robot(text)
+    path = Path(text)
+    if path.suffix.lower() != ".json":
+        raise ValueError(f"unknown robot {text!r}: not a registered robot ({', '.join(ROBOTS)}) and not a robot "
+                         "spec file (*.json, see genrob.robots.spec)")
+    if not path.is_file():
+        raise FileNotFoundError(f"robot spec file not found: {path}")
+    try:
+        spec = json.loads(path.read_text())
+    except json.JSONDecodeError as err:
+        raise ValueError(f"{path}: not valid JSON ({err})") from None
+    if not isinstance(spec, dict) or "urdf" not in spec:
+        raise ValueError(f"{path}: a robot spec is a JSON object with at least \"urdf\"")
+    unknown = set(spec) - SPEC_KEYS
+    if unknown:
+        raise ValueError(f"{path}: unknown keys {sorted(unknown)}; allowed: {sorted(SPEC_KEYS)}")
+    urdf = Path(spec["urdf"])
+    if not urdf.is_absolute():
+        urdf = path.parent / urdf
+    tcp = (tuple(spec.get("tcp_xyz", (0, 0, 0))), tuple(spec.get("tcp_rpy", (0, 0, 0))))
+    limits = {k: tuple(v) for k, v in (spec.get("base_limits") or {}).items()} or None
+    return Robot.from_urdf(urdf, base=spec.get("base", "xy_yaw"), ee_link=spec.get("ee_link"), tcp=tcp,
+                           name=spec.get("name", path.stem), base_limits=limits,
+                           base_velocity=spec.get("base_velocity") or None, home=spec.get("home") or None)
