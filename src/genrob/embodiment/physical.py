@@ -16,7 +16,9 @@ The observation's ``s_ee`` is the robot's actual TCP pose, velocity and finger s
 (virtual slides x, y, z of the hand base, hinges rx, ry, rz, two fingers; :meth:`ee_state`). ``info`` adds the
 IK keys of the follower (``ik_feasible``, ``r_ik``, ``ik_pos_err``, ``ik_rot_err``, ``ik_iterations``,
 ``robot_q``, ``infeasible_steps``, ``trajectory_feasible``) plus ``tracking_error`` / ``tracking_rot_error``
-(commanded TCP target vs actual TCP after the step, m / rad), ``robot_contacts`` / ``robot_contact_force``
+(the servos' lag: TCP of the joint targets vs the actual TCP after the step, m / rad), ``target_error`` /
+``target_rot_error`` (the policy's TCP target vs the actual TCP: lag plus what IK could not reach),
+``robot_contacts`` / ``robot_contact_force``
 (robot links — not the hand — touching furniture or objects: count, largest normal force N), ``r_ms`` (the task's
 reward), ``task_success`` (= ``success``: the task's success achieved by the robot's own body and fingers) and
 ``success_strict`` (also every step's IK feasible, the paper's strict rule).
@@ -116,7 +118,6 @@ class PhysicalRobot:
         self._q_target = self.robot.home.copy()
         self._cmd = np.zeros(6)
         self._coords = np.zeros(6)
-        self._last_target_pose = np.zeros(7)
 
     # ---- scene --------------------------------------------------------------------------------------------
     def mjcf(self) -> AgentMjcf:
@@ -212,12 +213,11 @@ class PhysicalRobot:
         scene.forward()
         self._coords = self._measure_coords(scene, None)
         self._cmd = self._coords.copy()
-        self._last_target_pose = self._tcp_pose(scene)
 
     def start_info(self) -> dict[str, Any]:
         info = self._ik_info(self.infeasible == 0, 0.0, 0.0, 0)
-        info.update(tracking_error=0.0, tracking_rot_error=0.0, robot_contacts=0, robot_contact_force=0.0,
-                    r_ik=0.0)
+        info.update(tracking_error=0.0, tracking_rot_error=0.0, target_error=0.0, target_rot_error=0.0,
+                    robot_contacts=0, robot_contact_force=0.0, r_ik=0.0)
         return info
 
     # ---- stepping -----------------------------------------------------------------------------------------
@@ -260,13 +260,13 @@ class PhysicalRobot:
             np.add(base, frac * delta, out=joint_ctrl)
             scene.step(n)
         self._q_target = prev + delta
-        target_pose = _target_pose if _target_pose is not None else self.robot.fk(self._q_target[None])[0]
-        self._last_target_pose = target_pose
+        servo_pose = self.robot.fk(self._q_target[None])[0]
+        target_pose = _target_pose if _target_pose is not None else servo_pose
         actual = self._tcp_pose(scene)
         self._coords = self._measure_coords(scene, self._coords)
         n_contacts, force = scene.contacts_between(ids.link_geoms, ids.object_geoms)
-        return {"tracking_error": float(np.linalg.norm(actual[:3] - target_pose[:3])),
-                "tracking_rot_error": _quat_angle(actual[3:], target_pose[3:]),
+        return {"tracking_error": _dist(actual, servo_pose), "tracking_rot_error": _quat_angle(actual, servo_pose),
+                "target_error": _dist(actual, target_pose), "target_rot_error": _quat_angle(actual, target_pose),
                 "robot_contacts": int(n_contacts), "robot_contact_force": float(force)}
 
     def drive_joint_targets(self, scene, q_target: np.ndarray, finger_target: np.ndarray) -> dict[str, Any]:
@@ -325,8 +325,14 @@ class PhysicalRobot:
         return np.concatenate([hand_base(scene.site_xpos[scene.agent.tcp_site], rot), angles])
 
 
-def _quat_angle(q1: np.ndarray, q2: np.ndarray) -> float:
-    return float(2.0 * math.acos(min(1.0, abs(float(np.dot(q1, q2))))))
+def _dist(p1: np.ndarray, p2: np.ndarray) -> float:
+    """Distance of two poses' positions (m)."""
+    return math.sqrt((p1[0] - p2[0]) ** 2 + (p1[1] - p2[1]) ** 2 + (p1[2] - p2[2]) ** 2)
+
+
+def _quat_angle(p1: np.ndarray, p2: np.ndarray) -> float:
+    """Angle (rad) between two poses' orientations."""
+    return float(2.0 * math.acos(min(1.0, abs(float(p1[3:] @ p2[3:])))))
 
 
 def _below(model, body: int, ancestor: int) -> bool:

@@ -54,7 +54,7 @@ PLACEHOLDER_MASS = 0.01
 #: position servos stable at 500 Hz.
 ARMATURE = {"revolute": 0.05, "prismatic": 0.5}
 #: Force (N) / torque (N m) limit of a joint whose URDF gives no <limit effort>; the base's virtual joints.
-DEFAULT_EFFORT = {"revolute": 100.0, "prismatic": 1000.0, "base": 2000.0}
+DEFAULT_EFFORT = {"revolute": 100.0, "prismatic": 1000.0, "base": 300.0}
 #: Bodies this many joints apart or closer never collide with each other.
 SELF_CONTACT_WINDOW = 2
 ROBOT_COL = f'contype="4" conaffinity="5" condim="3" density="{DEFAULT_DENSITY:g}" rgba="0.55 0.6 0.68 1"'
