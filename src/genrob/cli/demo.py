@@ -49,6 +49,9 @@ class DemoArgs:
     run_args: str = ""
     """Extra `genrob finetune` arguments for both runs, as one string after '=' (they win over the grid's), e.g.
     --run-args='--env.num-envs 4 --adapter.rank 8'."""
+    embodiment: str = "kinematic"
+    """'kinematic' (the robot follows the hand by IK, the paper's scheme) or 'physical' (the robot itself is
+    simulated and opens the drawer); physical runs go to {runs_dir}/physical."""
     expert: bool = False
     """Run the learning-free demo instead: the scripted expert on the test cabinets (`genrob expert-demo`)."""
 
@@ -87,6 +90,13 @@ def build_grid(args: DemoArgs):
                 extra += ["--run.max-hours", f"{args.minutes / 60:.6g}"]
     for method in grid.methods:  # after the grid's own per-method arguments, so they take precedence
         grid.method_args.setdefault(method, []).extend(extra_args)
+    if args.embodiment != "kinematic":
+        from genrob.cli.experiment import with_embodiment
+        from genrob.embodiment import EMBODIMENTS
+
+        if args.embodiment not in EMBODIMENTS:
+            raise ValueError(f"--embodiment must be one of {', '.join(EMBODIMENTS)}, got {args.embodiment!r}")
+        grid = with_embodiment(grid, args.embodiment, keep_runs_dir=args.runs_dir is not None)
     return grid
 
 

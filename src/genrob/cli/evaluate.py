@@ -30,6 +30,8 @@ class EvaluateArgs:
     """JSON keyword arguments of the evaluation env (default: the held-out cabinets)."""
     follower_kwargs: str = "{}"
     """JSON keyword arguments of the follower (FollowerConfig)."""
+    embodiment: str = "kinematic"
+    """'kinematic' (the follower) or 'physical' (the robot simulated); ignored for adapters that name one."""
     seed: int = 10_000
     """Evaluation seed."""
     out: Path | None = None
@@ -75,12 +77,13 @@ def main(argv: list[str], prog: str = "genrob evaluate") -> int:
             actor, critic, _, _ = ckpt.load_base(base)
             bases[family] = ActorCritic(actor, critic)
         container = bases[family]
-        robot, extra, alignment = args.robot, (), base_alignment
+        robot, extra, alignment, embodiment = args.robot, (), base_alignment, args.embodiment
         if info is not None:
             robot, extra = info.get("robot", args.robot), tuple(info.get("extra_obs", ()))
+            embodiment = info.get("embodiment", args.embodiment)
             alignment = info.get("alignment", "none")
             adapters.load_adapter(label, container, f"a{i}", base_dir=base)
-        factory = default_factory(task, robot, args.follower_kwargs, alignment)
+        factory = default_factory(task, robot, args.follower_kwargs, alignment, embodiment)
         envs = make_vector_env(task, args.num_envs, kwargs, "sync", factory, extra)
         result = evaluate_policy(container.actor, envs, args.episodes, seed=args.seed)
         envs.close()

@@ -41,6 +41,9 @@ class ExperimentArgs:
     """Report folder (default: reports/{grid name}); see also --no-write-report."""
     write_report: bool = True
     """Write the report when the grid has run."""
+    embodiment: str = "kinematic"
+    """'kinematic' (the follower, the paper's scheme) or 'physical' (every robot run simulates the robot itself:
+    `genrob finetune --embodiment physical`); physical runs go to {runs_dir}/physical unless --runs-dir is given."""
 
 
 def main(argv: list[str], prog: str = "genrob experiment") -> int:
@@ -55,6 +58,12 @@ def main(argv: list[str], prog: str = "genrob experiment") -> int:
     grid = grids.load_grid(args.grid, runs_dir=args.runs_dir, base=args.base, budget=args.budget,
                            eval_episodes=args.eval_episodes, seeds=args.seeds,
                            media=None if args.media else False)
+    if args.embodiment != "kinematic":
+        from genrob.embodiment import EMBODIMENTS
+
+        if args.embodiment not in EMBODIMENTS:
+            raise ValueError(f"--embodiment must be one of {', '.join(EMBODIMENTS)}, got {args.embodiment!r}")
+        grid = with_embodiment(grid, args.embodiment, keep_runs_dir=args.runs_dir is not None)
     specs = grid.expand()
     if args.dry_run:
         return _dry_run(grid, specs, args.run_fn)
@@ -79,6 +88,20 @@ def main(argv: list[str], prog: str = "genrob experiment") -> int:
             html = write_report(existing, out, command=f"genrob experiment {args.grid}")
             print(f"report: {out / 'report.md'} and {html}")
     return 1 if any(r.status in ("failed", "busy") for r in results) else 0
+
+
+def with_embodiment(grid, embodiment: str, keep_runs_dir: bool = False):
+    """The grid with ``--embodiment`` passed to every robot's runs (the hand's pre-training runs have none)."""
+    import dataclasses
+
+    if embodiment == "kinematic":
+        return grid
+    method_args = {m: list(a) for m, a in grid.method_args.items()}
+    for m in grid.methods:
+        if m != "sac":
+            method_args.setdefault(m, []).extend(["--embodiment", embodiment])
+    runs_dir = grid.runs_dir if keep_runs_dir else f"{grid.runs_dir}/{embodiment}"
+    return dataclasses.replace(grid, method_args=method_args, runs_dir=runs_dir)
 
 
 def _check_base(grid, specs, run_fn: str) -> None:

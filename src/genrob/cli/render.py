@@ -33,7 +33,9 @@ class RenderArgs:
     camera: str | None = None
     """Camera name: front, side or overview (default: front, or overview when a robot is shown)."""
     robot: str | None = None
-    """Show a whole-body robot following the hand (name from `genrob robots list`)."""
+    """Show a whole-body robot (name from `genrob robots list`, or a robot spec file)."""
+    embodiment: str = "kinematic"
+    """With --robot: 'kinematic' (the robot drawn following the hand by IK) or 'physical' (the robot itself acts)."""
 
 
 def main(argv: list[str], prog: str = "genrob render") -> int:
@@ -56,7 +58,11 @@ def render(args: RenderArgs) -> int:
     task = resolve_task(args.task)
     # A named cabinet may be from either split.
     kwargs = dict(split="all" if args.cabinet else args.split, render_mode="rgb_array", width=args.width, height=args.height, camera=args.camera or ("overview" if args.robot else "front"))
-    if args.robot is not None:
+    if args.robot is not None and args.embodiment == "physical":
+        from genrob.embodiment import make_physical_env
+
+        env = make_physical_env(task, args.robot, **kwargs)
+    elif args.robot is not None:
         from genrob.embodiment import make_follower_env
 
         env = make_follower_env(task, args.robot, visualize=True, **kwargs)

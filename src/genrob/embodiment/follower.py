@@ -24,7 +24,6 @@ import numpy as np
 from genrob.embodiment.placement import PlacementError, place_base
 from genrob.embodiment.visual import robot_mjcf, update_mocap
 from genrob.robots.ik import solve_nearby
-from genrob.robots.registry import make_robot
 from genrob.robots.robot import Robot
 
 #: Mixed into reset seeds so placement randomness is independent of the hand env's own stream.
@@ -83,7 +82,10 @@ class FollowerConfig:
 
 
 def _resolve_robot(robot: str | Robot) -> Robot:
-    return make_robot(robot) if isinstance(robot, str) else robot
+    """A ``Robot``, a registered name or a robot spec file (``genrob.robots.spec``)."""
+    from genrob.robots.spec import load_robot
+
+    return load_robot(robot)
 
 
 def _control_dt(env) -> float:

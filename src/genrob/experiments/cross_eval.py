@@ -43,7 +43,8 @@ def evaluate_on(run_dir: Path, robot: str, episodes: int, seed: int, num_envs: i
     config = ckpt.read_json(run_dir / "config.json")
     actor, extra = load_run_actor(run_dir)
     task = config["env"]["task"]
-    factory = default_factory(task, robot, config.get("follower_kwargs", "{}"), config.get("alignment", "none"))
+    factory = default_factory(task, robot, config.get("follower_kwargs", "{}"), config.get("alignment", "none"),
+                              config.get("embodiment", "kinematic"))
     envs = make_vector_env(task, num_envs, {"split": "test"}, "sync", factory, extra)
     try:
         result = evaluate_policy(actor, envs, episodes, seed=seed)

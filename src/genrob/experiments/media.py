@@ -129,8 +129,12 @@ def _render_env(config: dict, extra: tuple[str, ...], width: int, height: int):
 
     task = resolve_task(config["env"]["task"])
     robot = config.get("robot", "hand")
-    factory = default_factory(task, robot, config.get("follower_kwargs", "{}"), config.get("alignment", "none"))
+    embodiment = config.get("embodiment", "kinematic")
+    factory = default_factory(task, robot, config.get("follower_kwargs", "{}"), config.get("alignment", "none"),
+                              embodiment)
     view = dict(camera="front") if robot == "hand" else dict(camera="overview", visualize=True)
+    if embodiment == "physical":  # the robot is in the scene itself: nothing to draw on top
+        view = dict(camera="overview")
     env = (factory or functools.partial(gym.make, task))(split="test", render_mode="rgb_array", width=width,
                                                           height=height, **view)
     if extra:

@@ -47,6 +47,10 @@ class FinetuneConfig:
     """Name of the adapter inside the model; None = ``{task}__{robot}``."""
     follower_kwargs: str = "{}"
     """JSON keyword arguments of ``genrob.embodiment.FollowerConfig`` (w_ms, w_ik, max_dev, tol, ...)."""
+    embodiment: str = "kinematic"
+    """How the robot acts: 'kinematic' (the paper's follower: the hand acts, the robot shadows it by IK) or
+    'physical' (the robot itself is simulated and acts: genrob.embodiment.physical). ``--robot`` may also be a
+    robot spec file (genrob.robots.spec) in both."""
     extra_obs: tuple[str, ...] = ()
     """Info keys appended to the observation as extra inputs; () = ('handle_distance',) for gated_resadapter."""
     reset_alpha: bool = False
@@ -57,9 +61,12 @@ class FinetuneConfig:
     run: RunConfig = field(default_factory=RunConfig)
 
 
-def default_factory(task: str, robot: str, follower_kwargs: str = "{}", alignment: str = "none") -> EnvFactory | None:
-    """The follower for a robot (None, the plain hand task, for ``hand``), its observations aligned to the
-    drawer's layout when ``alignment`` is 'obs' or 'obs+extra' (cross-task, ``genrob.tasks.alignment``)."""
+def default_factory(task: str, robot: str, follower_kwargs: str = "{}", alignment: str = "none",
+                    embodiment: str = "kinematic") -> EnvFactory | None:
+    """The follower for a robot (None, the plain hand task, for ``hand``) or, with ``embodiment='physical'``, the
+    task with the robot physically simulated; observations aligned to the drawer's layout when ``alignment`` is
+    'obs' or 'obs+extra' (cross-task, ``genrob.tasks.alignment``)."""
+    from genrob.embodiment import EMBODIMENTS
     from genrob.rl.config import _json_object
     from genrob.tasks.alignment import ALIGNMENT_MODES
     from genrob.tasks.registry import resolve_task
@@ -67,12 +74,17 @@ def default_factory(task: str, robot: str, follower_kwargs: str = "{}", alignmen
     kwargs = _json_object(follower_kwargs, "follower_kwargs")
     if alignment not in ALIGNMENT_MODES:
         raise ValueError(f"alignment must be one of {', '.join(ALIGNMENT_MODES)}, got {alignment!r}")
+    if embodiment not in EMBODIMENTS:
+        raise ValueError(f"embodiment must be one of {', '.join(EMBODIMENTS)}, got {embodiment!r}")
     factory = None
+    if robot == "hand" and embodiment == "physical":
+        raise ValueError("embodiment 'physical' needs a robot (--robot NAME or a spec file), not 'hand'")
     if robot != "hand":
-        from genrob.embodiment.follower import FollowerConfig, make_follower_env
+        from genrob.embodiment import FollowerConfig, make_follower_env, make_physical_env
 
         task = resolve_task(task)
-        factory = functools.partial(make_follower_env, task, robot, FollowerConfig(**kwargs))
+        make = make_physical_env if embodiment == "physical" else make_follower_env
+        factory = functools.partial(make, task, robot, FollowerConfig(**kwargs))
     if alignment == "none":
         return factory
     return functools.partial(_aligned_env, resolve_task(task), factory, alignment)
@@ -144,7 +156,7 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
     cfg = with_alignment(cfg, alignment)
     env_cfg = cfg.env
     if factory is None and use_default_factory:
-        factory = default_factory(env_cfg.task, cfg.robot, cfg.follower_kwargs, alignment)
+        factory = default_factory(env_cfg.task, cfg.robot, cfg.follower_kwargs, alignment, cfg.embodiment)
     train_kwargs, eval_kwargs = env_cfg.train_kwargs(), env_cfg.eval_kwargs()
     extra = extra_obs_keys(cfg, alignment)
 
@@ -166,9 +178,12 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
     probe.close()
     agent, container, mcfg, name, meta = build_agent(cfg, obs_dim)
     counts = adapters.count_parameters(container)
+    from genrob.embodiment import robot_label
+
+    label = robot_label(cfg.robot, cfg.embodiment)
     run_dir = Path(cfg.run.runs_dir) / (cfg.run.name or
-                                         f"{task_short_name(env_cfg.task)}__{cfg.robot}__{cfg.method}__s{cfg.train.seed}")
-    info = {"robot": cfg.robot, "task": env_cfg.task, "adapter_name": name, "base": str(cfg.base),
+                                         f"{task_short_name(env_cfg.task)}__{label}__{cfg.method}__s{cfg.train.seed}")
+    info = {"robot": cfg.robot, "embodiment": cfg.embodiment, "task": env_cfg.task, "adapter_name": name, "base": str(cfg.base),
             "base_sha256": adapters.base_fingerprint(resolve_base(cfg.base)), "obs_dim": obs_dim, "parameters": counts,
             "extra_obs": list(extra), "alignment": alignment,
             "train_base": bool(cfg.adapter.train_base) and cfg.method not in ("full", *adapters.NO_ADAPTER)}
