@@ -45,6 +45,7 @@ from genrob.scenes.mjcf import FINGER_MAX, TCP_OFFSET, AgentMjcf
 from genrob.sim.robot_servos import touching_pairs, tune_position_servos
 
 log = logging.getLogger(__name__)
+_WARNED: set[str] = set()
 #: The free hand's slide ranges (genrob.scenes.mjcf.hand_xml) and hinge range: the commanded pose stays inside
 #: what the free hand could be commanded to.
 HAND_LO = np.array([-1.5, -2.0, 0.0, -math.pi, -math.pi, -math.pi])
@@ -124,7 +125,9 @@ class PhysicalRobot:
         if self._agent_mjcf is None:
             built = robot_mjcf(self.robot)
             for w in built.warnings:
-                log.warning("%s", w)
+                if w not in _WARNED:  # once per process, not once per env of a vector env
+                    _WARNED.add(w)
+                    log.warning("%s", w)
             home_overlaps = touching_pairs(built.worldbody, built.actuators, built.contact_xml(),
                                            built.joint_names, self.robot.home, PREFIX)
             self._built = built
