@@ -263,11 +263,12 @@ class PhysicalRobot:
             np.add(base, frac * delta, out=joint_ctrl)
             scene.step(n)
         self._q_target = prev + delta
-        servo_pose = self.robot.fk(self._q_target[None])[0]
+        servo_pose = scene.site_pose_at(ids.tcp_site, ids.qpos, self._q_target)
         target_pose = _target_pose if _target_pose is not None else servo_pose
         actual = self._tcp_pose(scene)
         self._coords = self._measure_coords(scene, self._coords)
         n_contacts, force = scene.contacts_between(ids.link_geoms, ids.object_geoms)
+        actual, servo_pose, target_pose = actual.tolist(), servo_pose.tolist(), list(target_pose)
         return {"tracking_error": _dist(actual, servo_pose), "tracking_rot_error": _quat_angle(actual, servo_pose),
                 "target_error": _dist(actual, target_pose), "target_rot_error": _quat_angle(actual, target_pose),
                 "robot_contacts": int(n_contacts), "robot_contact_force": float(force)}
@@ -328,14 +329,15 @@ class PhysicalRobot:
         return np.concatenate([hand_base(scene.site_xpos[scene.agent.tcp_site], rot), angles])
 
 
-def _dist(p1: np.ndarray, p2: np.ndarray) -> float:
-    """Distance of two poses' positions (m)."""
+def _dist(p1: list[float], p2: list[float]) -> float:
+    """Distance of two poses' positions (m); plain floats: this runs twice a control step."""
     return math.sqrt((p1[0] - p2[0]) ** 2 + (p1[1] - p2[1]) ** 2 + (p1[2] - p2[2]) ** 2)
 
 
-def _quat_angle(p1: np.ndarray, p2: np.ndarray) -> float:
-    """Angle (rad) between two poses' orientations."""
-    return float(2.0 * math.acos(min(1.0, abs(float(p1[3:] @ p2[3:])))))
+def _quat_angle(p1: list[float], p2: list[float]) -> float:
+    """Angle (rad) between two poses' orientations (quaternions at 3:7)."""
+    dot = p1[3] * p2[3] + p1[4] * p2[4] + p1[5] * p2[5] + p1[6] * p2[6]
+    return 2.0 * math.acos(min(1.0, abs(dot)))
 
 
 def _below(model, body: int, ancestor: int) -> bool:

@@ -166,6 +166,20 @@ class TaskScene:
             force = max(force, abs(float(f[0])))
         return len(hit), force
 
+    def site_pose_at(self, site: int, qpos_slice: slice, q: np.ndarray) -> np.ndarray:
+        """(7,) pose a site would have with ``qpos[qpos_slice] = q`` (the rest of the state as now): forward
+        kinematics by MuJoCo on a scratch copy, a few microseconds (the robot's own FK costs ten times that)."""
+        scratch = self.__dict__.get("_scratch")
+        if scratch is None:
+            scratch = self.__dict__["_scratch"] = mujoco.MjData(self.model)
+        scratch.qpos[:] = self.data.qpos
+        scratch.qpos[qpos_slice] = q
+        mujoco.mj_kinematics(self.model, scratch)
+        out = np.empty(7)
+        out[:3] = scratch.site_xpos[site]
+        mujoco.mju_mat2Quat(out[3:], scratch.site_xmat[site])
+        return out
+
     def snapshot(self) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
         """The dynamic state (time, qpos, qvel, act): what :meth:`restore` needs to undo a step that blew up."""
         d = self.data
