@@ -30,6 +30,9 @@ class DemoArgs:
     """Write a video of the first episode of each of a few cabinets."""
     robot: str = "hand"
     """Robot that follows the expert's hand (``hand``: none); see ``genrob robots list``."""
+    embodiment: str = "kinematic"
+    """With --robot: 'kinematic' (the robot follows the expert's hand by IK) or 'physical' (the robot itself
+    executes the expert's actions with its own body and fingers; success = the drawer opened by the robot)."""
     gain: float = 0.6
     """Expert speed: the fraction of the remaining joint error servoed per step (lower is slower)."""
 
@@ -58,6 +61,10 @@ def main(argv: list[str], prog: str = "genrob expert-demo") -> int:
     render = dict(render_mode="rgb_array" if args.video else None, width=480, height=360)
     if args.robot == "hand":
         env = OpenDrawerEnv(split="test", **render)
+    elif args.embodiment == "physical":
+        from genrob.embodiment import make_physical_env
+
+        env = make_physical_env("genrob/OpenDrawer-v0", args.robot, camera="overview", split="test", **render)
     else:
         from genrob.embodiment import make_follower_env
 
@@ -85,8 +92,10 @@ def main(argv: list[str], prog: str = "genrob expert-demo") -> int:
                  f"{np.mean([r[4] for r in rows]):.1f} |")
     if args.robot != "hand":
         stages = ", ".join(f"{STAGE_NAMES[k]} {v}" for k, v in sorted(stage_counts.items())) or "none"
-        lines.append(f"\nrobot {args.robot}, expert gain {args.gain}: success = task success with a feasible "
-                     f"trajectory; infeasible steps by reward stage: {stages}")
+        rule = ("the drawer opened by the physically simulated robot" if args.embodiment == "physical" else
+                "task success with a feasible trajectory")
+        lines.append(f"\nrobot {args.robot} ({args.embodiment}), expert gain {args.gain}: success = {rule}; "
+                     f"infeasible IK steps by reward stage: {stages}")
     table = "\n".join(lines)
     print(table)
     atomic_write_text(out / "demo_table.md", table + "\n")
