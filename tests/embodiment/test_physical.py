@@ -106,17 +106,19 @@ def test_scripted_expert_on_every_test_cabinet_physically(robot, capsys):
     env = OpenDrawerEnv(embodiment="physical", robot=robot, split="test")
     wins = 0
     for cid in cabinet_ids("test"):
-        pol = ScriptedPolicy()
-        obs, info = env.reset(seed=0, options={"cabinet_id": cid})
-        pol.reset()
-        done = False
-        while not done:
-            obs, _, terminated, truncated, info = env.step(pol(env, obs))
-            done = terminated or truncated
-        wins += bool(info["success"])
+        for seed in (0, 1):
+            pol = ScriptedPolicy()
+            obs, info = env.reset(seed=seed, options={"cabinet_id": cid})
+            pol.reset()
+            done = False
+            while not done:
+                obs, _, terminated, truncated, info = env.step(pol(env, obs))
+                done = terminated or truncated
+            wins += bool(info["success"])
     with capsys.disabled():
-        print(f"\n{robot}: the scripted expert executed physically opened {wins}/10 test drawers (seed 0)")
-    assert wins >= {"hsr": 8, "a2single": 8, "aliengo_z1": 1}[robot]
+        print(f"\n{robot}: the scripted expert executed physically opened {wins}/20 test drawers (seeds 0, 1)")
+    # measured at commit e2afb95: hsr 20, a2single 19, aliengo_z1 2 (its arm cannot reach the low drawers)
+    assert wins >= {"hsr": 18, "a2single": 17, "aliengo_z1": 1}[robot]
 
 
 def _episode(env, seed, steps=25):

@@ -205,7 +205,8 @@ def robot_mjcf(robot: Robot) -> RobotMjcf:
     if no_effort:
         warnings.append(f"{robot.source}: no <limit effort> on {', '.join(no_effort)}: "
                         f"{DEFAULT_EFFORT['revolute']:g} N m / {DEFAULT_EFFORT['prismatic']:g} N assumed")
-    excludes = [(body_names[a], body_names[b]) for a in range(n) for b in range(a + 2, min(n, a + 1 + SELF_CONTACT_WINDOW))]
+    excludes = [(body_names[a], body_names[b])
+                for a in range(n) for b in range(a + 2, min(n, a + 1 + SELF_CONTACT_WINDOW))]
     base_bodies = body_names[: robot.n_base]
     excludes += [("world", b) for b in base_bodies]
     return RobotMjcf(worldbody=worldbody, actuators="\n      ".join(actuators),

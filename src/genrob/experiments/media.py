@@ -154,7 +154,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     files = write_media(args.run, args.width, args.height, args.frames, args.seed)
     info = json.loads((args.run / layout.MEDIA / INFO).read_text())
-    print(f"media: {len(files)} files in {args.run / layout.MEDIA} ({info["object_id"]}, seed {info['seed']} + "
+    print(f"media: {len(files)} files in {args.run / layout.MEDIA} ({info['object_id']}, seed {info['seed']} + "
           f"{info['episode_after_seed']} episodes, success={info['success']}, {info['length']} steps)")
     return 0
 

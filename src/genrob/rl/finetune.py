@@ -183,7 +183,8 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
     label = robot_label(cfg.robot, cfg.embodiment)
     run_dir = Path(cfg.run.runs_dir) / (cfg.run.name or
                                          f"{task_short_name(env_cfg.task)}__{label}__{cfg.method}__s{cfg.train.seed}")
-    info = {"robot": cfg.robot, "embodiment": cfg.embodiment, "task": env_cfg.task, "adapter_name": name, "base": str(cfg.base),
+    info = {"robot": cfg.robot, "embodiment": cfg.embodiment, "task": env_cfg.task, "adapter_name": name,
+            "base": str(cfg.base),
             "base_sha256": adapters.base_fingerprint(resolve_base(cfg.base)), "obs_dim": obs_dim, "parameters": counts,
             "extra_obs": list(extra), "alignment": alignment,
             "train_base": bool(cfg.adapter.train_base) and cfg.method not in ("full", *adapters.NO_ADAPTER)}

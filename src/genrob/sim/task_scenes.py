@@ -33,7 +33,8 @@ class DoorScene(TaskScene):
     handle_site: int
 
 
-def build_door_scene(spec: DoorSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "", agent=None) -> DoorScene:
+def build_door_scene(spec: DoorSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "",
+                     agent=None) -> DoorScene:
     """Compile the agent (default: the free hand) + door cabinet scene for ``spec``."""
     model, data, xml, ids = compile_scene(door_cabinet_xml(spec), f"door_{spec.seed}", physics_hz,
                                           extra_worldbody_xml, agent)
@@ -57,7 +58,8 @@ class ChairScene(TaskScene):
     chair_geoms: np.ndarray
 
 
-def build_chair_scene(spec: ChairSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "", agent=None) -> ChairScene:
+def build_chair_scene(spec: ChairSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "",
+                      agent=None) -> ChairScene:
     """Compile the agent (default: the free hand) + chair scene for ``spec``."""
     model, data, xml, ids = compile_scene(chair_scene_xml(spec), f"chair_{spec.seed}", physics_hz,
                                           extra_worldbody_xml, agent)
