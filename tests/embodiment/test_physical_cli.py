@@ -46,7 +46,7 @@ def test_spec_file_errors_name_the_problem(tmp_path):
     bad.write_text(json.dumps({"urdf": "x.urdf", "colour": "red"}))
     with pytest.raises(ValueError, match="unknown keys \\['colour'\\]"):
         load_robot(bad)
-    with pytest.raises(ValueError, match="not a registered robot"):
+    with pytest.raises(KeyError, match="unknown robot 'robocop'; registered robots"):
         load_robot("robocop")
     with pytest.raises(FileNotFoundError):
         load_robot(tmp_path / "missing.json")

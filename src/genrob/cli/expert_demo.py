@@ -94,8 +94,9 @@ def main(argv: list[str], prog: str = "genrob expert-demo") -> int:
         stages = ", ".join(f"{STAGE_NAMES[k]} {v}" for k, v in sorted(stage_counts.items())) or "none"
         rule = ("the drawer opened by the physically simulated robot" if args.embodiment == "physical" else
                 "task success with a feasible trajectory")
-        lines.append(f"\nrobot {args.robot} ({args.embodiment}), expert gain {args.gain}: success = {rule}; "
-                     f"infeasible IK steps by reward stage: {stages}")
+        mode = " (physical)" if args.embodiment == "physical" else ""
+        lines.append(f"\nrobot {args.robot}{mode}, expert gain {args.gain}: success = {rule}; "
+                     f"infeasible steps by reward stage: {stages}")
     table = "\n".join(lines)
     print(table)
     atomic_write_text(out / "demo_table.md", table + "\n")

@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from genrob.robots.registry import ROBOTS, make_robot
+from genrob.robots.registry import ROBOTS, UnknownRobotError, make_robot
 from genrob.robots.robot import Robot
 
 SPEC_KEYS = {"urdf", "base", "ee_link", "tcp_xyz", "tcp_rpy", "name", "base_limits", "base_velocity", "home"}
@@ -30,8 +30,8 @@ def load_robot(robot: str | Path | Robot) -> Robot:
         return make_robot(text)
     path = Path(text)
     if path.suffix.lower() != ".json":
-        raise ValueError(f"unknown robot {text!r}: not a registered robot ({', '.join(ROBOTS)}) and not a robot "
-                         "spec file (*.json, see genrob.robots.spec)")
+        raise UnknownRobotError(f"unknown robot {text!r}; registered robots: {', '.join(ROBOTS)} (or give a robot "
+                                "spec file, *.json: see genrob.robots.spec)")
     if not path.is_file():
         raise FileNotFoundError(f"robot spec file not found: {path}")
     try:
