@@ -218,3 +218,16 @@ def test_physical_robot_is_an_embodiment():
     from genrob.embodiment.hand import FreeHand
 
     assert isinstance(PhysicalRobot("hsr"), Embodiment) and isinstance(FreeHand(), Embodiment)
+
+
+@pytest.mark.parametrize("task", ["genrob/OpenDoor-v0", "genrob/PushChair-v0"])
+def test_scripted_expert_opens_a_door_and_pushes_a_chair_physically(task):
+    env = gym.make(task, embodiment="physical", robot="a2single", split="test")
+    pol = ScriptedPolicy()
+    obs, info = env.reset(seed=0)
+    pol.reset()
+    done = False
+    while not done:
+        obs, _, terminated, truncated, info = env.step(pol(env, obs))
+        done = terminated or truncated
+    assert info["success"] and terminated and info["success_strict"]
