@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 import logging
-import shutil
+import re
 
 import numpy as np
 import pytest
@@ -17,8 +17,9 @@ from genrob.tasks.drawer import OpenDrawerEnv
 
 @pytest.fixture
 def user_robot(tmp_path):
-    """The HSR's URDF copied next to a spec file, as a user would bring their own robot."""
-    shutil.copy(urdf_path("hsr.urdf"), tmp_path / "my_robot.urdf")
+    """The HSR's URDF without its <inertial> elements, next to a spec file, as a user would bring their own."""
+    text = re.sub(r"<inertial>.*?</inertial>", "", urdf_path("hsr.urdf").read_text(), flags=re.S)
+    (tmp_path / "my_robot.urdf").write_text(text)
     spec = {"urdf": "my_robot.urdf", "base": "xy_yaw", "ee_link": "hand", "tcp_xyz": [0, 0, 0.1034],
             "name": "my_robot", "home": {"arm_lift_joint": 0.2, "arm_flex_joint": -1.2, "wrist_flex_joint": -0.4}}
     path = tmp_path / "my_robot.json"
