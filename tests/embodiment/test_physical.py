@@ -83,7 +83,7 @@ def test_a_pose_commanded_through_the_cabinet_is_blocked_by_contact(robot):
     assert r.fk(q_target[None])[0, 0] < front_x - 0.14  # the kinematic targets went through the front...
     assert env.tcp_pose()[0] > goal[0] + 0.09  # ...the robot's hand stayed at least 9 cm short of them
     assert info["tracking_error"] > 0.09  # the servos report the lag the contact forces on them
-    assert env.scene.data.qpos[env.scene.drawers[0].qpos] > -1e-3  # a closed drawer cannot be pushed in
+    assert abs(env.scene.data.qpos[env.scene.drawers[0].qpos]) < 3e-3  # nor the drawer (soft limit: ~2 mm)
 
 
 @pytest.mark.parametrize("robot", ["hsr", "a2single"])
