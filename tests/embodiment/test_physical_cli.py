@@ -97,3 +97,13 @@ def test_experiment_grids_pass_the_embodiment_to_robot_runs():
     specs = grid.expand()
     assert all(s.runs_dir.endswith("/physical") for s in specs)
     assert all(list(s.args)[-2:] == ["--embodiment", "physical"] for s in specs)
+
+
+def test_grids_and_the_demo_take_a_robot_spec_file(user_robot):
+    from genrob.cli.demo import DemoArgs, build_grid
+
+    grid = build_grid(DemoArgs(robot=str(user_robot), embodiment="physical"))
+    specs = grid.expand()
+    assert {s.name.split("__")[1] for s in specs} == {"my_robot"}  # folder names from the spec's name
+    assert all(s.robot == str(user_robot) for s in specs)  # the command gets the file itself
+    assert all(s.runs_dir.endswith("/physical") for s in specs)

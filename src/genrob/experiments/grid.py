@@ -135,7 +135,8 @@ class Grid:
         specs: dict[str, RunSpec] = {}
         for task, robot, method, seed in itertools.product(self.tasks, self.robots, self.methods, self.seeds):
             for budget in self.budgets_for(method):
-                name = format_run_name(task, robot, method, seed, budget if sweep and method not in NO_TRAINING else None)
+                name = format_run_name(task, _robot_name(robot), method, seed,
+                                       budget if sweep and method not in NO_TRAINING else None)
                 cross = tuple(r for r in self.robots if r != robot) if method in self.cross_eval else ()
                 specs.setdefault(name, RunSpec(
                     name=name, task=task, robot=robot, method=method, seed=seed, budget=budget,
@@ -145,6 +146,19 @@ class Grid:
                     media=self.media,
                 ))
         return list(specs.values())
+
+
+def _is_robot_spec(robot: str) -> bool:
+    return robot.lower().endswith(".json") and Path(robot).is_file()
+
+
+def _robot_name(robot: str) -> str:
+    """A run folder's robot part: a spec file's robot by its name (its path would not make a folder name)."""
+    if not _is_robot_spec(robot):
+        return robot
+    from genrob.embodiment import robot_label
+
+    return robot_label(robot)
 
 
 # ---- known names ------------------------------------------------------------------------------------------
@@ -211,8 +225,9 @@ def parse_grid(data: dict, source: str = "<grid>", default_name: str = "grid") -
     methods = _names(data["methods"], "methods", fail)
     allowed_robots, allowed_methods = known_robots(), known_methods()
     for r in robots:
-        if r not in allowed_robots:
-            raise fail(f"unknown robot {r!r} in 'robots'; known robots: {', '.join(allowed_robots)}")
+        if r not in allowed_robots and not _is_robot_spec(r):
+            raise fail(f"unknown robot {r!r} in 'robots'; known robots: {', '.join(allowed_robots)} (or a robot "
+                       "spec file *.json, genrob.robots.spec)")
     for m in methods:
         if m not in allowed_methods:
             raise fail(f"unknown method {m!r} in 'methods'; known methods: {', '.join(allowed_methods)}")
