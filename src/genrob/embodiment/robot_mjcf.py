@@ -5,7 +5,8 @@ What is built, and the defaults where a URDF is silent (each default logs one wa
 - **Bodies**: one body per movable joint of ``robot.kin`` (the virtual base joints first: slides x, y (+ the lift
   z) and the yaw hinge, so a wheeled or legged base is the paper's planar 3-DoF model, the quadruped a rigid
   standing trunk), nested in chain order, each at the joint's frame. Every URDF link fixed to that joint puts its
-  geoms and inertia into the body. The TCP site sits exactly where ``robot.fk`` puts the TCP.
+  geoms and inertia into the body; links off the chain (a torso, a head, legs) are welded to their nearest chain
+  link at their zero pose (:func:`off_chain_links`). The TCP site sits exactly where ``robot.fk`` puts the TCP.
 - **Collision geometry**: the URDF's ``<collision>`` primitives (box, sphere; cylinders as capsules of the same
   length when at least four radii long, else as cylinders); a body whose links have none gets a capsule of radius
   :data:`FITTED_RADIUS` along its segment to the next joint (no capsule when that segment is under 2 cm).
@@ -36,6 +37,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from genrob.robots.kinematics import LinkFrame
 from genrob.robots.robot import Robot
 from genrob.robots.transforms import make_transform, matrix_to_quat
 from genrob.scenes.mjcf import TCP_OFFSET, finger_actuators_xml, hand_body_xml
@@ -120,6 +122,42 @@ def _combined_inertial(parts: list[tuple[float, np.ndarray, np.ndarray]]) -> str
     return f'<inertial pos="{_f(com)}" mass="{mass:.17g}" fullinertia="{_f(full)}"/>'
 
 
+def off_chain_links(robot: Robot) -> list[LinkFrame]:
+    """URDF links off the root-to-end-link chain (a torso, a head, legs), each welded to its nearest chain ancestor:
+    their bodies are in the way too. Movable joints off the chain are held at 0 clipped into their limits (a
+    quadruped's knee joints, whose range excludes a straight leg, stay at the least bent end)."""
+    model = robot.urdf_model
+    on_chain = {lk.name: lk for lk in robot.kin.links}
+    parent = model.parent_joint
+    out = []
+    for name in model.links:
+        if name in on_chain:
+            continue
+        t, link = np.eye(4), name
+        while link not in on_chain:
+            j = parent[link]
+            t = j.origin @ _joint_motion(j) @ t
+            link = j.parent
+        anchor = on_chain[link]
+        out.append(LinkFrame(name, anchor.after, anchor.offset @ t))
+    return out
+
+
+def _joint_motion(j) -> np.ndarray:
+    """The transform a joint off the chain applies at 0 clipped into its limits."""
+    if j.type == "fixed":
+        return np.eye(4)
+    q = min(max(0.0, j.lower), j.upper)
+    t = np.eye(4)
+    if j.type == "prismatic":
+        t[:3, 3] = j.axis * q
+        return t
+    x, y, z = j.axis
+    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    t[:3, :3] = np.eye(3) + math.sin(q) * k + (1.0 - math.cos(q)) * (k @ k)
+    return t
+
+
 def robot_mjcf(robot: Robot) -> RobotMjcf:
     """The robot's bodies (with the hand at its wrist) and actuators, ready for :func:`genrob.sim.compile_scene`."""
     model = robot.urdf_model
@@ -127,6 +165,8 @@ def robot_mjcf(robot: Robot) -> RobotMjcf:
     n = len(joints)
     links_after: dict[int, list] = {}
     for lk in robot.kin.links:
+        links_after.setdefault(lk.after, []).append(lk)
+    for lk in off_chain_links(robot):
         links_after.setdefault(lk.after, []).append(lk)
     warnings: list[str] = []
     no_inertial, fitted, no_effort = [], [], []
