@@ -87,6 +87,7 @@ class RobotIds:
     object_geoms: np.ndarray  # (ngeom,) bool: geoms that are neither the robot's nor the world's (furniture)
     kp: np.ndarray
     kv: np.ndarray
+    ff_gain: np.ndarray  # feedforward * (kv / kp) / dt: the target lead per unit of target step
 
 
 def resolve_robot(robot) -> Robot:
@@ -110,7 +111,6 @@ class PhysicalRobot:
         if self.servo.chunks < 1:
             raise ValueError(f"ServoConfig.chunks must be >= 1, got {self.servo.chunks}")
         self._built: RobotMjcf | None = None
-        self._ff_gain: dict[int, np.ndarray] = {}  # per bound scene: feedforward * (kv / kp) / dt
         self._agent_mjcf: AgentMjcf | None = None
         self._rng: np.random.Generator | None = None
         self.dt, self.n_substeps = 0.05, 25
@@ -135,7 +135,8 @@ class PhysicalRobot:
         return self._agent_mjcf
 
     def bind(self, model) -> RobotIds:
-        built = self._built if self._built is not None else (self.mjcf() and self._built)
+        self.mjcf()
+        built = self._built
         jids = [model.joint(j).id for j in built.joint_names]
         qadr = np.array([model.jnt_qposadr[j] for j in jids])
         vadr = np.array([model.jnt_dofadr[j] for j in jids])
@@ -158,14 +159,13 @@ class PhysicalRobot:
         world = np.array([int(geom_body[g]) == 0 for g in range(model.ngeom)])
         kp, kv = tune_position_servos(model, built.joint_names, built.actuator_names, self.robot.home,
                                       self.servo.omega, self.servo.zeta)
-        ids = RobotIds(qpos=spans["qpos"], qvel=spans["qvel"], ctrl=spans["ctrl"], finger_qpos=spans["finger qpos"],
+        return RobotIds(qpos=spans["qpos"], qvel=spans["qvel"], ctrl=spans["ctrl"], finger_qpos=spans["finger qpos"],
                         finger_qvel=spans["finger qvel"], finger_ctrl=spans["finger ctrl"],
                         tcp_site=model.site("tcp").id, left_tip=model.site("left_tip").id,
                         right_tip=model.site("right_tip").id, grip_mid=model.site("grip_mid").id,
                         hand_body=hand_root, geoms=np.flatnonzero(link | hand), link_geoms=link,
-                        object_geoms=~(link | hand | world), kp=kp, kv=kv)
-        self._ff_gain[id(ids)] = self.servo.feedforward * (kv / kp) / self.dt
-        return ids
+                        object_geoms=~(link | hand | world), kp=kp, kv=kv,
+                        ff_gain=self.servo.feedforward * (kv / kp) / self.dt)
 
     def configure(self, dt: float, n_substeps: int) -> None:
         self.dt, self.n_substeps = float(dt), int(n_substeps)
@@ -258,7 +258,7 @@ class PhysicalRobot:
         ctrl = scene.ctrl
         ctrl[ids.finger_ctrl] = np.minimum(np.maximum(finger_target, 0.0), FINGER_MAX)
         joint_ctrl = ctrl[ids.ctrl]  # a view
-        base = prev + self._ff_gain[id(ids)] * delta  # the feed-forward lead, constant over the period
+        base = prev + ids.ff_gain * delta  # the feed-forward lead, constant over the period
         for frac, n in zip(self._fractions, self._chunks):
             np.add(base, frac * delta, out=joint_ctrl)
             scene.step(n)
