@@ -235,3 +235,18 @@ def test_scripted_expert_opens_a_door_and_pushes_a_chair_physically(task):
         obs, _, terminated, truncated, info = env.step(pol(env, obs))
         done = terminated or truncated
     assert info["success"] and terminated and info["success_strict"]
+
+
+def test_a_robot_that_cannot_be_placed_raises_placement_error():
+    """cab-15's drawer handle is 0.19 m high, below what the Z1 on the Aliengo's trunk reaches (DESIGN §9)."""
+    from genrob.embodiment import FollowerConfig, PlacementError
+
+    env = OpenDrawerEnv(embodiment="physical", robot="aliengo_z1", cabinets=["cab-15"], split="all",
+                        randomize=False, robot_config=FollowerConfig(unreachable_start="raise"))
+    with pytest.raises(PlacementError, match="aliengo_z1"):
+        env.reset(seed=0, options={"drawer": 0})
+    moved = OpenDrawerEnv(embodiment="physical", robot="aliengo_z1", cabinets=["cab-15"], split="all",
+                          randomize=False,
+                          robot_config=FollowerConfig(unreachable_start="move_hand", max_start_shift=0.5))
+    _, info = moved.reset(seed=0, options={"drawer": 0})  # starts where its TCP gets, counted feasible
+    assert info["trajectory_feasible"] and info["infeasible_steps"] == 0
