@@ -30,6 +30,8 @@ class EvaluateArgs:
     """JSON keyword arguments of the evaluation env (default: the held-out cabinets)."""
     follower_kwargs: str = "{}"
     """JSON keyword arguments of the follower (FollowerConfig)."""
+    embodiment: str = "kinematic"
+    """'kinematic' (the follower) or 'physical' (the robot simulated); ignored for adapters that name one."""
     seed: int = 10_000
     """Evaluation seed."""
     out: Path | None = None
@@ -70,8 +72,9 @@ def main(argv: list[str], prog: str = "genrob evaluate") -> int:
             policy = load_policy(args.base, label, container=shared.get(key), adapter_name=f"a{i}")
             shared[key] = policy.container
         robot = policy.robot or args.robot
+        embodiment = policy.embodiment or args.embodiment
         envs = make_policy_envs(task, robot, args.num_envs, kwargs, policy.alignment, policy.extra_obs,
-                                args.follower_kwargs)
+                                args.follower_kwargs, embodiment=embodiment)
         result = evaluate_policy(policy.actor, envs, args.episodes, seed=args.seed)
         envs.close()
         results[label] = result

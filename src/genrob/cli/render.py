@@ -36,8 +36,11 @@ class RenderArgs:
     camera: str | None = None
     """Camera name: front, side or overview (default: front, or overview when a robot is shown)."""
     robot: str | None = None
-    """Show a whole-body robot following the hand (name from `genrob robots list`); default: the robot the
+    """Show a whole-body robot (name from `genrob robots list`, or a robot spec file); default: the robot the
     adapter was trained for, if any."""
+    embodiment: str | None = None
+    """With a robot: 'kinematic' (the robot drawn following the hand by IK) or 'physical' (the robot itself acts);
+    default: the adapter's own, else kinematic."""
 
 
 def main(argv: list[str], prog: str = "genrob render") -> int:
@@ -71,15 +74,16 @@ def render(args: RenderArgs) -> int:
     # A named cabinet may be from either split.
     kwargs = dict(split="all" if args.cabinet else args.split, render_mode="rgb_array", width=args.width,
                   height=args.height, camera=args.camera or ("overview" if robot else "front"))
-    if robot is not None:
+    embodiment = args.embodiment or (loaded.embodiment if loaded is not None else None) or "kinematic"
+    if robot is not None and embodiment == "kinematic":
         kwargs["visualize"] = True
     env = make_policy_env(task, robot or "hand", kwargs, loaded.alignment if loaded else "none",
-                          loaded.extra_obs if loaded else ())
-    options = {"cabinet_id": args.cabinet} if args.cabinet else None
+                          loaded.extra_obs if loaded else (), embodiment=embodiment)
+    options = {"object_id": args.cabinet} if args.cabinet else None
     with tqdm(total=env.unwrapped.max_episode_steps, desc=f"render {args.policy}", unit="step") as bar:
         ep = run_episode(env, policy, seed=args.seed, options=options, render=True, progress=bar)
     write_mp4(ep.frames, out, fps=int(env.metadata.get("render_fps", 20)))
-    print(f"{ep.cabinet_id}: success={ep.success} length={ep.length} reward={ep.reward:.1f}")
+    print(f"{ep.object_id}: success={ep.success} length={ep.length} reward={ep.reward:.1f}")
     print(f"video: {out}")
     if args.frames is not None:
         paths = write_pngs(ep.frames, args.frames, every=max(1, args.frame_every))

@@ -24,7 +24,8 @@ def evaluate_on(run_dir: Path, robot: str, episodes: int, seed: int, num_envs: i
     config = read_json(Path(run_dir) / "config.json")
     policy = load_run_policy(run_dir)
     envs = make_policy_envs(config["env"]["task"], robot, num_envs, {"split": "test"}, config.get("alignment", "none"),
-                            policy.extra_obs, config.get("follower_kwargs", "{}"))
+                            policy.extra_obs, config.get("follower_kwargs", "{}"),
+                            embodiment=config.get("embodiment", "kinematic"))
     try:
         result = evaluate_policy(policy.actor, envs, episodes, seed=seed)
     finally:

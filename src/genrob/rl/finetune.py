@@ -49,6 +49,10 @@ class FinetuneConfig:
     """Name of the adapter inside the model; None = ``{task}__{robot}``."""
     follower_kwargs: str = "{}"
     """JSON keyword arguments of ``genrob.embodiment.FollowerConfig`` (w_ms, w_ik, max_dev, tol, ...)."""
+    embodiment: str = "kinematic"
+    """How the robot acts: 'kinematic' (the paper's follower: the hand acts, the robot shadows it by IK) or
+    'physical' (the robot itself is simulated and acts: genrob.embodiment.physical). ``--robot`` may also be a
+    robot spec file (genrob.robots.spec) in both."""
     extra_obs: tuple[str, ...] = ()
     """Info keys appended to the observation as extra inputs; () = the method's default (gated_resadapter:
     ('handle_distance',), its gate signal)."""
@@ -118,7 +122,7 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
     cfg = with_alignment(cfg, alignment)
     env_cfg = cfg.env
     if factory is None and use_default_factory:
-        factory = default_factory(env_cfg.task, cfg.robot, cfg.follower_kwargs, alignment)
+        factory = default_factory(env_cfg.task, cfg.robot, cfg.follower_kwargs, alignment, cfg.embodiment)
     train_kwargs, eval_kwargs = env_cfg.train_kwargs(), env_cfg.eval_kwargs()
     extra = extra_obs_keys(cfg, alignment)
 
@@ -140,9 +144,13 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
     probe.close()
     agent, container, mcfg, name, meta = build_agent(cfg, obs_dim)
     counts = adapters.count_parameters(container)
+    from genrob.embodiment import robot_label
+
+    label = robot_label(cfg.robot, cfg.embodiment)
     run_dir = Path(cfg.run.runs_dir) / (cfg.run.name or
-                                         f"{task_short_name(env_cfg.task)}__{cfg.robot}__{cfg.method}__s{cfg.train.seed}")
-    info = {"robot": cfg.robot, "task": env_cfg.task, "adapter_name": name, "base": str(cfg.base),
+                                         f"{task_short_name(env_cfg.task)}__{label}__{cfg.method}__s{cfg.train.seed}")
+    info = {"robot": cfg.robot, "embodiment": cfg.embodiment, "task": env_cfg.task, "adapter_name": name,
+            "base": str(cfg.base),
             "base_sha256": adapters.base_fingerprint(resolve_base(cfg.base)), "obs_dim": obs_dim, "parameters": counts,
             "extra_obs": list(extra), "alignment": alignment,
             "train_base": adapters.tunes_own_weights(cfg.method, cfg.adapter.train_base)}

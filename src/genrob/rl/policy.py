@@ -53,6 +53,11 @@ class LoadedPolicy:
     def extra_obs(self) -> tuple[str, ...]:
         return tuple((self.info or {}).get("extra_obs") or ())
 
+    @property
+    def embodiment(self) -> str | None:
+        """How the adapter's robot acted in training, 'kinematic' or 'physical' (None for a base alone)."""
+        return (self.info or {}).get("embodiment")
+
 
 def base_alignment(task: str, meta: dict) -> str:
     """How a base alone reads ``task``: a drawer policy on a door or chair reads aligned observations

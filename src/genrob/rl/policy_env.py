@@ -15,9 +15,12 @@ import gymnasium as gym
 from genrob.rl.envs import EnvFactory, InfoToObservation, make_vector_env
 
 
-def default_factory(task: str, robot: str, follower_kwargs: str = "{}", alignment: str = "none") -> EnvFactory | None:
-    """The follower for a robot (None, the plain hand task, for ``hand``), its observations aligned to the
-    drawer's layout when ``alignment`` is 'obs' or 'obs+extra' (cross-task, ``genrob.tasks.alignment``)."""
+def default_factory(task: str, robot: str, follower_kwargs: str = "{}", alignment: str = "none",
+                    embodiment: str = "kinematic") -> EnvFactory | None:
+    """The follower for a robot (None, the plain hand task, for ``hand``) or, with ``embodiment='physical'``, the
+    task with the robot physically simulated; observations aligned to the drawer's layout when ``alignment`` is
+    'obs' or 'obs+extra' (cross-task, ``genrob.tasks.alignment``)."""
+    from genrob.embodiment import EMBODIMENTS
     from genrob.io import json_object
     from genrob.tasks.alignment import ALIGNMENT_MODES
     from genrob.tasks.registry import resolve_task
@@ -25,12 +28,17 @@ def default_factory(task: str, robot: str, follower_kwargs: str = "{}", alignmen
     kwargs = json_object(follower_kwargs, "follower_kwargs")
     if alignment not in ALIGNMENT_MODES:
         raise ValueError(f"alignment must be one of {', '.join(ALIGNMENT_MODES)}, got {alignment!r}")
+    if embodiment not in EMBODIMENTS:
+        raise ValueError(f"embodiment must be one of {', '.join(EMBODIMENTS)}, got {embodiment!r}")
+    if robot == "hand" and embodiment == "physical":
+        raise ValueError("embodiment 'physical' needs a robot (--robot NAME or a spec file), not 'hand'")
     factory = None
     if robot != "hand":
-        from genrob.embodiment.follower import FollowerConfig, make_follower_env
+        from genrob.embodiment import FollowerConfig, make_follower_env, make_physical_env
 
         task = resolve_task(task)
-        factory = functools.partial(make_follower_env, task, robot, FollowerConfig(**kwargs))
+        make = make_physical_env if embodiment == "physical" else make_follower_env
+        factory = functools.partial(make, task, robot, FollowerConfig(**kwargs))
     if alignment == "none":
         return factory
     return functools.partial(_aligned_env, resolve_task(task), factory, alignment)
@@ -45,18 +53,19 @@ def _aligned_env(task: str, factory: EnvFactory | None, alignment: str, **env_kw
 
 
 def make_policy_envs(task: str, robot: str, num_envs: int, kwargs: dict, alignment: str = "none",
-                     extra_obs: tuple[str, ...] = (), follower_kwargs: str = "{}", vectorization: str = "sync"):
+                     extra_obs: tuple[str, ...] = (), follower_kwargs: str = "{}", vectorization: str = "sync",
+                     embodiment: str = "kinematic"):
     """``num_envs`` copies (a vector env) of the env a policy with these settings runs in."""
-    factory = default_factory(task, robot, follower_kwargs, alignment)
+    factory = default_factory(task, robot, follower_kwargs, alignment, embodiment)
     return make_vector_env(task, num_envs, kwargs, vectorization, factory, tuple(extra_obs))
 
 
 def make_policy_env(task: str, robot: str, kwargs: dict, alignment: str = "none", extra_obs: tuple[str, ...] = (),
-                    follower_kwargs: str = "{}") -> gym.Env:
+                    follower_kwargs: str = "{}", embodiment: str = "kinematic") -> gym.Env:
     """One such env (rendering: pass ``render_mode`` etc. in ``kwargs``; a robot's follower takes ``visualize``)."""
     import genrob  # noqa: F401  (registers the tasks)
     from genrob.tasks.registry import resolve_task
 
-    factory = default_factory(task, robot, follower_kwargs, alignment)
+    factory = default_factory(task, robot, follower_kwargs, alignment, embodiment)
     env = (factory or functools.partial(gym.make, resolve_task(task)))(**kwargs)
     return InfoToObservation(env, tuple(extra_obs)) if extra_obs else env
