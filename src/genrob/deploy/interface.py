@@ -19,6 +19,10 @@ class JointState:
     q: np.ndarray
     fingers: np.ndarray
     stamp: float
+    dq: np.ndarray | None = None
+    """Measured joint velocities (same order), if the robot reports them; else the runtime differentiates q."""
+    finger_velocities: np.ndarray | None = None
+    """Measured finger velocities (m/s), if reported."""
 
 
 @dataclass

@@ -48,6 +48,34 @@ def tcp_from_hand_joints(joints: np.ndarray, hand: dict) -> np.ndarray:
     return np.concatenate([j[:3] + rot @ np.array([0.0, 0.0, hand["tcp_offset"]]), mat_to_quat(rot)])
 
 
+def _rate_axes(joints: np.ndarray) -> np.ndarray:
+    """Columns: world axes of the three hinges (x, then y after x, then z after x and y: they act in series)."""
+    rx = rot_x(joints[3])
+    return np.column_stack([[1.0, 0.0, 0.0], rx[:, 1], (rx @ rot_y(joints[4]))[:, 2]])
+
+
+def hand_rates_from_twist(joints: np.ndarray, twist: np.ndarray, hand: dict) -> np.ndarray:
+    """(6,) slide and hinge rates of the hand at ``joints`` whose TCP moves with ``twist`` (v (3), omega (3), world).
+
+    The hand's slides move its base frame, whose origin is ``tcp_offset`` behind the TCP along the hand's z:
+    ``v_base = v_tcp - omega x r`` with ``r`` that offset in world; the hinge rates solve
+    ``omega = sum rate_k axis_k`` over the three hinge axes."""
+    j = np.asarray(joints, dtype=float)
+    tw = np.asarray(twist, dtype=float)
+    rot = rot_x(j[3]) @ rot_y(j[4]) @ rot_z(j[5]) @ np.asarray(hand["mount"])
+    r = rot @ np.array([0.0, 0.0, hand["tcp_offset"]])
+    return np.concatenate([tw[:3] - np.cross(tw[3:], r), np.linalg.solve(_rate_axes(j), tw[3:])])
+
+
+def twist_from_hand_rates(joints: np.ndarray, rates: np.ndarray, hand: dict) -> np.ndarray:
+    """(6,) TCP twist of the hand at ``joints`` moving at ``rates``: the inverse of :func:`hand_rates_from_twist`."""
+    j = np.asarray(joints, dtype=float)
+    rt = np.asarray(rates, dtype=float)
+    omega = _rate_axes(j) @ rt[3:]
+    rot = rot_x(j[3]) @ rot_y(j[4]) @ rot_z(j[5]) @ np.asarray(hand["mount"])
+    return np.concatenate([rt[:3] + np.cross(omega, rot @ np.array([0.0, 0.0, hand["tcp_offset"]])), omega])
+
+
 def joint_velocity(now: np.ndarray, before: np.ndarray, dt: float) -> np.ndarray:
     """Finite-difference velocity of hand joints; hinge differences wrapped into (-pi, pi]."""
     d = np.asarray(now, dtype=float) - before

@@ -5,7 +5,8 @@ onnxruntime and genrob's own robot model and IK (``genrob.robots``: NumPy + numb
 
 One control step (:meth:`PolicyRuntime.step`), the loop the hand task runs, with the robot in the hand's place:
 
-1. the hand's joints from the robot's TCP (FK of the measured q) and the fingers, velocities by finite difference;
+1. the hand's joints from the robot's TCP (FK of the measured q) and the fingers; their velocities from the measured
+   joint velocities (or by finite difference where the robot reports none);
 2. the observation: object blocks from the estimate + those joints (:class:`ObservationBuilder`);
 3. the action from the ONNX graph;
 4. the hand task's servo law on a TCP target: ``target += a * max_vel * period``, kept within ``target_band`` of
@@ -24,7 +25,13 @@ import numpy as np
 
 from genrob.deploy import manifest
 from genrob.deploy.interface import JointState, ObjectEstimate, RobotInterface
-from genrob.deploy.observation import ObservationBuilder, hand_joints_from_tcp, joint_velocity, tcp_from_hand_joints
+from genrob.deploy.observation import (
+    ObservationBuilder,
+    hand_joints_from_tcp,
+    hand_rates_from_twist,
+    joint_velocity,
+    tcp_from_hand_joints,
+)
 from genrob.deploy.safety import SafetyConfig, check_finite, check_fresh, check_ik, check_jump
 
 log = logging.getLogger("genrob.deploy")
@@ -138,6 +145,22 @@ class PolicyRuntime:
             log.warning("step %d not sent: %s", self.steps, r)
         return StepResult(self.q_safe.copy(), self.fingers_safe.copy(), False, reasons, *ik, self.stopped, obs, action)
 
+    def _hand_velocity(self, state: JointState, q: np.ndarray, qpos: np.ndarray) -> np.ndarray | None:
+        """ee_qvel: from measured joint velocities (TCP twist J dq) where given, else by finite difference."""
+        dt = float(state.stamp) - self.prev_stamp
+        fd = np.zeros(8) if self.prev_qpos is None else joint_velocity(qpos, self.prev_qpos, dt if dt > 0 else
+                                                                       self.period)
+        if state.dq is None:
+            return fd
+        dq = np.asarray(state.dq, dtype=float)
+        if dq.shape != q.shape or not np.isfinite(dq).all():
+            return None
+        out = fd
+        out[:6] = hand_rates_from_twist(qpos[:6], self.robot.jacobian(q)[0] @ dq, self.hand)
+        if state.finger_velocities is not None:
+            out[6:] = state.finger_velocities
+        return out
+
     def step(self, state: JointState, estimate: ObjectEstimate, now: float) -> StepResult:
         """One control step; see the module docstring. Never raises on bad data: it refuses the step instead."""
         if self.q_safe is None:
@@ -158,9 +181,9 @@ class PolicyRuntime:
             return self._refuse(reasons)
         near = self.target if self.prev_qpos is None else self.prev_qpos[:6]
         qpos = np.concatenate([hand_joints_from_tcp(self.robot.fk(q)[0], self.hand, near), fingers])
-        dt = float(state.stamp) - self.prev_stamp
-        qvel = np.zeros(8) if self.prev_qpos is None else joint_velocity(qpos, self.prev_qpos,
-                                                                         dt if dt > 0 else self.period)
+        qvel = self._hand_velocity(state, q, qpos)
+        if qvel is None:
+            return self._refuse([check_finite("joint velocities", state.dq) or "shape: joint velocities"])
         try:
             obs = self.builder.build(estimate.blocks, qpos, qvel)
         except ValueError as err:

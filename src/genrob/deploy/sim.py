@@ -24,7 +24,7 @@ import gymnasium as gym
 import numpy as np
 
 from genrob.deploy.interface import JointState, ObjectEstimate
-from genrob.deploy.observation import hand_joints_from_tcp
+from genrob.deploy.observation import hand_joints_from_tcp, twist_from_hand_rates
 from genrob.robots.ik import solve_nearby
 
 
@@ -62,6 +62,14 @@ class KinematicRobotEnv(gym.Wrapper):
 
     def robot_joint_positions(self) -> np.ndarray:
         return self.core.q[0].copy()
+
+    def robot_joint_velocities(self) -> np.ndarray:
+        """The joint velocities that move the TCP as the hand moves now (least squares on the TCP Jacobian)."""
+        base = self.env.unwrapped
+        sc = base.scene
+        hq, hv = sc.qpos[sc.hand.qpos_s][:6], sc.qvel[sc.hand.qvel_s][:6]
+        twist = twist_from_hand_rates(hq, hv, self.hand)
+        return np.linalg.lstsq(self.robot.jacobian(self.core.q[0])[0], twist, rcond=None)[0]
 
     def step_joint_targets(self, q_target, finger_target):
         from genrob.scenes.mjcf import FINGER_MAX
@@ -131,9 +139,11 @@ class SimulatedRobot:
         return self.t
 
     def read_joints(self) -> JointState:
-        a = self.blocks["ee_qpos"][0]
+        a, v = self.blocks["ee_qpos"][0], self.blocks["ee_qvel"][0]
+        dq = self.target.robot_joint_velocities() if hasattr(self.target, "robot_joint_velocities") else None
         return JointState(np.asarray(self.target.robot_joint_positions(), dtype=float),
-                          np.asarray(self.obs[a + 6: a + 8], dtype=float), self.t)
+                          np.asarray(self.obs[a + 6: a + 8], dtype=float), self.t, dq,
+                          None if dq is None else np.asarray(self.obs[v + 6: v + 8], dtype=float))
 
     def read_object(self) -> ObjectEstimate:
         blocks = {k: np.asarray(self.obs[slice(*self.blocks[k])], dtype=float) for k in self.object_blocks}
