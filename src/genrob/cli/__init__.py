@@ -23,6 +23,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "evaluate": ("genrob.cli.evaluate", "evaluate a base policy, optionally with an adapter, on held-out objects"),
     "adapters": ("genrob.cli.adapters", "list adapter methods and saved adapters"),
     "robots": ("genrob.cli.robots", "list, show and check robot models (built-in or your own URDF)"),
+    "export": ("genrob.cli.export", "export base + adapter as policy.onnx + policy.json for the torch-free runtime"),
+    "deploy": ("genrob.cli.deploy", "run an export with the torch-free runtime on a simulated robot"),
 }
 
 
