@@ -99,8 +99,10 @@ def observation_section(task: str, obs_dim: int, extra: tuple[str, ...]) -> dict
 
 
 def collect_observations(task: str, actor, extra: tuple[str, ...], episodes: int = 2, steps: int = 120,
-                         seed: int = 0) -> np.ndarray:
-    """Observations of the plain hand task (test objects) under the policy itself: what the check runs on."""
+                         seed: int = 0, policy_dim: int | None = None) -> np.ndarray:
+    """Observations of the plain hand task (test objects) under the policy itself: what the check runs on.
+
+    ``extra``: info keys appended as columns; the actor reads the first ``policy_dim`` columns (default: all)."""
     import gymnasium as gym
     import torch
 
@@ -116,7 +118,8 @@ def collect_observations(task: str, actor, extra: tuple[str, ...], episodes: int
         for _ in range(steps):
             rows.append(obs)
             with torch.no_grad():
-                act = actor.act(torch.as_tensor(obs[None], dtype=torch.float32), deterministic=True)[0].numpy()
+                o = torch.as_tensor(obs[None, :policy_dim], dtype=torch.float32)
+                act = actor.act(o, deterministic=True)[0].numpy()
             obs, _, term, trunc, _ = env.step(np.clip(act, -1.0, 1.0))
             if term or trunc:
                 break

@@ -1,0 +1,65 @@
+"""Shared fixtures: adapters of every method on the shipped base (weights moved off their zero init, as training
+moves them), real observations of the drawer task, and exports."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+TASK = "genrob/OpenDrawer-v0"
+ROBOT = "a2single"
+#: Every method genrob trains that leaves something to export (direct: the base alone, adapter=None).
+METHODS = ("full", "lora", "dora", "ia3", "loha", "lokr", "resadapter", "gated_resadapter")
+
+
+def make_adapter(directory: Path, method: str, seed: int = 0, robot: str = ROBOT, base: str = "shipped") -> Path:
+    """Save a ``method`` adapter on ``base`` whose weights are perturbed (adapted != base), as finetune saves it."""
+    import torch
+
+    from genrob.assets import resolve_base
+    from genrob.nn import adapters
+    from genrob.nn.adapters import ActorCritic, AdapterConfig
+    from genrob.rl import checkpoint as ckpt
+
+    actor, critic, _, _ = ckpt.load_base(resolve_base(base))
+    container = ActorCritic(actor, critic)
+    gated = method == "gated_resadapter"
+    cfg = AdapterConfig(rank=8, bottleneck=16, extra_obs_dim=1 if gated else 1, gate_threshold=0.1)
+    mcfg = adapters.inject(container, method, cfg, "robot")
+    gen = torch.Generator().manual_seed(seed)
+    prefix = adapters.prefix(method)
+    with torch.no_grad():
+        for name, p in container.named_parameters():
+            if method == "full" or any(part.startswith(prefix) for part in name.split(".")):
+                p.add_(0.02 * torch.randn(p.shape, generator=gen))
+            if name.endswith("resadapter_scale.robot"):
+                p.fill_(0.5)
+    meta = {"robot": robot, "task": TASK, "base_sha256": adapters.base_fingerprint(resolve_base(base)),
+            "extra_obs": ["handle_distance"] if gated else [], "alignment": "none", "train_base": False}
+    adapters.save_adapter(directory, container, method, mcfg, "robot", meta)
+    return directory
+
+
+@pytest.fixture(scope="session")
+def real_obs() -> np.ndarray:
+    """Drawer observations (+ handle_distance as a 54th column) under the shipped policy: 2 test episodes."""
+    import torch
+
+    from genrob.deploy.export import collect_observations, load_adapted_actor
+
+    torch.set_num_threads(1)
+    actor, _, _ = load_adapted_actor("shipped", None)
+    return collect_observations(TASK, actor, ("handle_distance",), episodes=2, steps=100, seed=3,
+                                policy_dim=53)
+
+
+@pytest.fixture(scope="session")
+def base_export(tmp_path_factory) -> Path:
+    """The shipped base exported for a2single (Direct-Transfer), shared by the runtime tests."""
+    from genrob.deploy.export import export_policy
+
+    out = tmp_path_factory.mktemp("export") / "direct"
+    export_policy("shipped", None, ROBOT, out, verify_episodes=1)
+    return out
