@@ -49,7 +49,7 @@ def check_finite(name: str, values: np.ndarray) -> str | None:
 
 def check_fresh(name: str, stamp: float, now: float, max_age: float) -> str | None:
     age = float(now) - float(stamp)
-    if not age <= max_age:  # also catches a NaN stamp
+    if not age <= max_age + 1e-9:  # 1 ns of slack: stamps a period apart must not fail on rounding; NaN fails
         return f"stale: {name} is {age * 1e3:.1f} ms old (limit {max_age * 1e3:.1f} ms)"
     return None
 
