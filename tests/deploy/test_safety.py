@@ -95,8 +95,10 @@ def test_a_jump_beyond_velocity_limits_is_not_sent(live, monkeypatch):
     safe = rt.q_safe.copy()
     from genrob.robots import ik
 
+    real = ik.solve_nearby
+
     def jumpy(robot, q, *args, **kwargs):
-        res = ik.solve_nearby(robot, q, *args, **kwargs)
+        res = real(robot, q, *args, **kwargs)
         res.q[0, 4] += 0.2  # panda_joint1: 2.175 rad/s x 0.05 s = 0.109 allowed
         return res
 
