@@ -149,7 +149,7 @@ def main(argv=None) -> int:
                 obs = []
                 for ep in _episodes(rows):
                     runtime.reset(ep[0][0])
-                    obs += [runtime.step(*r).obs for r in ep]
+                    obs += [o for o in (runtime.step(*r).obs for r in ep) if o is not None]  # None: stopped
                 actor = load_adapted_actor("shipped", adapter)[0]
                 actor32 = _fp32(load_adapted_actor("shipped", adapter)[0])
                 onnx_policy = runtime.policy
