@@ -83,13 +83,16 @@ def _episodes(rows):
 
 
 def time_runtime(runtime, rows) -> list[int]:
+    """Step times over the recorded episodes; steps after a safety stop (an instant no-op) are not counted."""
     times = []
     for ep in _episodes(rows):
         runtime.reset(ep[0][0])
         for state, est, now in ep:
             t0 = time.perf_counter_ns()
-            runtime.step(state, est, now)
-            times.append(time.perf_counter_ns() - t0)
+            res = runtime.step(state, est, now)
+            dt = time.perf_counter_ns() - t0
+            if res.obs is not None or not res.stopped:
+                times.append(dt)
     return times
 
 
