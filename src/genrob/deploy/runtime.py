@@ -201,7 +201,7 @@ class PolicyRuntime:
         target = np.clip(target, qpos[:6] - self.band, qpos[:6] + self.band)
         target = np.clip(target, self.range_lo, self.range_hi)
         finger_target = (a[6:] + 1.0) * (0.5 * self.finger_max)
-        from genrob.robots.ik import solve_nearby
+        from genrob.robots.ik import solve_nearby  # looked up per call: numba loads on first use only
 
         try:
             res = solve_nearby(self.robot, self.q_safe, tcp_from_hand_joints(target, self.hand), self.ik_box,
