@@ -105,9 +105,11 @@ def time_calls(fn, args_list) -> list[int]:
     return times
 
 
-def _stats(ns: list[int]) -> tuple[float, float, float]:
+def _stats(ns: list[int]) -> tuple[float, float, float, float]:
+    """p50, p99, max (ms) and the share of calls over 5 ms (%)."""
     ms = np.asarray(ns) / 1e6
-    return float(np.percentile(ms, 50)), float(np.percentile(ms, 99)), float(ms.max())
+    return (float(np.percentile(ms, 50)), float(np.percentile(ms, 99)), float(ms.max()),
+            100.0 * float(np.mean(ms > 5.0)))
 
 
 def main(argv=None) -> int:
@@ -135,8 +137,8 @@ def main(argv=None) -> int:
 
     print(f"one core (cpu {cpu}), onnxruntime and torch with 1 thread; control period 50 ms; "
           f"{args.rounds} interleaved rounds")
-    print("| robot | method | steps | runtime step p50 / p99 / max (ms) | onnx policy p50 / p99 | ik p50 / p99 | "
-          "torch policy bf16 p50 / p99 | torch fp32 p50 / p99 | runtime with torch p50 / p99 / max |")
+    print("| robot | method | steps | runtime step p50 / p99 / max (ms), > 5 ms | onnx policy p50 / p99 | ik p50 / p99 | "
+          "torch policy bf16 p50 / p99 | torch fp32 p50 / p99 | runtime with torch p50 / p99 / max, > 5 ms |")
     print("|---|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         for robot in args.robots:
@@ -177,10 +179,12 @@ def main(argv=None) -> int:
                     res["torch32"] += time_calls(torch_policy32, [(o,) for o in obs])
                     res["rt_torch"] += time_runtime(torch_runtime, rows)
                 s = {k: _stats(v) for k, v in res.items()}
-                print(f"| {robot} | {method} | {len(steps)} | {s['rt'][0]:.3f} / {s['rt'][1]:.3f} / {s['rt'][2]:.2f} | "
+                print(f"| {robot} | {method} | {len(steps)} | {s['rt'][0]:.3f} / {s['rt'][1]:.3f} / {s['rt'][2]:.2f}, "
+                      f"{s['rt'][3]:.1f} % | "
                       f"{s['onnx'][0]:.3f} / {s['onnx'][1]:.3f} | {s['ik'][0]:.3f} / {s['ik'][1]:.3f} | "
                       f"{s['torch'][0]:.3f} / {s['torch'][1]:.3f} | {s['torch32'][0]:.3f} / {s['torch32'][1]:.3f} | "
-                      f"{s['rt_torch'][0]:.3f} / {s['rt_torch'][1]:.3f} / {s['rt_torch'][2]:.2f} |", flush=True)
+                      f"{s['rt_torch'][0]:.3f} / {s['rt_torch'][1]:.3f} / {s['rt_torch'][2]:.2f}, "
+                      f"{s['rt_torch'][3]:.1f} % |", flush=True)
     return 0
 
 

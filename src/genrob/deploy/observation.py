@@ -30,14 +30,18 @@ def hand_joints_from_tcp(tcp_pose: np.ndarray, hand: dict, near: np.ndarray | No
     ``near`` (previous hinge angles, (3,) or (6,)) the one closest to it is returned, so angles stay continuous
     the way the hand's hinges are."""
     pose = np.asarray(tcp_pose, dtype=float)
-    rot = quat_to_mat(pose[3:7] / np.linalg.norm(pose[3:7]))
+    return hand_joints_from_frame(pose[:3], quat_to_mat(pose[3:7] / np.linalg.norm(pose[3:7])), hand, near)
+
+
+def hand_joints_from_frame(pos: np.ndarray, rot: np.ndarray, hand: dict, near: np.ndarray | None = None) -> np.ndarray:
+    """:func:`hand_joints_from_tcp` for a TCP given as position (3,) and rotation matrix (3, 3) (FK's own output)."""
     angles = euler_xyz_from_mat(rot @ np.asarray(hand["mount"]).T)
     if near is not None:
         ref = np.asarray(near, dtype=float)[-3:]
         alt = np.array([angles[0] + np.pi, np.pi - angles[1], angles[2] + np.pi])
         cands = [ref + _wrap(c - ref) for c in (angles, alt)]
         angles = min(cands, key=lambda c: float(np.sum((c - ref) ** 2)))
-    base = pose[:3] - rot @ np.array([0.0, 0.0, hand["tcp_offset"]])
+    base = np.asarray(pos, dtype=float) - rot[:, 2] * hand["tcp_offset"]
     return np.concatenate([base, angles])
 
 

@@ -27,6 +27,7 @@ from genrob.deploy import manifest
 from genrob.deploy.interface import JointState, ObjectEstimate, RobotInterface
 from genrob.deploy.observation import (
     ObservationBuilder,
+    hand_joints_from_frame,
     hand_joints_from_tcp,
     hand_rates_from_twist,
     joint_velocity,
@@ -145,7 +146,7 @@ class PolicyRuntime:
             log.warning("step %d not sent: %s", self.steps, r)
         return StepResult(self.q_safe.copy(), self.fingers_safe.copy(), False, reasons, *ik, self.stopped, obs, action)
 
-    def _hand_velocity(self, state: JointState, q: np.ndarray, qpos: np.ndarray) -> np.ndarray | None:
+    def _hand_velocity(self, state: JointState, jac: np.ndarray | None, qpos: np.ndarray) -> np.ndarray | None:
         """ee_qvel: from measured joint velocities (TCP twist J dq) where given, else by finite difference."""
         dt = float(state.stamp) - self.prev_stamp
         fd = np.zeros(8) if self.prev_qpos is None else joint_velocity(qpos, self.prev_qpos, dt if dt > 0 else
@@ -153,10 +154,10 @@ class PolicyRuntime:
         if state.dq is None:
             return fd
         dq = np.asarray(state.dq, dtype=float)
-        if dq.shape != q.shape or not np.isfinite(dq).all():
+        if dq.shape != (self.robot.dof,) or not np.isfinite(dq).all():
             return None
         out = fd
-        out[:6] = hand_rates_from_twist(qpos[:6], self.robot.jacobian(q)[0] @ dq, self.hand)
+        out[:6] = hand_rates_from_twist(qpos[:6], jac @ dq, self.hand)
         if state.finger_velocities is not None:
             out[6:] = state.finger_velocities
         return out
@@ -180,8 +181,10 @@ class PolicyRuntime:
         if reasons:
             return self._refuse(reasons)
         near = self.target if self.prev_qpos is None else self.prev_qpos[:6]
-        qpos = np.concatenate([hand_joints_from_tcp(self.robot.fk(q)[0], self.hand, near), fingers])
-        qvel = self._hand_velocity(state, q, qpos)
+        kin = self.robot.kin  # one FK pass gives the TCP frame and, when velocities are measured, the Jacobian
+        rot, pos, *jac = kin.fk(q[None]) if state.dq is None else kin.fk_jacobian(q[None])
+        qpos = np.concatenate([hand_joints_from_frame(pos[0], rot[0], self.hand, near), fingers])
+        qvel = self._hand_velocity(state, jac[0][0] if jac else None, qpos)
         if qvel is None:
             return self._refuse([check_finite("joint velocities", state.dq) or "shape: joint velocities"])
         try:
