@@ -9,7 +9,9 @@ row sees the joint states and estimates a robot would send; the simulator itself
   runtime/torch  the runtime step with the torch actor (bf16) in the policy's place
   ik             solve_nearby alone, on the targets the runtime solved
 Each is measured on the same steps in interleaved rounds (the machine is shared), pinned to one CPU core with one
-intra-op thread for both onnxruntime and torch; p50 / p99 / max over all steps of all rounds.
+intra-op thread for both onnxruntime and torch; p50 / p99 / max over all steps of all rounds, the share of steps
+over 5 ms, and for the two full steps also their thread CPU time (wall-clock without the waits of a preempted
+process: on an oversubscribed machine those make the wall-clock tail).
 
     python benchmarks/deploy_latency.py                    # hsr and a2single, shipped base + a LoRA and a ResAdapter
     python benchmarks/deploy_latency.py --robots hsr --rounds 3
@@ -82,18 +84,21 @@ def _episodes(rows):
     return out
 
 
-def time_runtime(runtime, rows) -> list[int]:
-    """Step times over the recorded episodes; steps after a safety stop (an instant no-op) are not counted."""
-    times = []
+def time_runtime(runtime, rows) -> tuple[list[int], list[int]]:
+    """(wall-clock, thread CPU) step times over the recorded episodes; steps after a safety stop (an instant no-op)
+    are not counted. CPU time leaves out the waits of a preempted process (on a shared machine those dominate
+    the wall-clock tail)."""
+    wall, cpu = [], []
     for ep in _episodes(rows):
         runtime.reset(ep[0][0])
         for state, est, now in ep:
-            t0 = time.perf_counter_ns()
+            c0, t0 = time.thread_time_ns(), time.perf_counter_ns()
             res = runtime.step(state, est, now)
-            dt = time.perf_counter_ns() - t0
+            dt, dc = time.perf_counter_ns() - t0, time.thread_time_ns() - c0
             if res.obs is not None or not res.stopped:
-                times.append(dt)
-    return times
+                wall.append(dt)
+                cpu.append(dc)
+    return wall, cpu
 
 
 def time_calls(fn, args_list) -> list[int]:
@@ -137,9 +142,10 @@ def main(argv=None) -> int:
 
     print(f"one core (cpu {cpu}), onnxruntime and torch with 1 thread; control period 50 ms; "
           f"{args.rounds} interleaved rounds")
-    print("| robot | method | steps | runtime step p50 / p99 / max (ms), > 5 ms | onnx policy p50 / p99 | ik p50 / p99 | "
-          "torch policy bf16 p50 / p99 | torch fp32 p50 / p99 | runtime with torch p50 / p99 / max, > 5 ms |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| robot | method | steps | runtime step p50 / p99 / max (ms), > 5 ms | its CPU time p50 / p99 / max | "
+          "onnx policy p50 / p99 | ik p50 / p99 | torch policy bf16 p50 / p99 | torch fp32 p50 / p99 | "
+          "runtime with torch p50 / p99 / max, > 5 ms | its CPU time p50 / p99 / max |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         for robot in args.robots:
             for method in args.methods:
@@ -170,21 +176,26 @@ def main(argv=None) -> int:
                 torch_runtime = PolicyRuntime(out)
                 torch_runtime.policy = torch_policy
                 ik_args = [(runtime.robot, q, t, runtime.ik_box, runtime.ik_tol, runtime.ik_iters) for q, t in ik_calls]
-                res = {k: [] for k in ("rt", "onnx", "ik", "torch", "torch32", "rt_torch")}
+                res = {k: [] for k in ("rt", "rt_cpu", "onnx", "ik", "torch", "torch32", "rt_torch", "rt_torch_cpu")}
                 for _ in range(args.rounds):
-                    res["rt"] += time_runtime(runtime, rows)
+                    wall, cpu_t = time_runtime(runtime, rows)
+                    res["rt"] += wall
+                    res["rt_cpu"] += cpu_t
                     res["onnx"] += time_calls(onnx_policy, [(o,) for o in obs])
                     res["ik"] += time_calls(solve_nearby, ik_args)
                     res["torch"] += time_calls(torch_policy, [(o,) for o in obs])
                     res["torch32"] += time_calls(torch_policy32, [(o,) for o in obs])
-                    res["rt_torch"] += time_runtime(torch_runtime, rows)
+                    wall, cpu_t = time_runtime(torch_runtime, rows)
+                    res["rt_torch"] += wall
+                    res["rt_torch_cpu"] += cpu_t
                 s = {k: _stats(v) for k, v in res.items()}
                 print(f"| {robot} | {method} | {len(steps)} | {s['rt'][0]:.3f} / {s['rt'][1]:.3f} / {s['rt'][2]:.2f}, "
-                      f"{s['rt'][3]:.1f} % | "
+                      f"{s['rt'][3]:.1f} % | {s['rt_cpu'][0]:.3f} / {s['rt_cpu'][1]:.3f} / {s['rt_cpu'][2]:.2f} | "
                       f"{s['onnx'][0]:.3f} / {s['onnx'][1]:.3f} | {s['ik'][0]:.3f} / {s['ik'][1]:.3f} | "
                       f"{s['torch'][0]:.3f} / {s['torch'][1]:.3f} | {s['torch32'][0]:.3f} / {s['torch32'][1]:.3f} | "
                       f"{s['rt_torch'][0]:.3f} / {s['rt_torch'][1]:.3f} / {s['rt_torch'][2]:.2f}, "
-                      f"{s['rt_torch'][3]:.1f} % |", flush=True)
+                      f"{s['rt_torch'][3]:.1f} % | {s['rt_torch_cpu'][0]:.3f} / {s['rt_torch_cpu'][1]:.3f} / "
+                      f"{s['rt_torch_cpu'][2]:.2f} |", flush=True)
     return 0
 
 
