@@ -3,7 +3,7 @@
 Two levels: inside evaluate's own loop (the follower env) the ONNX graph must reproduce the torch actor's episodes
 exactly; driven through the runtime on the kinematic simulated robot (the loop a real robot gets) it must see the
 same objects and starts and agree episode by episode up to what the different loop changes (measured on 50
-episodes, docs/deploy.md: a2single 46 of 50 episodes agree, hsr 48 of 50).
+episodes, docs/deploy.md: a2single 45 of 50 episodes agree, hsr 48 of 50).
 """
 
 from __future__ import annotations
