@@ -83,3 +83,38 @@ def test_runtime_matches_evaluate_on_50_episodes(tmp_path, robot, min_agree):
     assert got["object"] == ref["object"]
     assert sum(a == b for a, b in zip(got["success"], ref["success"])) >= min_agree
     assert abs(np.mean(got["success"]) - np.mean(ref["success"])) <= 0.1
+
+
+class PhysicalContractEnv:
+    """Exactly the contract the physically simulated robots expose (on ``env.unwrapped``): joint positions and
+    ``step_joint_targets``, no joint velocities. Backed by the kinematic robot so the test runs today."""
+
+    def __init__(self, inner):
+        self._inner = inner
+        self.unwrapped = self
+
+    def reset(self, seed=None):
+        return self._inner.reset(seed=seed)
+
+    def robot_joint_positions(self):
+        return self._inner.robot_joint_positions()
+
+    def step_joint_targets(self, q_target, finger_target):
+        return self._inner.step_joint_targets(q_target, finger_target)
+
+    def close(self):
+        self._inner.close()
+
+
+def test_simulated_robot_speaks_the_physical_robots_contract(base_export):
+    from genrob.deploy.runtime import PolicyRuntime, run_episode
+    from genrob.deploy.sim import SimulatedRobot, make_kinematic_env
+
+    rt = PolicyRuntime(base_export)
+    env = PhysicalContractEnv(make_kinematic_env(TASK, rt.robot, {}, split="test"))
+    sim = SimulatedRobot(env, rt.spec["observation"], rt.period)
+    sim.reset(seed=10_000)
+    assert sim.read_joints().dq is None  # no velocities in the contract: the runtime differentiates positions
+    results = run_episode(rt, sim, 200, done=lambda: sim.done)
+    assert sim.done and all(r.sent for r in results[:20])
+    env.close()
