@@ -1,0 +1,85 @@
+"""The IK verdict judges the *solution* against the joint limits, not the start configuration.
+
+Both implementations of the rule are checked, ``ik.feasibility``/``ik.judge`` (NumPy) and ``ik_numba._feasible``
+(compiled, what the default backend's fused call uses), on solutions whose pose errors are zero by construction
+(the target is the solution's own forward kinematics), so only limits and box can decide.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from genrob.robots import ik
+from genrob.robots.ik import EPS, feasibility, judge
+from genrob.robots.registry import make_robot
+
+TOL = (1e-3, 1e-3)
+
+
+def _limited_joint(robot) -> int:
+    finite = np.flatnonzero(np.isfinite(robot.lower) & np.isfinite(robot.upper))
+    assert finite.size, robot.name
+    return int(finite[-1])
+
+
+def _inside(robot) -> np.ndarray:
+    finite = np.isfinite(robot.lower) & np.isfinite(robot.upper)
+    return np.where(finite, (np.where(finite, robot.lower, 0.0) + np.where(finite, robot.upper, 0.0)) / 2, 0.0)
+
+
+def _verdicts(robot, q0, q, max_dev=np.inf) -> tuple[bool, bool]:
+    """(NumPy verdict, compiled verdict) for one solution q from start q0, target = fk(q)."""
+    target = robot.fk(q[None])
+    ok, pos_err, rot_err = feasibility(robot, q0[None], q[None], target, max_dev, TOL)
+    assert pos_err[0] < 1e-12 and rot_err[0] < 1e-6
+    numba = pytest.importorskip("numba")
+    del numba
+    from genrob.robots import ik_numba
+
+    par = np.array([TOL[0], TOL[1], 0, 0, 0, 0, ik.EPS, ik.START_EPS, 1e-6])
+    devs = np.broadcast_to(np.asarray(max_dev, dtype=float), q.shape).copy()
+    compiled = ik_numba._feasible(q, q0, devs, robot.lower, robot.upper, 0.0, 0.0, par)
+    return bool(ok[0]), bool(compiled)
+
+
+def test_a_solution_past_a_limit_is_infeasible_from_a_start_inside(robot_name):
+    robot = make_robot(robot_name)
+    j = _limited_joint(robot)
+    q0 = _inside(robot)
+    for bound, sign in ((robot.upper[j], 1.0), (robot.lower[j], -1.0)):
+        q = q0.copy()
+        q[j] = bound + sign * 1e-6
+        assert _verdicts(robot, q0, q) == (False, False), (bound, sign)
+        q[j] = bound + sign * EPS  # on the tolerance edge: still inside
+        assert _verdicts(robot, q0, q) == (True, True), (bound, sign)
+
+
+def test_a_solution_inside_is_feasible_from_a_start_outside(robot_name):
+    """The start may sit outside (the solver clips it first); only where the solution lies counts."""
+    robot = make_robot(robot_name)
+    j = _limited_joint(robot)
+    q = _inside(robot)
+    q[j] = robot.upper[j] - 0.01
+    q0 = q.copy()
+    q0[j] = robot.upper[j] + 0.05
+    assert _verdicts(robot, q0, q) == (True, True)
+
+
+def test_the_deviation_box_is_measured_from_the_start(robot_name):
+    robot = make_robot(robot_name)
+    j = _limited_joint(robot)
+    q0 = _inside(robot)
+    q = q0.copy()
+    q[j] += 0.1
+    assert _verdicts(robot, q0, q, max_dev=0.1) == (True, True)
+    assert _verdicts(robot, q0, q, max_dev=0.1 - 1e-6) == (False, False)
+    assert _verdicts(robot, q, q, max_dev=0.0) == (True, True)
+
+
+def test_pose_tolerances_are_inclusive_and_both_count():
+    robot = make_robot("hsr")
+    q = _inside(robot)[None]
+    ok = judge(robot, q, q, np.array([1e-3, 1e-3 + 1e-12, 0.0]), np.array([1e-3, 0.0, 1e-3 + 1e-12]), np.inf, TOL)
+    assert ok.tolist() == [True, False, False]
+    assert judge(robot, q, np.full_like(q, np.nan), np.zeros(1), np.zeros(1), np.inf, TOL).tolist() == [False]
