@@ -170,9 +170,15 @@ def test_every_robot_builds_and_steps_the_drawer_task(robot):
         assert reward == pytest.approx(info["r_ms"] + info["r_ik"])
 
 
+#: docs/robots.md: feasible steps of the scripted expert on cab-00, seeds 0 and 1 (percent, rounded), and whether
+#: the robot then succeeds (the hand task succeeds in all six episodes).
+EXPERT_FEASIBLE = {"a2single": ((100, True), (100, True)), "hsr": ((79, False), (100, True)),
+                   "aliengo_z1": ((0, False), (7, False))}
+
+
 @pytest.mark.parametrize("robot", list(ROBOTS))
 def test_scripted_expert_episode_feasibility(robot):
-    """The scripted hand expert opens a drawer; each robot follows it. Prints the feasibility figures."""
+    """The scripted hand expert opens a drawer; each robot follows it: the figures docs/robots.md quotes."""
     from genrob.tasks.expert import DrawerExpert
 
     env = make_follower_env("genrob/OpenDrawer-v0", robot, FollowerConfig(unreachable_start="nearest"),
@@ -187,10 +193,12 @@ def test_scripted_expert_episode_feasibility(robot):
             if term or trunc:
                 break
         rows.append((seed, len(feasible), float(np.mean(feasible)), info["task_success"], info["success"]))
-        assert 0.0 <= np.mean(feasible) <= 1.0
     for seed, n, frac, task, ok in rows:
         print(f"\n[feasibility] {robot:<11} seed {seed}: {n:3d} steps, feasible {frac:6.1%}, "
               f"task success {task}, robot success {ok}")
+    got = tuple((round(100 * frac), bool(ok)) for _, _, frac, _, ok in rows)
+    assert got == EXPERT_FEASIBLE[robot] and all(task for *_, task, _ in rows)
+    assert all(ok == (frac == 1.0) for _, _, frac, _, ok in rows)  # strict: one infeasible step fails
 
 
 def test_vector_follower_matches_single_envs():

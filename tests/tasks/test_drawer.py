@@ -108,9 +108,19 @@ def test_bad_actions_get_clear_errors(action, match):
 
 
 def test_clip_actions_option():
-    env = OpenDrawerEnv(clip_actions=True)
-    env.reset(seed=0)
-    env.step(np.full(8, 2.0))
+    """clip_actions=True: an action outside [-1, 1] acts exactly as its clipped value (same state, same reward)."""
+    over = np.array([2.0, -3.0, 1.5, 0.2, -1.2, 0.0, 5.0, -0.5])
+    clipped, wild = OpenDrawerEnv(clip_actions=True), OpenDrawerEnv(clip_actions=True)
+    clipped.reset(seed=0)
+    wild.reset(seed=0)
+    for _ in range(3):
+        a = wild.step(over)
+        b = clipped.step(np.clip(over, -1.0, 1.0))
+        np.testing.assert_array_equal(a[0], b[0])
+        assert a[1] == b[1]
+    moved = OpenDrawerEnv()
+    moved.reset(seed=0)
+    assert not np.array_equal(moved.step(np.zeros(8))[0], b[0])  # the clipped action did something
 
 
 @pytest.mark.parametrize("kwargs, match", [
