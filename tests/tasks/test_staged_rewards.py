@@ -116,6 +116,8 @@ def test_normalised_reward_is_the_affine_map_of_the_dense_one():
     n, n_stage = cr.normalized_reward(x)
     assert n_stage == stage and n == pytest.approx((r + 15.0) / 11.5, abs=1e-12)
     assert (cr.DENSE_MIN, cr.DENSE_MAX) == (-15.0, -3.5)
+    given, _ = cr.normalized_reward(x, stage=cr.STAGE_STATIC)  # a given stage is passed on to the dense reward
+    assert given == pytest.approx((dense_reward(x, cr.STAGE_STATIC)[0] + 15.0) / 11.5, abs=1e-12) and given != n
 
 
 def test_clip_norm_clips_both_ends_and_is_linear_between():
