@@ -265,5 +265,6 @@ def test_chair_normalised_reward_and_bounds():
     r, stage = ch.dense_reward(x)
     n, n_stage = ch.normalized_reward(x)
     assert n_stage == stage and n == pytest.approx((r - ch.DENSE_MIN) / (ch.DENSE_MAX - ch.DENSE_MIN), abs=1e-12)
+    assert ch.normalized_reward(x, stage=ch.STAGE_STATIC) == (n, ch.STAGE_STATIC)  # a given stage is passed on
     best = chair(ee_dist=0.0, tilt=0.0, target_dist=0.0, lin_speed=0.0)
     assert ch.dense_reward(best)[0] == pytest.approx(ch.DENSE_MAX) and ch.normalized_reward(best)[0] == 1.0
