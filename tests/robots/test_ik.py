@@ -49,7 +49,7 @@ def test_unreachable_target_fails_with_finite_errors(robot_name, backend):
     assert not res.success[0]
     assert np.isfinite(res.pos_err).all() and np.isfinite(res.rot_err).all() and np.isfinite(res.q).all()
     assert res.pos_err[0] > 3.0
-    assert 0 <= res.iterations[0] <= 50
+    assert 1 <= res.iterations[0] < 50  # it tried, and the stall rule stopped it before the budget
 
 
 @pytest.mark.parametrize("backend", BACKENDS)

@@ -278,5 +278,10 @@ def test_constants_match_the_numpy_backend():
     assert ik_numba._PIN_EPS == ik.PIN_EPS
 
 
-def test_warmup_reports_its_time():
-    assert 0.0 <= ik_numba.warmup() < 120.0
+def test_warmup_compiles_the_kernels_solve_nearby_uses():
+    """warmup() leaves the serial kernels compiled and returns the seconds it took (a duration, not a speed
+    claim: none is asserted here)."""
+    seconds = ik_numba.warmup()
+    assert isinstance(seconds, float) and seconds >= 0.0
+    for kernel in (ik_numba._fused_serial, ik_numba._solve_serial, ik_numba._prepare_kernel):
+        assert kernel.signatures, kernel

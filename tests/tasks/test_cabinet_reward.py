@@ -64,4 +64,5 @@ def test_bounds_and_normalisation():
     assert DENSE_MIN <= dense_reward(worst)[0] <= DENSE_MAX
     assert dense_reward(best)[0] == pytest.approx(DENSE_MAX)
     assert normalized_reward(best)[0] == pytest.approx(1.0)
-    assert 0.0 <= normalized_reward(worst)[0] < 0.1
+    # worst: -3 (angle pi) - 2 (distance capped at 1 m) - 1 (midpoint deep inside) - 2 - 7 = DENSE_MIN exactly
+    assert dense_reward(worst)[0] == pytest.approx(DENSE_MIN) and normalized_reward(worst)[0] == pytest.approx(0.0)

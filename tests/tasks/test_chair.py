@@ -136,7 +136,7 @@ def test_reward_stages_on_hand_made_inputs():
     assert r["tipped"] < r["at_chair"]  # tipping the chair costs 5 stage points, holding it or not
     # ManiSkill's numbers: far = 2 (-0.5 - log(0.5) - 10); done = 2 (10 + 2 + (-10 + 6))
     assert r["far"] == pytest.approx(2 * (-0.5 - math.log(0.5 + 1e-5) - 10))
-    assert r["done"] == pytest.approx(2 * (10 + 2 - 4), abs=1e-3)
+    assert r["done"] == pytest.approx(2 * (10 + 2 - 4), abs=1e-12)  # on contact log(1e-5) clips to -10: exact
     assert is_success(done) and not is_success(there) and not is_success(tipped)
 
 
@@ -172,10 +172,14 @@ def test_vector_env_and_reward_modes():
     envs.reset(seed=0)
     obs, r, te, tr, infos = envs.step(envs.action_space.sample())
     assert obs.shape == (2, CHAIR_OBS_DIM) and infos["tcp_pose"].shape == (2, 7)
-    for mode in ("normalized_dense", "sparse"):
+    expect = {"normalized_dense": lambda info: normalized_reward(info["reward_input"])[0],
+              "sparse": lambda info: float(info["success"])}
+    for mode, fn in expect.items():
         env = PushChairEnv(reward_mode=mode)
         env.reset(seed=0)
-        assert 0.0 <= env.step(np.zeros(8))[1] <= 1.0
+        _, r, *_, info = env.step(np.zeros(8))
+        assert r == fn(info), mode  # the mode's function of the measured state, not just a number in [0, 1]
+        assert 0.0 <= r < 1.0
 
 
 def _expert_runs(cids, episodes):

@@ -153,11 +153,20 @@ def test_vector_env():
 
 
 def test_reward_modes_and_physics_rate():
-    for mode in ("dense", "normalized_dense", "sparse"):
+    """Each mode's reward is its function of the step's measured state (not just a number in range)."""
+    from genrob.tasks.cabinet_reward import dense_reward, normalized_reward
+
+    expect = {"dense": lambda info: dense_reward(info["reward_input"])[0],
+              "normalized_dense": lambda info: normalized_reward(info["reward_input"])[0],
+              "sparse": lambda info: float(info["success"])}
+    rewards = {}
+    for mode, fn in expect.items():
         env = OpenDrawerEnv(reward_mode=mode, physics_hz=100)
         env.reset(seed=0)
-        _, r, *_ = env.step(np.zeros(8))
-        assert (0 <= r <= 1) if mode != "dense" else r < 0
+        _, r, *_, info = env.step(np.zeros(8))
+        assert r == fn(info), mode
+        rewards[mode] = r
+    assert rewards["dense"] < -3.5 and 0 < rewards["normalized_dense"] < 1 and rewards["sparse"] == 0.0
 
 
 def test_stage_values_are_reachable_by_hand_made_grasp():
