@@ -168,17 +168,22 @@ def main():
     torch.manual_seed(0)
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
     print(f"torch {torch.__version__}, {args.threads} thread(s), batch {BATCH}, {HID}x{HID}, commit {commit}")
+    # Equal work first: reference, SB3 and the headline genrob row all update actor and alpha on every update.
+    # Rows marked "less work" skip half of the actor/alpha steps (--sac.actor-update-interval 2): faster, but not
+    # the same computation, so they are never the headline.
     rows = [("plain eager fp32 reference", bench_reference(args.seconds))]
     rows.append(("stable-baselines3 SAC", bench_sb3(args.seconds)))
     if args.levers:
         rows.append(("genrob, fp32, actor every update", bench_genrob(args.seconds, bf16=False)))
-        rows.append(("genrob, bf16, actor every update", bench_genrob(args.seconds)))
-        rows.append(("genrob, bf16, unfused Adam, actor/2", bench_genrob(args.seconds, fused_adam=False, actor_update_interval=2)))
-    rows.append(("genrob SAC (bf16, fused Adam, actor every 2)", bench_genrob(args.seconds, actor_update_interval=2)))
+    rows.append(("genrob SAC (bf16, fused Adam, actor every update)", bench_genrob(args.seconds)))
+    if args.levers:
+        rows.append(("less work: genrob, bf16, unfused Adam, actor/2",
+                     bench_genrob(args.seconds, fused_adam=False, actor_update_interval=2)))
+    rows.append(("less work: genrob, bf16, fused Adam, actor/2", bench_genrob(args.seconds, actor_update_interval=2)))
     (ref, ref_cpu), (sb3, sb3_cpu) = rows[0][1], rows[1][1]
-    print(f"{'':<48} {'wall-clock':>31}   {'per CPU-second':>31}")
+    print(f"{'':<52} {'wall-clock':>31}   {'per CPU-second':>31}")
     for name, (ups, cpu) in rows:
-        print(f"{name:<48} {ups:7.1f}/s {ups / ref:5.2f}x ref {ups / sb3:5.2f}x SB3   "
+        print(f"{name:<52} {ups:7.1f}/s {ups / ref:5.2f}x ref {ups / sb3:5.2f}x SB3   "
               f"{cpu:7.1f}/s {cpu / ref_cpu:5.2f}x ref {cpu / sb3_cpu:5.2f}x SB3")
 
 
