@@ -44,8 +44,8 @@ def test_per_step_reward_rises_through_the_stages():
 
 
 @pytest.mark.slow
-def test_expert_opens_at_least_90_percent_over_all_25_cabinets():
+def test_expert_opens_every_one_of_the_25_cabinets():
     results = _run(cabinet_ids("all"), 4)
     rate = np.mean([r.success for r in results])
     print(f"scripted expert: {rate:.1%} over {len(results)} episodes")
-    assert rate >= 0.9
+    assert rate == 1.0  # README: 100 % (100 episodes)
