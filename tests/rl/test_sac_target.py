@@ -29,9 +29,14 @@ class LinearActor(nn.Module):
         super().__init__()
         self.b = nn.Parameter(torch.zeros(1))
 
+    def forward(self, obs):
+        """(pre-squash mean, log std), as genrob's Actor returns them (the anchor reads the mean)."""
+        mean = 0.5 * obs[:, :1] + self.b
+        return mean, torch.zeros_like(mean)
+
     def sample_with_mean(self, obs):
-        act = 0.5 * obs[:, :1] + self.b
-        return act, obs[:, 1].clone(), act
+        mean, _ = self(obs)
+        return mean, obs[:, 1].clone(), mean
 
     def sample(self, obs):
         act, logp, _ = self.sample_with_mean(obs)
@@ -173,3 +178,61 @@ def test_defaults_are_the_sac_papers():
     assert (cfg.init_alpha, cfg.autotune_alpha, cfg.actor_update_interval, cfg.actor_delay) == (1.0, True, 1, 0)
     assert (cfg.anchor_weight, cfg.anchor_decay, cfg.gamma) == (0.0, 0, None)
     assert SACAgent(LinearActor(), LinearTwinCritic(), SACConfig()).cfg.gamma == 0.99
+
+
+def test_critic_gradients_after_an_update_are_the_critic_losss_alone():
+    """The actor step freezes the critic: no gradient of the actor loss lands in the critic's .grad."""
+    agent = _agent()
+    agent.update(_batch())
+    # d loss / d c_i = (2 / 6) * 2 * sum_b (Q_i - y_b): c1: (2/3)(0.45 + 3.7 - 1) = 2.1, c2: (2/3)(2.45 + 5.7 + 1)
+    assert agent.critic.shift.grad.tolist() == pytest.approx([2.1, 6.1], rel=1e-6)
+
+
+def test_the_unfused_adam_path_takes_the_same_step():
+    fused, plain = _agent(), _agent(fused_adam=False)
+    for agent in (fused, plain):
+        agent.update(_batch())
+    assert not isinstance(plain.critic_opt, type(fused.critic_opt))
+    assert plain.critic_opt.defaults["lr"] == LR and plain.actor_opt.defaults["lr"] == LR
+    for a, b in ((fused.critic.shift, plain.critic.shift), (fused.actor.b, plain.actor.b),
+                 (fused.log_alpha, plain.log_alpha)):
+        torch.testing.assert_close(a, b, rtol=1e-6, atol=1e-9)
+
+
+def test_a_given_log_alpha_overrides_init_alpha():
+    agent = SACAgent(LinearActor(), LinearTwinCritic(), SACConfig(init_alpha=ALPHA), log_alpha=-2.0)
+    assert agent.log_alpha.item() == -2.0 and agent.alpha.item() == pytest.approx(math.exp(-2.0))
+    assert _agent().log_alpha.item() == pytest.approx(math.log(ALPHA))
+
+
+def test_optimizers_are_named_for_the_checkpoint_and_only_those_that_exist():
+    agent = _agent()
+    opts = agent.optimizers()
+    assert list(opts) == ["actor", "critic", "alpha"]
+    assert opts["actor"] is agent.actor_opt and opts["critic"] is agent.critic_opt and opts["alpha"] is agent.alpha_opt
+    fixed = _agent(autotune_alpha=False)
+    assert list(fixed.optimizers()) == ["actor", "critic"]
+
+
+def test_anchor_term_by_hand():
+    """actor loss += w * mean|min Q| * mean_b sum_a (tanh(mu) - tanh(mu_anchor))^2, w below 1 included."""
+    agent = _agent(anchor_weight=0.3)
+    assert agent.anchor_actor is not None and _agent().anchor_actor is None
+    with torch.no_grad():
+        agent.actor.b.fill_(0.2)  # the anchor stays at b = 0
+    obs = torch.tensor([[1.0, 3.0], [2.0, 0.0], [-1.0, 1.0]])
+    torch.manual_seed(0)
+    loss, _ = agent.actor_loss(obs)
+    mu = 0.5 * obs[:, 0]
+    a = mu + 0.2
+    q = torch.minimum(obs[:, 0] + 2 * a, obs[:, 1] - a)
+    plain = (ALPHA * obs[:, 1] - q).mean()
+    drift = ((torch.tanh(a) - torch.tanh(mu)) ** 2).mean()
+    assert loss.item() == pytest.approx((plain + 0.3 * q.abs().mean() * drift).item(), rel=1e-6)
+
+
+def test_anchor_decay_of_one_update():
+    agent = _agent(anchor_weight=0.5, anchor_decay=1)
+    assert agent.anchor_weight_now() == 0.5
+    agent.update(_batch())
+    assert agent.anchor_weight_now() == 0.0
