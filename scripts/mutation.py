@@ -16,7 +16,9 @@ equivalent survivors in docs/testing.md.
 
 ``trainer`` is restricted to the lines that store transitions (between the ``# 3. store`` and ``# 4. log``
 comments of ``Trainer.run``): the rest of the loop (logging, progress bar) is covered elsewhere and would
-multiply the run time.
+multiply the run time. ``door`` likewise takes the lines of ``OpenDoorEnv.evaluate`` that turn the hinge state
+into the reward input and the success flag (from ``ang_speed = abs(qdot)`` to the ``open_angle`` entry); the
+handle geometry above them (finger distances, angle error) is left out: docs/testing.md lists it as a gap.
 """
 
 from __future__ import annotations
@@ -62,7 +64,7 @@ TARGETS = {
                                                                     "tests/tasks/test_cabinet_reward.py"]),
     "door": Target("src/genrob/tasks/door.py", ["tests/tasks/test_staged_rewards.py", "tests/tasks/test_door.py::"
                                                 "test_success_at_the_pi_over_4_boundary_and_only_when_static"],
-                   functions=["xǁOpenDoorEnvǁevaluate__mutmut_*"]),
+                   functions=["xǁOpenDoorEnvǁevaluate__mutmut_*"], lines=("ang_speed = abs(qdot)", '"open_angle": q,')),
     "chair_reward": Target("src/genrob/tasks/chair_reward.py", ["tests/tasks/test_staged_rewards.py",
                                                                 "tests/tasks/test_chair.py::"
                                                                 "test_reward_stages_on_hand_made_inputs"]),

@@ -187,6 +187,43 @@ def test_door_success_and_reward_see_its_swing_speed():
     assert not at(SUCCESS_ANGLE - 1e-6, 0.0)["success"] and at(SUCCESS_ANGLE + 1e-6, 0.0)["success"]
 
 
+def test_door_thresholds_are_inclusive_and_the_info_reports_the_state():
+    from genrob.scenes.door import SUCCESS_ANGLE
+    from genrob.tasks.door import OpenDoorEnv
+
+    env = OpenDoorEnv(doors=["door-01"], randomize=False)
+    env.reset(seed=0)
+    sc = env.scene
+    lo, hi = sc.hinge_range
+    radius = sc.spec.link_radius()
+    rate = cr.STATIC_LIN / radius
+    while rate * radius > cr.STATIC_LIN:  # the largest swing rate whose link speed is exactly 0.1 m/s or just under
+        rate = math.nextafter(rate, 0.0)
+    while math.nextafter(rate, 1.0) * radius <= cr.STATIC_LIN:
+        rate = math.nextafter(rate, 1.0)
+    sc.data.qpos[sc.hinge_qpos] = lo + SUCCESS_ANGLE
+    sc.data.qvel[sc.hinge_dof] = rate
+    sc.forward()
+    info = env.evaluate()
+    q = float(sc.data.qpos[sc.hinge_qpos]) - lo
+    assert q == SUCCESS_ANGLE or lo != 0.0
+    assert info["open_enough"] and info["success"]  # open exactly at pi/4 and static exactly at the limit
+    rin = info["reward_input"]
+    assert rin.qdot == rate and rin.q == q and rin.q_target == SUCCESS_ANGLE and isinstance(rin.mid_dist, float)
+    assert info["open_angle"] == q and info["open_fraction"] == pytest.approx(q / (hi - lo), abs=1e-15)
+    sc.data.qvel[sc.hinge_dof] = math.nextafter(rate, 1.0)
+    sc.forward()
+    assert not env.evaluate()["success"]
+
+
+def test_every_door_binds_the_linear_limit_first():
+    """The door's link moves at w r with r > 0.1 m for every door, so 1 rad/s never decides 'static' before
+    0.1 m/s does (which makes a < / <= change of the angular limit undetectable on doors)."""
+    from genrob.scenes.door import door_ids, get_door
+
+    assert min(get_door(d).link_radius() for d in door_ids("all")) > 0.1
+
+
 # ---- chair reward -----------------------------------------------------------------------------------------
 def chair(**kw) -> ch.ChairRewardInput:
     base = dict(ee_dist=0.05, tilt=0.1, target_dist=0.5, vel_to_target=0.3, lin_speed=0.3, ang_speed=0.0)
