@@ -83,3 +83,71 @@ def test_pose_tolerances_are_inclusive_and_both_count():
     ok = judge(robot, q, q, np.array([1e-3, 1e-3 + 1e-12, 0.0]), np.array([1e-3, 0.0, 1e-3 + 1e-12]), np.inf, TOL)
     assert ok.tolist() == [True, False, False]
     assert judge(robot, q, np.full_like(q, np.nan), np.zeros(1), np.zeros(1), np.inf, TOL).tolist() == [False]
+
+
+def _around_zero_joint(robot) -> int:
+    """A joint whose limits contain [0, 0.2] (so a box edge can be placed exactly in float arithmetic)."""
+    ok = np.flatnonzero((robot.lower <= 0.0) & (robot.upper >= 0.2))
+    assert ok.size, robot.name
+    return int(ok[0])
+
+
+def test_rows_are_judged_one_by_one():
+    robot = make_robot("hsr")
+    j = _limited_joint(robot)
+    good = _inside(robot)
+    bad = good.copy()
+    bad[j] = robot.upper[j] + 1e-3
+    q = np.stack([good, bad, good])
+    ok = judge(robot, np.stack([good] * 3), q, np.zeros(3), np.zeros(3), np.inf, TOL)
+    assert ok.tolist() == [True, False, True]
+
+
+def test_a_nan_row_fails_quietly_and_does_not_change_the_other_rows_verdicts():
+    import warnings
+
+    robot = make_robot("hsr")
+    j = _limited_joint(robot)
+    q0 = np.stack([_inside(robot)] * 3)
+    q = q0.copy()
+    q[0, 0] = np.nan
+    q[1, j] = robot.upper[j] + 1e-3  # finite, past its limit: still judged on the solution
+    q[2, j] = q0[2, j] + 0.05  # finite, inside, but outside a 0.01 box
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no RuntimeWarning from the NaN arithmetic
+        ok = judge(robot, q0, q, np.zeros(3), np.zeros(3), np.inf, TOL)
+        boxed = judge(robot, q0, q, np.zeros(3), np.zeros(3), 0.01, TOL)
+        wide = judge(robot, q0, q, np.zeros(3), np.zeros(3), 0.06, TOL)
+        res, pos_err, rot_err = feasibility(robot, q0, q, robot.fk(q0), np.inf, TOL)
+    assert ok.tolist() == [False, False, True] and boxed.tolist() == [False, False, False]
+    assert wide.tolist() == [False, False, True]
+    assert not res[0] and np.isfinite(pos_err).all() and np.isfinite(rot_err).all()
+
+
+def test_the_box_edge_is_inclusive_to_the_last_bit():
+    robot = make_robot("hsr")
+    j = _around_zero_joint(robot)
+    q0 = _inside(robot)
+    q0[j] = 0.0
+    q = q0.copy()
+    q[j] = 0.1 + EPS  # |q - q0| is exactly max_dev + EPS
+    ok = judge(robot, q0[None], q[None], np.zeros(1), np.zeros(1), 0.1, TOL)
+    assert ok.tolist() == [True]
+    q[j] = np.nextafter(0.1 + EPS, 1.0)
+    assert judge(robot, q0[None], q[None], np.zeros(1), np.zeros(1), 0.1, TOL).tolist() == [False]
+
+
+def test_tolerance_forms_and_bad_tolerances():
+    robot = make_robot("hsr")
+    q = _inside(robot)[None]
+    pos, rot = np.array([5e-4]), np.array([1.5e-3])
+
+    def verdict(tol):
+        return bool(judge(robot, q, q, pos, rot, np.inf, tol)[0])
+
+    assert not verdict(1e-3)  # a scalar is both tolerances: the rotation error 1.5e-3 is too large
+    assert verdict((1e-3, 2e-3)) and verdict([1e-3, 2e-3]) and verdict(np.array([1e-3, 2e-3]))
+    assert not verdict((4e-4, 2e-3)) and verdict((1, 1))  # integers are tolerances too
+    for bad in (0.0, -1e-3, (0.0, 1e-3), (1e-3, 0.0), (1e-3, -1.0)):
+        with pytest.raises(ValueError, match="tol must be positive"):
+            judge(robot, q, q, pos, rot, np.inf, bad)
