@@ -113,3 +113,10 @@ def test_a_state_that_does_not_fit_is_refused_with_the_numbers(capacity, obs_dim
     with pytest.raises(ValueError, match=match) as err:
         ReplayBuffer(capacity, obs_dim, act_dim).load_state_dict(buf.state_dict())
     assert "4/2/1/3" in str(err.value)
+
+
+def test_the_default_sampler_seed_is_zero():
+    a, b = ReplayBuffer(20, 2, 1), ReplayBuffer(20, 2, 1, seed=0)
+    for buf in (a, b):
+        _add(buf, 0, 20)
+    assert torch.equal(a.sample(16)["rew"], b.sample(16)["rew"])
