@@ -65,8 +65,9 @@ def test_strict_loading_names_what_does_not_fit():
     net = torch.nn.Linear(2, 2)
     ckpt.load_state_strict(net, {"weight": torch.ones(2, 2), "bias": torch.zeros(2)}, "x")
     assert torch.equal(net.weight, torch.ones(2, 2))
-    with pytest.raises(ValueError, match=r"actor weights in here does not fit this network: .*bias"):
+    with pytest.raises(ValueError, match=r"actor weights in here does not fit this network: .*bias") as err:
         ckpt.load_state_strict(net, {"weight": torch.ones(2, 2)}, "actor weights in here")
+    assert "\n" not in str(err.value) and "for Linear: Missing key(s)" in str(err.value)  # torch's lines, joined
 
 
 def _base(tmp_path, **meta):
@@ -90,6 +91,10 @@ def test_base_round_trip_rebuilds_the_same_networks(tmp_path):
     assert log_alpha.item() == -0.5 and log_alpha.shape == ()
     assert meta["format"] == ckpt.FORMAT and meta["task"] == "t"
     assert json.loads((tmp_path / "base" / "config.json").read_text())["format"] == "genrob-sac-base/1"
+    from safetensors import safe_open
+
+    with safe_open(str(tmp_path / "base" / "model.safetensors"), "pt") as f:
+        assert f.metadata() == {"format": "genrob-sac-base/1"}
 
 
 def test_bad_base_folders_are_clear_errors(tmp_path):
@@ -109,6 +114,10 @@ def test_bad_base_folders_are_clear_errors(tmp_path):
     ckpt.atomic_save_safetensors(tmp_path / "base" / "model.safetensors",
                                  {k: v for k, v in tensors.items() if not k.startswith("critic.qs.1")})
     with pytest.raises(ValueError, match="critic weights in .* does not fit"):
+        ckpt.load_base(tmp_path / "base")
+    ckpt.atomic_save_safetensors(tmp_path / "base" / "model.safetensors",
+                                 {k: v for k, v in tensors.items() if not k.startswith("actor.net")})
+    with pytest.raises(ValueError, match=r"actor weights in .*base does not fit"):
         ckpt.load_base(tmp_path / "base")
 
 
@@ -133,10 +142,36 @@ def test_commit_publishes_points_latest_and_keeps_the_newest(tmp_path):
     assert (tmp_path / "checkpoints" / "step_000000300" / "trainer.pt").read_bytes() == b"again"
 
 
-def test_default_keeps_two():
-    import inspect
+def test_default_keeps_two_and_creates_missing_folders(tmp_path):
+    run = tmp_path / "not" / "yet"
+    for step in (1, 2, 3):
+        ckpt.commit_checkpoint(run, _writer(b"x"), step)
+    assert sorted(p.name for p in (run / "checkpoints").iterdir()) == ["latest.json", "step_000000002",
+                                                                        "step_000000003"]
 
-    assert inspect.signature(ckpt.commit_checkpoint).parameters["keep"].default == 2
+
+def test_the_temp_folder_is_a_hidden_sibling_so_publishing_is_one_rename(tmp_path):
+    seen = []
+
+    def write(tmp):
+        seen.append(tmp)
+        (tmp / "trainer.pt").write_bytes(b"x")
+
+    ckpt.commit_checkpoint(tmp_path, write, 100)
+    assert seen[0].parent == tmp_path / "checkpoints" and seen[0].name.startswith(".step_000000100.")
+    assert not seen[0].exists()
+
+
+def test_the_writers_own_error_comes_through_even_if_it_removed_its_folder(tmp_path):
+    import shutil
+
+    def vanish(tmp):
+        shutil.rmtree(tmp)
+        raise OSError("the writer's own failure")
+
+    with pytest.raises(OSError, match="the writer's own failure"):
+        ckpt.commit_checkpoint(tmp_path, vanish, 100)
+    assert ckpt.latest_checkpoint(tmp_path) is None
 
 
 def test_a_failed_write_publishes_nothing_and_leaves_no_temp_folder(tmp_path):
