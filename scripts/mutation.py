@@ -109,15 +109,16 @@ def _mutated_file(workdir: Path, target: Target) -> Path:
 
 
 def _functions(text: str) -> dict[str, list[str]]:
-    """name -> source lines of each top-level function mutmut wrote (``def x..._mutmut_N`` / ``_orig``)."""
-    out, name = {}, None
+    """name -> source lines of each function variant mutmut wrote (``def x..._mutmut_N`` / ``_orig``; methods
+    are indented in their class)."""
+    out, name, indent = {}, None, 0
     for line in text.splitlines():
-        m = re.match(r"def (x\S*?__mutmut_(?:orig|\d+))\(", line)
+        m = re.match(r"(\s*)def (x\S*?__mutmut_(?:orig|\d+))\(", line)
         if m:
-            name = m.group(1)
+            name, indent = m.group(2), len(m.group(1))
             out[name] = []
-        elif name and line and not line[0].isspace():
-            name = None
+        elif name and line.strip() and len(line) - len(line.lstrip()) <= indent:
+            name = None  # back at (or above) the def's own indentation: the function ended
         if name:
             out[name].append(line)
     return out
