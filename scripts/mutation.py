@@ -46,7 +46,9 @@ class Target:
     source: str  # path under the repository root
     tests: list[str]  # pytest selection (fast tests only)
     functions: list[str] = field(default_factory=lambda: ["*"])  # mutmut name globs after the module prefix
-    lines: tuple[str, str] | None = None  # only mutants changing lines between these two markers (inclusive)
+    #: (start, end) marker pairs: in a function that contains a start marker, only mutants whose changed lines all
+    #: lie inside one such range (inclusive) count; functions without any marker count whole.
+    lines: list[tuple[str, str]] = field(default_factory=list)
 
     @property
     def module(self) -> str:
@@ -58,13 +60,13 @@ TARGETS = {
     "buffer": Target("src/genrob/rl/buffer.py", ["tests/rl/test_buffer.py", "tests/rl/test_sac.py::"
                                                  "test_replay_buffer_wraps_and_round_trips"]),
     "trainer": Target("src/genrob/rl/trainer.py", ["tests/rl/test_buffer_transitions.py"],
-                      functions=["xǁTrainerǁrun__mutmut_*"], lines=("# 3. store", "# 4. log")),
+                      functions=["xǁTrainerǁrun__mutmut_*"], lines=[("# 3. store", "# 4. log")]),
     "checkpoint": Target("src/genrob/rl/checkpoint.py", ["tests/rl/test_checkpoint.py"]),
     "cabinet_reward": Target("src/genrob/tasks/cabinet_reward.py", ["tests/tasks/test_staged_rewards.py",
                                                                     "tests/tasks/test_cabinet_reward.py"]),
     "door": Target("src/genrob/tasks/door.py", ["tests/tasks/test_staged_rewards.py", "tests/tasks/test_door.py::"
                                                 "test_success_at_the_pi_over_4_boundary_and_only_when_static"],
-                   functions=["xǁOpenDoorEnvǁevaluate__mutmut_*"], lines=("ang_speed = abs(qdot)", '"open_angle": q,')),
+                   functions=["xǁOpenDoorEnvǁevaluate__mutmut_*"], lines=[("ang_speed = abs(qdot)", '"open_angle": q,')]),
     "chair_reward": Target("src/genrob/tasks/chair_reward.py", ["tests/tasks/test_staged_rewards.py",
                                                                 "tests/tasks/test_chair.py::"
                                                                 "test_reward_stages_on_hand_made_inputs"]),
@@ -73,7 +75,10 @@ TARGETS = {
     "follower": Target("src/genrob/embodiment/follower.py", ["tests/embodiment/test_follower_reward.py"],
                        functions=["xǁFollowerCoreǁr_ik__mutmut_*", "xǁFollowerCoreǁtrajectory_feasible__mutmut_*",
                                   "xǁFollowerCoreǁfollow__mutmut_*", "xǁRobotFollowerǁstep__mutmut_*",
-                                  "xǁVecRobotFollowerǁstep__mutmut_*"]),
+                                  "xǁVecRobotFollowerǁstep__mutmut_*"],
+                       # the vector step without its 'move_hand' re-placement branch (placement, not reward)
+                       lines=[("tcp = np.asarray(infos", "restarted = np.flatnonzero"),
+                              ("live = np.flatnonzero(~self._ended)", "return obs, total, terminated")]),
 }
 
 
@@ -131,21 +136,22 @@ def _changed_lines(orig: list[str], mutant: list[str]) -> list[int]:
 
 
 def _select_by_lines(workdir: Path, target: Target) -> list[str]:
-    """Mutant names (without module prefix) whose change lies between the target's two marker lines."""
+    """Mutant names (without module prefix) of the target's functions, restricted to its line ranges."""
+    import fnmatch
+
     funcs = _functions(_mutated_file(workdir, target).read_text())
-    start, end = target.lines
     chosen = []
     for name, body in funcs.items():
-        if name.endswith("_orig"):
+        if name.endswith("_orig") or not any(fnmatch.fnmatch(name, g) for g in target.functions):
             continue
-        base = name.rsplit("__mutmut_", 1)[0] + "__mutmut_orig"
-        orig = funcs[base]
-        if not any(start in line for line in orig):
-            continue
-        lo = next(i for i, line in enumerate(orig) if start in line)
-        hi = next(i for i, line in enumerate(orig) if end in line)
+        orig = funcs[name.rsplit("__mutmut_", 1)[0] + "__mutmut_orig"]
+        ranges = []
+        for start, end in target.lines:
+            lo = next((i for i, line in enumerate(orig) if start in line), None)
+            if lo is not None:
+                ranges.append((lo, next(i for i, line in enumerate(orig) if end in line and i >= lo)))
         changed = _changed_lines(orig, body)
-        if changed and all(lo <= i <= hi for i in changed):
+        if not ranges or (changed and all(any(lo <= i <= hi for lo, hi in ranges) for i in changed)):
             chosen.append(name)
     return chosen
 
@@ -160,7 +166,7 @@ def run(name: str, workdir: Path, jobs: int) -> dict:
     _scratch(target, workdir)
     prefix = target.module + "."
     globs = [prefix + f for f in target.functions]
-    if target.lines is not None:
+    if target.lines:
         # Generate the mutants (and the test stats) without running any, then pick the ones in the line range.
         _mutmut(workdir, "run", "--max-children", str(jobs), prefix + "__no_such_mutant__")
         globs = [prefix + n for n in _select_by_lines(workdir, target)]
