@@ -166,3 +166,20 @@ def test_vector_follower_rewards_and_success_per_env():
     assert infeasible > 0 and task_done and not robot_done
     assert at_end[1] == (0, True, True)
     assert reset_steps >= 1  # env 0 was re-placed while env 1 still ran
+
+
+def test_the_configured_iteration_budget_reaches_the_solver():
+    """FollowerConfig.max_iters is what every IK call gets, all rows or only the live ones of a vector env."""
+    env = RobotFollower(StandInHand(speed=0.04), "a2single", FollowerConfig(max_iters=1))
+    env.reset(seed=0)
+    *_, info = env.step(LEFT)
+    assert info["ik_iterations"] == 1
+    envs = gym.vector.SyncVectorEnv([lambda: StandInHand(speed=0.04), lambda: StandInHand(speed=0.01)])
+    vec = VecRobotFollower(envs, "a2single", FollowerConfig(max_iters=1))
+    vec.reset(seed=0)
+    partial = 0
+    for _ in range(12):
+        _, _, term, trunc, infos = vec.step(np.tile(LEFT, (2, 1)))
+        assert infos["ik_iterations"].max() <= 1
+        partial += int((infos["ik_iterations"] == 0).any() and (infos["ik_iterations"] == 1).any())
+    assert partial >= 1  # some steps solved only one of the two rows
