@@ -119,3 +119,22 @@ def test_async_envs_store_the_same_transitions(tmp_path):
     async_ = _buffer_after(tmp_path / "async", steps=14, num_envs=2, vectorization="async")
     for key in ("obs", "act", "rew", "next_obs", "term"):
         assert sync[key].equal(async_[key]), key
+
+
+def test_episode_statistics_are_logged_per_finished_episode(tmp_path):
+    """Each log row of charts/* summarises the episodes that ended since the last row: a terminated kind-0
+    episode (3 steps, return 1 + 2 + 3 = 6, success) and a truncated kind-1 one (4 steps, 11 + ... + 14 = 50)."""
+    import json
+
+    cfg = tiny_config(tmp_path, total_steps=14, log_every=7)
+    cfg = dataclasses.replace(
+        cfg, env=dataclasses.replace(cfg.env, task=_register(), num_envs=1, eval_num_envs=1),
+        train=dataclasses.replace(cfg.train, learning_starts=1000),
+        run=dataclasses.replace(cfg.run, final_eval_episodes=2))
+    run_dir, _ = pretrain(cfg)
+    rows = [json.loads(line) for line in (run_dir / "metrics.jsonl").read_text().splitlines()]
+    train = [r for r in rows if "charts/episodes" in r]
+    assert [r["step"] for r in train] == [7, 14]
+    for k, row in enumerate(train, start=1):
+        assert row["charts/episodic_return"] == 28.0 and row["charts/episodic_length"] == 3.5
+        assert row["charts/success_rate"] == 0.5 and row["charts/episodes"] == 2 * k
