@@ -128,7 +128,7 @@ def test_hold_and_best_move_the_robot_as_configured(hold):
 
 def test_vector_follower_rewards_and_success_per_env():
     # env 0 jumps (infeasible) and finishes first; env 1 is slower, so env 0's reset step happens while it runs.
-    envs = gym.vector.SyncVectorEnv([lambda: Hand(jump_at=2), lambda: Hand(speed=0.01)])
+    envs = gym.vector.SyncVectorEnv([lambda: Hand(jump_at=2), lambda: Hand(speed=0.01, jump_at=8)])
     vec = VecRobotFollower(envs, "a2single", FollowerConfig(**CFG, max_infeasible_steps=0))
     _, infos = vec.reset(seed=1)
     assert infos["ik_feasible"].tolist() == [True, True] and infos["infeasible_steps"].tolist() == [0, 0]
@@ -164,17 +164,36 @@ def test_vector_follower_rewards_and_success_per_env():
         ended = term | trunc
     infeasible, task_done, robot_done = at_end[0]  # the jumping hand: task done, trajectory infeasible
     assert infeasible > 0 and task_done and not robot_done
-    assert at_end[1] == (0, True, True)
+    infeasible, task_done, robot_done = at_end[1]  # jumped at step 8, on a step that solved its row alone
+    assert infeasible > 0 and task_done and not robot_done
     assert reset_steps >= 1  # env 0 was re-placed while env 1 still ran
+
+
+def test_vector_hold_keeps_an_infeasible_live_row_still():
+    envs = gym.vector.SyncVectorEnv([lambda: StandInHand(speed=0.04), lambda: StandInHand(speed=0.01, jump_at=6)])
+    vec = VecRobotFollower(envs, "hsr", FollowerConfig(on_infeasible="hold"))
+    _, infos = vec.reset(seed=3)
+    ended, checked = np.zeros(2, dtype=bool), 0
+    for _ in range(10):
+        q_before = infos["robot_q"].copy()
+        _, _, term, trunc, infos = vec.step(np.tile(LEFT, (2, 1)))
+        if ended[0] and not ended[1] and not infos["ik_feasible"][1]:  # only row 1 solved, and it failed
+            np.testing.assert_array_equal(infos["robot_q"][1], q_before[1])
+            checked += 1
+        ended = term | trunc
+    assert checked >= 1
 
 
 def test_the_configured_iteration_budget_reaches_the_solver():
     """FollowerConfig.max_iters is what every IK call gets, all rows or only the live ones of a vector env."""
-    env = RobotFollower(StandInHand(speed=0.04), "a2single", FollowerConfig(max_iters=1))
+    free = RobotFollower(StandInHand(speed=0.1), "a2single")  # a 10 cm step takes the solver 3 iterations
+    free.reset(seed=0)
+    assert free.step(LEFT)[4]["ik_iterations"] > 1
+    env = RobotFollower(StandInHand(speed=0.1), "a2single", FollowerConfig(max_iters=1))
     env.reset(seed=0)
     *_, info = env.step(LEFT)
     assert info["ik_iterations"] == 1
-    envs = gym.vector.SyncVectorEnv([lambda: StandInHand(speed=0.04), lambda: StandInHand(speed=0.01)])
+    envs = gym.vector.SyncVectorEnv([lambda: StandInHand(speed=0.1), lambda: StandInHand(speed=0.1, start=(0.9, 0, 0.7))])
     vec = VecRobotFollower(envs, "a2single", FollowerConfig(max_iters=1))
     vec.reset(seed=0)
     partial = 0
