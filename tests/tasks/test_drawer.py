@@ -108,9 +108,19 @@ def test_bad_actions_get_clear_errors(action, match):
 
 
 def test_clip_actions_option():
-    env = OpenDrawerEnv(clip_actions=True)
-    env.reset(seed=0)
-    env.step(np.full(8, 2.0))
+    """clip_actions=True: an action outside [-1, 1] acts exactly as its clipped value (same state, same reward)."""
+    over = np.array([2.0, -3.0, 1.5, 0.2, -1.2, 0.0, 5.0, -0.5])
+    clipped, wild = OpenDrawerEnv(clip_actions=True), OpenDrawerEnv(clip_actions=True)
+    clipped.reset(seed=0)
+    wild.reset(seed=0)
+    for _ in range(3):
+        a = wild.step(over)
+        b = clipped.step(np.clip(over, -1.0, 1.0))
+        np.testing.assert_array_equal(a[0], b[0])
+        assert a[1] == b[1]
+    moved = OpenDrawerEnv()
+    moved.reset(seed=0)
+    assert not np.array_equal(moved.step(np.zeros(8))[0], b[0])  # the clipped action did something
 
 
 @pytest.mark.parametrize("kwargs, match", [
@@ -143,11 +153,20 @@ def test_vector_env():
 
 
 def test_reward_modes_and_physics_rate():
-    for mode in ("dense", "normalized_dense", "sparse"):
+    """Each mode's reward is its function of the step's measured state (not just a number in range)."""
+    from genrob.tasks.cabinet_reward import dense_reward, normalized_reward
+
+    expect = {"dense": lambda info: dense_reward(info["reward_input"])[0],
+              "normalized_dense": lambda info: normalized_reward(info["reward_input"])[0],
+              "sparse": lambda info: float(info["success"])}
+    rewards = {}
+    for mode, fn in expect.items():
         env = OpenDrawerEnv(reward_mode=mode, physics_hz=100)
         env.reset(seed=0)
-        _, r, *_ = env.step(np.zeros(8))
-        assert (0 <= r <= 1) if mode != "dense" else r < 0
+        _, r, *_, info = env.step(np.zeros(8))
+        assert r == fn(info), mode
+        rewards[mode] = r
+    assert rewards["dense"] < -3.5 and 0 < rewards["normalized_dense"] < 1 and rewards["sparse"] == 0.0
 
 
 def test_stage_values_are_reachable_by_hand_made_grasp():
