@@ -122,8 +122,12 @@ class CabinetSpec:
             return (x + h.standoff / 2, y, z + dh / 2 - h.thickness / 2)
         return (x + h.standoff, y + h.y_frac * dw / 2, z + h.z_frac * dh / 2)
 
-    def handle_half_extents(self) -> tuple[float, float, float]:
-        """Half extents (x, y, z) of the box the reward measures finger distances to."""
+    def handle_kind(self, drawer: int = 0) -> str:
+        """The handle kind of ``drawer`` (one kind per procedural cabinet; imported cabinets vary per drawer)."""
+        return self.handle.kind
+
+    def handle_half_extents(self, drawer: int | None = None) -> tuple[float, float, float]:
+        """Half extents (x, y, z) of the box the reward measures finger distances to (the same for every drawer)."""
         h = self.handle
         if h.kind == "bar":
             return (h.thickness / 2, h.length / 2, h.thickness / 2)

@@ -218,8 +218,10 @@ def look_at(eye, target) -> str:
 
 # ---- the room ------------------------------------------------------------------------------------------------
 def scene_xml(worldbody: str, actuators: str, timestep: float, extra_worldbody_xml: str = "",
-              model_name: str = "genrob_scene") -> str:
+              model_name: str = "genrob_scene", top_xml: str = "") -> str:
     """A complete MJCF document: floor, light, cameras and the given bodies and actuators.
+
+    ``top_xml``: further top-level sections (an imported object's mesh ``<asset>``; MJCF allows repeated sections).
 
     Shadows and MSAA are off (``shadowsize=0 offsamples=0``): rendering is ~25x faster headless, which makes
     videos cheap (DESIGN §2).
@@ -237,6 +239,7 @@ def scene_xml(worldbody: str, actuators: str, timestep: float, extra_worldbody_x
     <texture name="grid" type="2d" builtin="checker" rgb1="0.82 0.82 0.8" rgb2="0.72 0.72 0.7" width="256" height="256"/>
     <material name="floor" texture="grid" texrepeat="8 8" reflectance="0"/>
   </asset>
+  {top_xml}
   <worldbody>
     <light name="sun" pos="1.5 1.0 3.0" dir="-0.4 -0.3 -1" directional="true" diffuse="0.5 0.5 0.5"/>
     <geom name="floor" type="plane" size="6 6 0.1" material="floor" {FURNITURE}/>

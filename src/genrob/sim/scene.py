@@ -11,7 +11,8 @@ import mujoco
 import numpy as np
 
 from genrob.scenes.cabinet import CabinetSpec
-from genrob.scenes.mjcf import FINGER_JOINTS, HAND_JOINTS, cabinet_xml, hand_actuators_xml, hand_xml, scene_xml
+from genrob.scenes.mjcf import FINGER_JOINTS, HAND_JOINTS, hand_actuators_xml, hand_xml, scene_xml
+from genrob.scenes.objects import drawer_object_xml
 
 
 @dataclass
@@ -121,12 +122,12 @@ class HandScene:
         return mid
 
 
-def compile_hand_scene(object_xml: str, name: str, physics_hz: float, extra_worldbody_xml: str = ""):
+def compile_hand_scene(object_xml: str, name: str, physics_hz: float, extra_worldbody_xml: str = "", top_xml: str = ""):
     """(model, data, xml) of the hand beside ``object_xml`` at ``physics_hz``; errors name the object."""
     if not (np.isfinite(physics_hz) and 20 <= physics_hz <= 5000):
         raise ValueError(f"physics_hz={physics_hz!r} must be within [20, 5000]")
     xml = scene_xml(hand_xml() + "\n    " + object_xml, hand_actuators_xml(), timestep=1.0 / physics_hz,
-                    extra_worldbody_xml=extra_worldbody_xml, model_name=name)
+                    extra_worldbody_xml=extra_worldbody_xml, model_name=name, top_xml=top_xml)
     try:
         model = mujoco.MjModel.from_xml_string(xml)
     except ValueError as err:  # MuJoCo's compile errors are ValueErrors; say which object failed.
@@ -138,15 +139,15 @@ def compile_hand_scene(object_xml: str, name: str, physics_hz: float, extra_worl
 class CabinetScene(HandScene):
     """The hand in front of a cabinet, with its drawers looked up."""
 
-    spec: CabinetSpec
+    spec: CabinetSpec  # or an ImportedCabinet (genrob.scenes.furniture): the same geometry calls
     cabinet_body: int
     drawers: list[DrawerIds]
 
 
 def build_cabinet_scene(spec: CabinetSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "") -> CabinetScene:
     """Compile the hand + cabinet scene for ``spec`` at the given physics rate."""
-    model, data, xml = compile_hand_scene(cabinet_xml(spec), f"cabinet_{spec.seed}", physics_hz,
-                                          extra_worldbody_xml)
+    name, body_xml, top_xml = drawer_object_xml(spec)
+    model, data, xml = compile_hand_scene(body_xml, name, physics_hz, extra_worldbody_xml, top_xml)
     drawers = []
     for i in range(spec.n_drawers):
         j = model.joint(f"drawer{i}_slide")

@@ -36,7 +36,7 @@ import numpy as np
 
 from genrob.geometry import quat_from_yaw, rot_z
 from genrob.scenes.cabinet import CabinetSpec
-from genrob.scenes.catalog import cabinet_ids, get_cabinet
+from genrob.scenes.objects import drawer_objects
 from genrob.scenes.mjcf import FINGER_MAX
 from genrob.sim.scene import CabinetScene, build_cabinet_scene
 from genrob.tasks.cabinet_reward import (
@@ -89,6 +89,7 @@ class OpenDrawerEnv(HandTaskEnv):
         split: str = "train",
         cabinets: list[str] | None = None,
         specs: list[CabinetSpec] | None = None,
+        objects: str | None = None,
         **hand_options,
     ):
         """
@@ -96,12 +97,13 @@ class OpenDrawerEnv(HandTaskEnv):
             split: 'train' (15 cabinets), 'test' (10 held-out cabinets) or 'all'.
             cabinets: explicit cabinet ids (overrides ``split``).
             specs: explicit cabinet specs (e.g. freshly sampled ones) instead of named ids.
+            objects: a furniture catalog (``genrob scenes import``) in place of the procedural set; ``split`` and
+                ``cabinets`` then select within it.
             hand_options: the options every hand task shares (physics_hz, control_hz, reward_mode, randomize,
                 render_mode, ...; see :class:`genrob.tasks.hand_task.HandTaskEnv`).
         """
         super().__init__(**hand_options)
-        ids = cabinets if cabinets is not None else cabinet_ids(split)
-        self._specs = self._select_specs(specs, ids, get_cabinet, "cabinets")
+        self._specs = drawer_objects(split, cabinets, specs, objects)
         self.split = split
         self._scenes: dict[str, CabinetScene] = {}
         self._grasp_cache: dict[str, np.ndarray] = {}
@@ -138,7 +140,7 @@ class OpenDrawerEnv(HandTaskEnv):
         if options:
             raise ValueError(f"unknown reset options {sorted(options)}")
         self.scene, self.cabinet_id, self.drawer, self._t = sc, cid, int(drawer), 0
-        self._handle_half_t = tuple(sc.spec.handle_half_extents())
+        self._handle_half_t = tuple(sc.spec.handle_half_extents(self.drawer))
         self._bind_hand(sc)
         # Points whose distance to the handle the reward needs: fingertips, grip midpoint, TCP.
         self._probe_sites = np.array([sc.hand.left_tip, sc.hand.right_tip, sc.hand.grip_mid, sc.hand.tcp_site])
@@ -191,12 +193,13 @@ class OpenDrawerEnv(HandTaskEnv):
         return [r_handle @ g for g in self._grasps_local()]
 
     def _grasps_local(self) -> np.ndarray:
-        """Grasp rotations in the handle frame (k, 3, 3): approach along -x, finger axis along +-z (+-y for knobs)."""
-        kind = self.scene.spec.handle.kind
+        """Grasp rotations in the handle frame (k, 3, 3): approach along -x, finger axis along +-z (+-y for knobs and
+        vertical bars, which imported cabinets have)."""
+        kind = self.scene.spec.handle_kind(self.drawer)
         if kind not in self._grasp_cache:
             x, y, z = np.eye(3)
             approach = -x
-            fingers = [z, -z] + ([y, -y] if kind == "knob" else [])
+            fingers = {"knob": [z, -z, y, -y], "vbar": [y, -y]}.get(kind, [z, -z])
             self._grasp_cache[kind] = np.stack([np.column_stack([np.cross(f, approach), f, approach]) for f in fingers])
         return self._grasp_cache[kind]
 

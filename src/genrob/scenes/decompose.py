@@ -1,0 +1,146 @@
+"""Collision geometry for imported furniture: one mesh part -> boxes or convex hulls, CoACD results cached on disk.
+
+MuJoCo collides meshes through their convex hulls, so a concave part (a U-shaped handle, a drawer box modelled as
+one mesh) needs a convex decomposition; we use CoACD, the library ManiSkill uses for PartNet-Mobility. It takes
+seconds per part, so results are cached on disk keyed by the SHA-256 of the mesh file's bytes and the CoACD
+parameters: a second import of the same object reads the cache and takes a fraction of a second.
+
+Two cheap cases skip CoACD, and one of them is a case MuJoCo cannot handle at all:
+
+* **flat** parts (all vertices in one plane, within :data:`FLAT_EPS`; PartNet models many panels as single
+  sheets): MuJoCo refuses to hull coplanar vertices, so such a part becomes a thin box of its oriented bounds
+  (:data:`FLAT_THICKNESS` thick);
+* **box-like** parts (surface area within 12 % of their oriented bounding box's): a box primitive, exact for the
+  panels procedural and most real cabinets are made of, and the fastest geom MuJoCo collides.
+
+``trimesh`` and ``coacd`` are imported lazily (extra ``furniture``), with an error that says how to install them.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from genrob.scenes.urdf_model import FurnitureImportError
+
+#: A part thinner than this (m, after scaling) is flat.
+FLAT_EPS = 1e-3
+#: Thickness given to a flat part's collision box (m).
+FLAT_THICKNESS = 0.004
+#: CoACD parameters (a fast setting: a handle in ~0.5 s). Part of the cache key.
+COACD_PARAMS = {"threshold": 0.08, "preprocess_resolution": 30, "resolution": 1000, "mcts_iterations": 60,
+                "mcts_max_depth": 2, "max_convex_hull": 8, "seed": 0}
+
+
+def _require(module: str):
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError as err:
+        raise ImportError(f"importing furniture needs {module!r}: pip install 'genrob[furniture]' "
+                          f"(or pip install coacd trimesh)") from err
+
+
+def default_cache_dir() -> Path:
+    """``$GENROB_CACHE_DIR`` or ``~/.cache/genrob``: where decompositions are kept between imports."""
+    return Path(os.environ.get("GENROB_CACHE_DIR") or Path.home() / ".cache" / "genrob")
+
+
+def file_hash(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def load_mesh(path: Path, where: str) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices, triangles) of a mesh file; degenerate meshes raise an error naming ``where`` (file and link)."""
+    trimesh = _require("trimesh")
+    try:
+        mesh = trimesh.load(str(path), force="mesh", process=True)
+    except Exception as err:  # trimesh raises many types for unreadable files
+        raise FurnitureImportError(f"{where}: cannot read mesh {path}: {err}") from err
+    v = np.asarray(getattr(mesh, "vertices", np.zeros((0, 3))), dtype=float)
+    f = np.asarray(getattr(mesh, "faces", np.zeros((0, 3))), dtype=np.int64)
+    if len(v) < 3 or len(f) < 1 or not np.isfinite(v).all():
+        raise FurnitureImportError(f"{where}: mesh {path} is degenerate ({len(v)} vertices, {len(f)} faces)")
+    area = triangle_areas(v, f).sum()
+    if area <= 1e-12:
+        raise FurnitureImportError(f"{where}: mesh {path} is degenerate (zero surface area)")
+    return v, f
+
+
+def triangle_areas(v: np.ndarray, f: np.ndarray) -> np.ndarray:
+    return 0.5 * np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]), axis=1)
+
+
+@dataclass
+class OrientedBox:
+    centre: np.ndarray  # (3,)
+    axes: np.ndarray  # (3, 3) columns: the box's axes
+    half: np.ndarray  # (3,)
+
+
+def oriented_box(v: np.ndarray) -> OrientedBox:
+    """Bounding box along the principal axes of the vertices (exact for boxes and panels)."""
+    mean = v.mean(axis=0)
+    _, _, vt = np.linalg.svd(v - mean, full_matrices=False)
+    axes = vt.T
+    if np.linalg.det(axes) < 0:
+        axes[:, 2] *= -1
+    p = (v - mean) @ axes
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    return OrientedBox(centre=mean + axes @ ((lo + hi) / 2), axes=axes, half=(hi - lo) / 2)
+
+
+def classify(v: np.ndarray, f: np.ndarray) -> tuple[str, OrientedBox]:
+    """'flat', 'box' or 'concave' (needs CoACD) for a part given in metres."""
+    box = oriented_box(v)
+    if 2 * box.half.min() < FLAT_EPS:
+        return "flat", box
+    a, b, c = 2 * box.half
+    box_area = 2 * (a * b + b * c + c * a)
+    ratio = triangle_areas(v, f).sum() / box_area
+    return ("box" if 0.88 <= ratio <= 1.12 else "concave"), box
+
+
+@dataclass
+class CacheStats:
+    hits: int = 0
+    misses: int = 0
+
+
+def convex_parts(path: Path, v: np.ndarray, f: np.ndarray, where: str, cache_dir: Path | None = None,
+                 stats: CacheStats | None = None) -> list[tuple[np.ndarray, np.ndarray]]:
+    """CoACD hulls (vertices, triangles; the mesh's own coordinates) of one mesh file, from or into the cache."""
+    cache = Path(cache_dir or default_cache_dir()) / "coacd"
+    key = hashlib.sha256((file_hash(path) + json.dumps(COACD_PARAMS, sort_keys=True)).encode()).hexdigest()[:32]
+    entry = cache / f"{key}.npz"
+    if entry.is_file():
+        try:
+            with np.load(entry) as z:
+                parts = [(z[f"v{i}"], z[f"f{i}"]) for i in range(len(z.files) // 2)]
+            if stats is not None:
+                stats.hits += 1
+            return parts
+        except (OSError, ValueError, KeyError):
+            entry.unlink(missing_ok=True)  # a damaged entry is recomputed, never trusted
+    coacd = _require("coacd")
+    coacd.set_log_level("error")
+    try:
+        hulls = coacd.run_coacd(coacd.Mesh(v, f), **COACD_PARAMS)
+    except Exception as err:
+        raise FurnitureImportError(f"{where}: convex decomposition of {path} failed: {err}") from err
+    parts = [(np.asarray(h[0], dtype=float), np.asarray(h[1], dtype=np.int64)) for h in hulls if len(h[0]) >= 4]
+    if not parts:
+        raise FurnitureImportError(f"{where}: convex decomposition of {path} gave no hull (non-manifold mesh?)")
+    cache.mkdir(parents=True, exist_ok=True)
+    tmp = entry.with_suffix(f".{os.getpid()}.tmp.npz")
+    np.savez(tmp, **{f"v{i}": p[0] for i, p in enumerate(parts)}, **{f"f{i}": p[1] for i, p in enumerate(parts)})
+    os.replace(tmp, entry)  # atomic: a concurrent reader never sees half a file
+    if stats is not None:
+        stats.misses += 1
+    return parts

@@ -1,0 +1,103 @@
+"""The one place the cabinet tasks get their objects and the MJCF of an object from: the procedural named set,
+explicit specs, or a catalog of imported furniture (:mod:`genrob.scenes.furniture_catalog`).
+
+Why one place: the drawer and door tasks must read procedural and imported objects through the same few calls, so
+observation, reward and success stay one definition; the tasks call :func:`drawer_objects` / :func:`door_objects`
+to select, and the scene builders in :mod:`genrob.sim` call :func:`drawer_object_xml` / :func:`door_object_xml`.
+"""
+
+from __future__ import annotations
+
+from genrob.scenes.cabinet import CabinetSpec
+from genrob.scenes.catalog import cabinet_ids, get_cabinet
+from genrob.scenes.furniture import ImportedCabinet
+
+
+def _by_id(specs, ids, get, what: str) -> dict:
+    selected = {f"seed-{s.seed}": s for s in specs} if specs is not None else {i: get(i) for i in ids}
+    if not selected:
+        raise ValueError(f"no {what} selected")
+    return selected
+
+
+def _from_catalog(objects, split: str, ids: list[str] | None, task: str) -> dict:
+    from genrob.scenes.furniture_catalog import load_object, read_catalog
+
+    cat = read_catalog(objects)
+    chosen = ids if ids is not None else cat.ids(split, task)
+    known = cat.ids("all", task)
+    for i in chosen:
+        if i not in known:
+            raise ValueError(f"{cat.path}: no object {i!r} with a {task} (known: {known})")
+    if not chosen:
+        raise ValueError(f"{cat.path}: no object with a {task} in split {split!r}")
+    out = {i: load_object(cat.path, i) for i in chosen}
+    if task == "door":
+        out = {f"{i}/door{k}" if len(o.doors) > 1 else i: ImportedDoor(o, k) for i, o in out.items()
+               for k in range(len(o.doors))}
+    return out
+
+
+def drawer_objects(split: str = "train", cabinets: list[str] | None = None, specs: list[CabinetSpec] | None = None,
+                   objects: str | None = None) -> dict:
+    """id -> cabinet (a CabinetSpec or an ImportedCabinet) for the drawer task.
+
+    ``objects``: a catalog file; then ``split`` and ``cabinets`` select within it.
+    """
+    if objects is not None:
+        return _from_catalog(objects, split, cabinets, "drawer")
+    return _by_id(specs, cabinets if cabinets is not None else cabinet_ids(split), get_cabinet, "cabinets")
+
+
+def drawer_object_xml(spec) -> tuple[str, str, str]:
+    """(model name, worldbody xml, top-level xml such as mesh assets) of a cabinet."""
+    if isinstance(spec, ImportedCabinet):
+        from genrob.scenes.furniture_mjcf import imported_cabinet_xml
+
+        body, assets = imported_cabinet_xml(spec)
+        return f"cabinet_{spec.id}", body, assets
+    from genrob.scenes.mjcf import cabinet_xml
+
+    return f"cabinet_{spec.seed}", cabinet_xml(spec), ""
+
+
+class ImportedDoor:
+    """One door of an imported object, read through :class:`genrob.scenes.door.DoorSpec`'s geometry calls."""
+
+    def __init__(self, obj: ImportedCabinet, door: int):
+        self.obj, self.index = obj, door
+        self.body = obj.doors[door]
+
+    @property
+    def id(self) -> str:
+        return self.obj.id
+
+    def handle_centre(self) -> tuple[float, float, float]:
+        b = self.body
+        return tuple(float(v) for v in b.pos + b.rot @ b.handle_centre)
+
+    def handle_half_extents(self) -> tuple[float, float, float]:
+        return tuple(float(v) for v in self.body.handle_half)
+
+    def handle_kind(self) -> str:
+        return self.body.handle_kind
+
+    def hinge_point(self) -> tuple[float, float, float]:
+        b = self.body
+        return tuple(float(v) for v in b.pos + b.rot @ b.anchor)
+
+    def door_front_centre(self) -> tuple[float, float, float]:
+        return tuple(float(v) for v in self.body.pos)
+
+    def _radius(self, point) -> float:
+        import math
+
+        hx, hy, _ = point
+        px, py, _ = self.hinge_point()
+        return math.hypot(hx - px, hy - py)
+
+    def handle_radius(self) -> float:
+        return self._radius(self.handle_centre())
+
+    def link_radius(self) -> float:
+        return self._radius(self.door_front_centre())
