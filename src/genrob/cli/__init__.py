@@ -14,7 +14,7 @@ import sys
 COMMANDS: dict[str, tuple[str, str]] = {
     "demo": ("genrob.cli.demo", "the main job: shipped hand policy -> LoRA on a robot vs Direct-Transfer, with a report"),
     "expert-demo": ("genrob.cli.expert_demo", "the scripted expert on the test cabinets: a success table and a video"),
-    "scenes": ("genrob.cli.scenes", "list and show the procedural cabinets"),
+    "scenes": ("genrob.cli.scenes", "list and show cabinets and furniture catalogs; import and export furniture"),
     "render": ("genrob.cli.render", "write an MP4 (and PNG frames) of an episode"),
     "experiment": ("genrob.cli.experiment", "run an experiment grid (local pool or Ray), resuming, then its report"),
     "report": ("genrob.cli.report", "Tables I-III and Figs 8-12 from run folders: report.md + report.html"),

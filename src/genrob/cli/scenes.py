@@ -1,16 +1,30 @@
-"""``genrob scenes list|show ID``: the named procedural cabinets."""
+"""``genrob scenes list|show|import|export``: the named procedural cabinets and doors, and furniture catalogs."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 
-def list_scenes(split: str = "all") -> None:
-    """List the named cabinets with their split, layout, drawer count and handle kind.
+def list_scenes(split: str = "all", catalog: Path | None = None) -> None:
+    """List the named cabinets (split, layout, drawers, handle), or the objects of a furniture catalog.
 
     Args:
         split: 'train', 'test' or 'all'.
+        catalog: a catalog written by `genrob scenes import` (default: the procedural named set).
     """
+    if catalog is not None:
+        from genrob.scenes.furniture_catalog import read_catalog
+
+        cat = read_catalog(catalog)
+        print(f"{'id':<16} {'split':<6} {'drawers':>7} {'doors':>5} {'scale':>7} {'size w x h x d (m)':<20} source")
+        for e in cat.entries:
+            if split != "all" and e.split != split:
+                continue
+            s = e.summary
+            size = " x ".join(f"{v:.2f}" for v in s.get("size", ()))
+            print(f"{e.id:<16} {e.split:<6} {len(s.get('drawers', [])):>7} {len(s.get('doors', [])):>5} "
+                  f"{s.get('scale', 0):>7.3f} {size:<20} {e.source}")
+        return
     from genrob.scenes.catalog import cabinet_ids, get_cabinet, split_of
 
     print(f"{'id':<8} {'split':<6} {'seed':>5} {'layout':<8} {'drawers':>7} {'handle':<6} {'size w x h x d (m)':<20}")
@@ -20,14 +34,29 @@ def list_scenes(split: str = "all") -> None:
         print(f"{cid:<8} {split_of(cid):<6} {s.seed:>5} {s.layout:<8} {s.n_drawers:>7} {s.handle.kind:<6} {size:<20}")
 
 
-def show_scene(cabinet_id: str, /, out: Path = Path("out/scenes"), picture: bool = True) -> None:
+def show_scene(cabinet_id: str, /, out: Path = Path("out/scenes"), picture: bool = True,
+               catalog: Path | None = None) -> None:
     """Print a cabinet's spec (JSON) and split, and write a picture of it.
 
     Args:
-        cabinet_id: e.g. cab-03 (see `genrob scenes list`).
+        cabinet_id: e.g. cab-03 (see `genrob scenes list`), or an object id of ``catalog``.
         out: folder for the picture (ID.png).
         picture: render the picture (needs headless OpenGL).
+        catalog: a furniture catalog; then ``cabinet_id`` is one of its objects.
     """
+    if catalog is not None:
+        import json
+        from dataclasses import asdict
+
+        from genrob.scenes.furniture_catalog import read_catalog
+
+        cat = read_catalog(catalog)
+        e = cat.entry(cabinet_id)
+        print(f"# {cabinet_id} ({e.split} split) from {cat.source(e)}")
+        print(json.dumps(asdict(e), indent=2))
+        if picture and e.summary.get("drawers"):
+            print(f"picture: {write_scene_picture(cabinet_id, out, catalog=cat.path)}")
+        return
     from genrob.scenes.catalog import get_cabinet, split_of
 
     spec = get_cabinet(cabinet_id)
@@ -38,19 +67,69 @@ def show_scene(cabinet_id: str, /, out: Path = Path("out/scenes"), picture: bool
         print(f"picture: {path}")
 
 
-def write_scene_picture(cabinet_id: str, out: Path, width: int = 640, height: int = 480) -> Path:
+def write_scene_picture(cabinet_id: str, out: Path, width: int = 640, height: int = 480,
+                        catalog: Path | None = None) -> Path:
     import imageio.v2 as imageio
 
     from genrob.io import ensure_writable_dir
     from genrob.tasks.drawer import OpenDrawerEnv
 
     folder = ensure_writable_dir(out)
-    env = OpenDrawerEnv(cabinets=[cabinet_id], randomize=False, render_mode="rgb_array", width=width, height=height)
+    env = OpenDrawerEnv(cabinets=[cabinet_id], objects=None if catalog is None else str(catalog), randomize=False,
+                        render_mode="rgb_array", width=width, height=height)
     env.reset(seed=0)
-    path = folder / f"{cabinet_id}.png"
+    path = folder / f"{cabinet_id.replace('/', '_')}.png"
     imageio.imwrite(path, env.render())
     env.close()
     return path
 
 
-COMMANDS = {"list": list_scenes, "show": show_scene}
+def import_scenes(dirs: list[Path], /, out: Path = Path("furniture.json"), test_fraction: float = 0.3,
+                  split: str | None = None, scale: float | None = None, height: float | None = None,
+                  up: str | None = None, handle: str | None = None, cache_dir: Path | None = None) -> int:
+    """Import PartNet-Mobility folders or articulated URDFs into a catalog the drawer and door tasks can use.
+
+    Each DIR is one object (a folder with mobility.urdf, or with one *.urdf, or a .urdf file) or a folder of them.
+    A bad object is reported (file and link named) and skipped. Returns 1 if nothing could be imported.
+
+    Args:
+        dirs: object folders, URDF files or folders of objects.
+        out: the catalog file to write (JSON).
+        test_fraction: share of objects in the test split (by a hash of the id; both splits non-empty).
+        split: put every object in this split ('train' or 'test') instead.
+        scale: metric scale factor for all objects (default: PartNet objects 0.70 m tall, URDFs as they are).
+        height: scale every object to this height (m) instead.
+        up: the models' up axis, 'y' or 'z' (default: 'y' for PartNet folders, 'z' for URDFs).
+        handle: regular expression naming the handle parts (visual or link names) where semantics do not.
+        cache_dir: decomposition cache (default $GENROB_CACHE_DIR or ~/.cache/genrob).
+    """
+    from genrob.scenes.furniture_catalog import build_catalog
+
+    if split not in (None, "train", "test"):
+        raise ValueError(f"split must be 'train' or 'test', got {split!r}")
+    options = {k: v for k, v in (("scale", scale), ("height", height), ("up", up), ("handle", handle)) if v is not None}
+    cat, errors = build_catalog(list(dirs), out, test_fraction=test_fraction, split=split, options=options,
+                                cache_dir=cache_dir)
+    n_tr = sum(e.split == "train" for e in cat.entries)
+    print(f"wrote {cat.path}: {len(cat.entries)} objects ({n_tr} train, {len(cat.entries) - n_tr} test), "
+          f"{len(errors)} skipped")
+    return 0 if cat.entries else 1
+
+
+def export_scene(object_id: str, out: Path, /) -> None:
+    """Write a procedural cabinet (cab-NN) or door cabinet (door-NN) as a PartNet-Mobility-style folder.
+
+    Args:
+        object_id: cab-03, door-17, ... (see `genrob scenes list`).
+        out: the folder to write (mobility.urdf, textured_objs/, semantics.txt, mobility_v2.json, meta.json).
+    """
+    from genrob.scenes.catalog import get_cabinet
+    from genrob.scenes.door import get_door
+    from genrob.scenes.export import export_object
+
+    spec = get_door(object_id) if object_id.startswith("door-") else get_cabinet(object_id)
+    folder = export_object(spec, out, object_id=object_id)
+    print(f"wrote {folder}")
+
+
+COMMANDS = {"list": list_scenes, "show": show_scene, "import": import_scenes, "export": export_scene}

@@ -10,8 +10,10 @@ Two cheap cases skip CoACD, and one of them is a case MuJoCo cannot handle at al
 * **flat** parts (all vertices in one plane, within :data:`FLAT_EPS`; PartNet models many panels as single
   sheets): MuJoCo refuses to hull coplanar vertices, so such a part becomes a thin box of its oriented bounds
   (:data:`FLAT_THICKNESS` thick);
-* **box-like** parts (surface area within 12 % of their oriented bounding box's): a box primitive, exact for the
-  panels procedural and most real cabinets are made of, and the fastest geom MuJoCo collides.
+* **box-like** parts (surface area within 12 % of their oriented bounding box's, or a panel of at most 64 vertices
+  whose area is 45-112 % of its box's: PartNet leaves hidden faces out): a box primitive, exact for the panels
+  procedural and most real cabinets are made of, and the fastest geom MuJoCo collides; parts under
+  :data:`SMALL` (hinges, screws) too.
 
 ``trimesh`` and ``coacd`` are imported lazily (extra ``furniture``), with an error that says how to install them.
 """
@@ -32,6 +34,8 @@ from genrob.scenes.urdf_model import FurnitureImportError
 FLAT_EPS = 1e-3
 #: Thickness given to a flat part's collision box (m).
 FLAT_THICKNESS = 0.004
+#: A part smaller than this (m, its longest side) collides as its box: hinges, screws; not worth a decomposition.
+SMALL = 0.025
 #: CoACD parameters (a fast setting: a handle in ~0.5 s). Part of the cache key.
 COACD_PARAMS = {"threshold": 0.08, "preprocess_resolution": 30, "resolution": 1000, "mcts_iterations": 60,
                 "mcts_max_depth": 2, "max_convex_hull": 8, "seed": 0}
@@ -101,10 +105,27 @@ def classify(v: np.ndarray, f: np.ndarray) -> tuple[str, OrientedBox]:
     box = oriented_box(v)
     if 2 * box.half.min() < FLAT_EPS:
         return "flat", box
+    if 2 * box.half.max() < SMALL:
+        return "box", box
     a, b, c = 2 * box.half
     box_area = 2 * (a * b + b * c + c * a)
-    ratio = triangle_areas(v, f).sum() / box_area
-    return ("box" if 0.88 <= ratio <= 1.12 else "concave"), box
+    # PartNet meshes often carry every face twice (once per side, on vertices split at texture seams): weld
+    # vertices at the same place and count each triangle once.
+    grid = 1e-5 * max(float(np.ptp(v, axis=0).max()), 1e-9)
+    _, weld = np.unique(np.round(v / grid).astype(np.int64), axis=0, return_inverse=True)
+    fw = np.sort(weld.reshape(-1)[f], axis=1)
+    fw = np.unique(fw[(fw[:, 0] != fw[:, 1]) & (fw[:, 1] != fw[:, 2])], axis=0)
+    ratio = triangle_areas(v, _first_vertices(weld.reshape(-1), len(v))[fw]).sum() / box_area
+    # Box-like: the surface of its box, or a few-vertex panel with faces missing (PartNet leaves hidden faces out).
+    few = fw.size and len(np.unique(fw)) <= 64
+    return ("box" if 0.88 <= ratio <= 1.12 or (few and 0.45 <= ratio <= 1.12) else "concave"), box
+
+
+def _first_vertices(weld: np.ndarray, n: int) -> np.ndarray:
+    """For welded vertex ids, one original vertex index each (so triangles on welded ids can be measured)."""
+    first = np.full(weld.max() + 1, -1, dtype=np.int64)
+    first[weld[::-1]] = np.arange(n)[::-1]
+    return first
 
 
 @dataclass

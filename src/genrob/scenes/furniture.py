@@ -53,6 +53,9 @@ PARTNET_HEIGHT = 0.70
 WOOD_DENSITY = 400.0
 MASS_RANGE = (0.3, 10.0)
 SIZE_RANGE = (0.15, 2.5)
+#: Handle parts by default: a visual named ``handle`` or ``handle-<id>`` (PartNet), or a link named ``handle`` or
+#: ``..._handle``; not ``handle_mount`` (our export's posts and stems) or ``handlebar_frame``.
+HANDLE_PATTERN = r"(^|[_/])handle(-\d+)?$"
 #: A joint axis within this angle (rad) of horizontal (drawers) or vertical (doors) counts as such.
 AXIS_TOL = 0.35
 
@@ -254,7 +257,7 @@ def closed_volume(v: np.ndarray, f: np.ndarray) -> float:
 
 # ---- the importer ----------------------------------------------------------------------------------------------
 def import_urdf(urdf: Path | str, *, object_id: str | None = None, up: str = "z", scale: float | None = None,
-                height: float | None = None, default_height: float | None = None, handle: str = "handle",
+                height: float | None = None, default_height: float | None = None, handle: str = HANDLE_PATTERN,
                 labels: dict[str, str] | None = None, cache_dir: Path | None = None,
                 meta_scale: float | None = None) -> ImportedCabinet:
     """Import any articulated URDF as furniture. See the module docstring for the rules.
@@ -397,7 +400,9 @@ def import_urdf(urdf: Path | str, *, object_id: str | None = None, up: str = "z"
         anchor = scale * (r0 @ poses[j.child][:3, 3]) + shift
         handle_parts = [p for p in parts.get(jname, []) if p[0] == "visual"
                         and (handle_re.search(p[2].name) or handle_re.search(p[1]))]
-        other = [p for p in parts.get(jname, []) if p[0] == "visual" and p not in handle_parts]
+        # The front face is found without anything handle-like (grips, posts, stems) sticking out of it.
+        other = [p for p in parts.get(jname, []) if p[0] == "visual" and p not in handle_parts
+                 and "handle" not in p[2].name.lower() and "handle" not in p[1].lower()]
         if not handle_parts:
             skipped.append(f"link {j.child!r} (joint {jname!r}): no handle part (no visual or link name matches "
                            f"{handle!r})")
