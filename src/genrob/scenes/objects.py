@@ -8,8 +8,11 @@ to select, and the scene builders in :mod:`genrob.sim` call :func:`drawer_object
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 from genrob.scenes.cabinet import CabinetSpec
 from genrob.scenes.catalog import cabinet_ids, get_cabinet
+from genrob.scenes.door import DoorSpec, door_ids, get_door
 from genrob.scenes.furniture import ImportedCabinet
 
 
@@ -24,18 +27,21 @@ def _from_catalog(objects, split: str, ids: list[str] | None, task: str) -> dict
     from genrob.scenes.furniture_catalog import load_object, read_catalog
 
     cat = read_catalog(objects)
-    chosen = ids if ids is not None else cat.ids(split, task)
     known = cat.ids("all", task)
-    for i in chosen:
-        if i not in known:
+    wanted = ids if ids is not None else cat.ids(split, task)
+    objs = {}
+    for i in wanted:
+        base = i.split("/door")[0] if task == "door" else i
+        if base not in known:
             raise ValueError(f"{cat.path}: no object {i!r} with a {task} (known: {known})")
-    if not chosen:
+        objs[base] = load_object(cat.path, base)
+    if not objs:
         raise ValueError(f"{cat.path}: no object with a {task} in split {split!r}")
-    out = {i: load_object(cat.path, i) for i in chosen}
-    if task == "door":
-        out = {f"{i}/door{k}" if len(o.doors) > 1 else i: ImportedDoor(o, k) for i, o in out.items()
-               for k in range(len(o.doors))}
-    return out
+    if task == "drawer":
+        return objs
+    doors = {f"{i}/door{k}" if len(o.doors) > 1 else i: ImportedDoor(o, k) for i, o in objs.items()
+             for k in range(len(o.doors))}
+    return {k: v for k, v in doors.items() if ids is None or k in ids or k.split("/door")[0] in ids}
 
 
 def drawer_objects(split: str = "train", cabinets: list[str] | None = None, specs: list[CabinetSpec] | None = None,
@@ -61,12 +67,37 @@ def drawer_object_xml(spec) -> tuple[str, str, str]:
     return f"cabinet_{spec.seed}", cabinet_xml(spec), ""
 
 
+def door_objects(split: str = "train", doors: list[str] | None = None, specs: list[DoorSpec] | None = None,
+                 objects: str | None = None) -> dict:
+    """id -> door cabinet (a DoorSpec or an :class:`ImportedDoor`) for the door task.
+
+    ``objects``: a catalog file; an object with several doors gives one entry per door (``ID/door<k>``).
+    """
+    if objects is not None:
+        return _from_catalog(objects, split, doors, "door")
+    return _by_id(specs, doors if doors is not None else door_ids(split), get_door, "doors")
+
+
+def door_object_xml(spec) -> tuple[str, str, str]:
+    """(model name, worldbody xml, top-level xml) of a door cabinet."""
+    if isinstance(spec, ImportedDoor):
+        from genrob.scenes.furniture_mjcf import imported_cabinet_xml
+
+        body, assets = imported_cabinet_xml(spec.obj, door=spec.index)
+        return f"door_{spec.id}_{spec.index}", body, assets
+    from genrob.scenes.door_mjcf import door_cabinet_xml
+
+    return f"door_{spec.seed}", door_cabinet_xml(spec), ""
+
+
 class ImportedDoor:
     """One door of an imported object, read through :class:`genrob.scenes.door.DoorSpec`'s geometry calls."""
 
     def __init__(self, obj: ImportedCabinet, door: int):
         self.obj, self.index = obj, door
         self.body = obj.doors[door]
+        #: ``handle.kind`` as on DoorSpec: 'vbar', 'hbar' or 'knob', from the handle's bounds.
+        self.handle = SimpleNamespace(kind=self.body.handle_kind)
 
     @property
     def id(self) -> str:

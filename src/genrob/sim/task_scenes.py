@@ -15,7 +15,7 @@ import numpy as np
 from genrob.scenes.chair import ChairSpec
 from genrob.scenes.chair_mjcf import chair_scene_xml
 from genrob.scenes.door import DoorSpec
-from genrob.scenes.door_mjcf import door_cabinet_xml
+from genrob.scenes.objects import door_object_xml
 from genrob.sim.scene import HandScene, compile_hand_scene, hand_ids
 
 
@@ -35,8 +35,8 @@ class DoorScene(HandScene):
 
 def build_door_scene(spec: DoorSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "") -> DoorScene:
     """Compile the hand + door cabinet scene for ``spec``."""
-    model, data, xml = compile_hand_scene(door_cabinet_xml(spec), f"door_{spec.seed}", physics_hz,
-                                          extra_worldbody_xml)
+    name, body_xml, top_xml = door_object_xml(spec)  # a DoorSpec or an imported door (genrob.scenes.objects)
+    model, data, xml = compile_hand_scene(body_xml, name, physics_hz, extra_worldbody_xml, top_xml)
     j = model.joint("door_hinge")
     return DoorScene(model=model, data=data, hand=hand_ids(model), xml=xml, spec=spec,
                      cabinet_body=model.body("cabinet").id, door_body=model.body("door").id, hinge_joint=int(j.id),

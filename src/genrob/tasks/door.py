@@ -38,7 +38,8 @@ from typing import Any
 import numpy as np
 
 from genrob.geometry import mat_to_quat, quat_from_yaw, rot_z
-from genrob.scenes.door import SUCCESS_ANGLE, DoorSpec, door_ids, get_door
+from genrob.scenes.door import SUCCESS_ANGLE, DoorSpec
+from genrob.scenes.objects import door_objects
 from genrob.scenes.mjcf import FINGER_MAX
 from genrob.sim.task_scenes import DoorScene, build_door_scene
 from genrob.tasks.cabinet_reward import (
@@ -93,6 +94,7 @@ class OpenDoorEnv(HandTaskEnv):
         split: str = "train",
         doors: list[str] | None = None,
         specs: list[DoorSpec] | None = None,
+        objects: str | None = None,
         **hand_options,
     ):
         """
@@ -100,11 +102,12 @@ class OpenDoorEnv(HandTaskEnv):
             split: 'train' (15 doors), 'test' (10 held-out doors) or 'all'.
             doors: explicit door ids (overrides ``split``).
             specs: explicit door specs (e.g. freshly sampled ones) instead of named ids.
+            objects: a furniture catalog (``genrob scenes import``) in place of the procedural doors; ``split`` and
+                ``doors`` then select within it (an object with several doors gives ids ``ID/door<k>``).
             hand_options: the options every hand task shares (:class:`genrob.tasks.hand_task.HandTaskEnv`).
         """
         super().__init__(**hand_options)
-        ids = doors if doors is not None else door_ids(split)
-        self._specs = self._select_specs(specs, ids, get_door, "doors")
+        self._specs = door_objects(split, doors, specs, objects)
         self.split = split
         self._scenes: dict[str, DoorScene] = {}
         self.scene: DoorScene | None = None
