@@ -10,10 +10,10 @@ Two cheap cases skip CoACD, and one of them is a case MuJoCo cannot handle at al
 * **flat** parts (all vertices in one plane, within :data:`FLAT_EPS`; PartNet models many panels as single
   sheets): MuJoCo refuses to hull coplanar vertices, so such a part becomes a thin box of its oriented bounds
   (:data:`FLAT_THICKNESS` thick);
-* **box-like** parts (surface area within 12 % of their oriented bounding box's, or a panel of at most 64 vertices
-  whose area is 45-112 % of its box's: PartNet leaves hidden faces out): a box primitive, exact for the panels
-  procedural and most real cabinets are made of, and the fastest geom MuJoCo collides; parts under
-  :data:`SMALL` (hinges, screws) too.
+* **convex** parts (every vertex on one side of every face plane): their own hull. Of those, **box-like** ones
+  (a vertex at each corner of their oriented box; PartNet leaves hidden faces out, so faces may be missing) become a
+  box primitive, exact for the panels procedural and most real cabinets are made of, and the fastest geom MuJoCo
+  collides; parts under :data:`SMALL` (hinges, screws) too.
 
 ``trimesh`` and ``coacd`` are imported lazily (extra ``furniture``), with an error that says how to install them.
 """
@@ -101,24 +101,51 @@ def oriented_box(v: np.ndarray) -> OrientedBox:
 
 
 def classify(v: np.ndarray, f: np.ndarray) -> tuple[str, OrientedBox]:
-    """'flat', 'box' or 'concave' (needs CoACD) for a part given in metres."""
+    """'flat', 'box', 'convex' (its own hull) or 'concave' (needs CoACD) for a part given in metres."""
     box = oriented_box(v)
     if 2 * box.half.min() < FLAT_EPS:
         return "flat", box
     if 2 * box.half.max() < SMALL:
         return "box", box
-    a, b, c = 2 * box.half
-    box_area = 2 * (a * b + b * c + c * a)
     # PartNet meshes often carry every face twice (once per side, on vertices split at texture seams): weld
     # vertices at the same place and count each triangle once.
     grid = 1e-5 * max(float(np.ptp(v, axis=0).max()), 1e-9)
     _, weld = np.unique(np.round(v / grid).astype(np.int64), axis=0, return_inverse=True)
-    fw = np.sort(weld.reshape(-1)[f], axis=1)
+    weld = weld.reshape(-1)
+    fw = np.sort(weld[f], axis=1)
     fw = np.unique(fw[(fw[:, 0] != fw[:, 1]) & (fw[:, 1] != fw[:, 2])], axis=0)
-    ratio = triangle_areas(v, _first_vertices(weld.reshape(-1), len(v))[fw]).sum() / box_area
-    # Box-like: the surface of its box, or a few-vertex panel with faces missing (PartNet leaves hidden faces out).
-    few = fw.size and len(np.unique(fw)) <= 64
-    return ("box" if 0.88 <= ratio <= 1.12 or (few and 0.45 <= ratio <= 1.12) else "concave"), box
+    tri = _first_vertices(weld, len(v))[fw]
+    if not is_convex(v, tri, tol=2e-3 * float(2 * box.half.max())):
+        return "concave", box
+    a, b, c = 2 * box.half
+    ratio = triangle_areas(v, tri).sum() / (2 * (a * b + b * c + c * a))
+    # A convex part with (up to) its box's surface is its box; PartNet leaves hidden faces out, hence the low bound.
+    return ("box" if 0.45 <= ratio <= 1.05 and _fills_box(v, box) else "convex"), box
+
+
+def is_convex(v: np.ndarray, tri: np.ndarray, tol: float) -> bool:
+    """True if every vertex lies on one side of every face's plane (within ``tol``): a convex surface, whichever
+    way its faces are wound, and also when faces are missing."""
+    if len(tri) == 0:
+        return False
+    p0 = v[tri[:, 0]]
+    n = np.cross(v[tri[:, 1]] - p0, v[tri[:, 2]] - p0)
+    norm = np.linalg.norm(n, axis=1)
+    keep = norm > 1e-12
+    n, p0 = n[keep] / norm[keep, None], p0[keep]
+    for k in range(0, len(n), 256):  # bounded memory: 256 planes x all vertices at a time
+        d = np.einsum("fj,vj->fv", n[k:k + 256], v) - np.einsum("fj,fj->f", n[k:k + 256], p0[k:k + 256])[:, None]
+        if ((d.max(axis=1) > tol) & (d.min(axis=1) < -tol)).any():
+            return False
+    return True
+
+
+def _fills_box(v: np.ndarray, box: OrientedBox) -> bool:
+    """Every corner of the oriented box has a vertex near it: a box, not a cylinder or a wedge."""
+    p = (v - box.centre) @ box.axes
+    tol = 0.02 * 2 * box.half.max() + 1e-6
+    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * box.half
+    return bool(all(np.linalg.norm(p - c, axis=1).min() <= tol for c in corners))
 
 
 def _first_vertices(weld: np.ndarray, n: int) -> np.ndarray:

@@ -1,8 +1,8 @@
 """Export a procedural cabinet or door cabinet as a PartNet-Mobility-style folder that SAPIEN, ManiSkill or Isaac can
 load: ``mobility.urdf``, ``textured_objs/*.obj``, ``semantics.txt``, ``mobility_v2.json`` and ``meta.json``.
 
-Conventions are PartNet-Mobility's: y up (the importer turns it back with the same fixed rotation), a root link
-``base``, the moving links ``link_0``.., the body last, visual names ``<part>-<id>``, the grip labelled ``handle``
+Conventions are PartNet-Mobility's: meshes y up with the front along +z, turned upright by the fixed joint from the
+root link ``base`` (as ``mobility.urdf`` does), the moving links ``link_0``.., the body last, visual names ``<part>-<id>``, the grip labelled ``handle``
 (its supports, posts and stems, ``handle_mount``, so the handle's bounds are the grip's, as in the procedural
 spec). Unlike PartNet the geometry is metric; ``meta.json`` records ``genrob.scale = 1`` so an import keeps it.
 
@@ -24,8 +24,14 @@ import numpy as np
 from genrob.scenes.cabinet import CabinetSpec
 from genrob.scenes.door import DoorSpec
 
-#: PartNet (y up) -> genrob (z up): x -> y, y -> z, z -> x. Its transpose maps genrob coordinates to PartNet's.
-R_UP = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+#: PartNet-Mobility's fixed joint from ``base`` to the body turns its y-up, front +z meshes upright (front -x).
+BASE_RPY = (math.pi / 2, 0.0, -math.pi / 2)
+#: genrob's cabinet frame (z up, front +x) -> PartNet mesh coordinates (y up, front +z): the base joint's rotation
+#: undone after a half turn about z. Row vectors are multiplied by its transpose.
+_RZ_PI = np.diag([-1.0, -1.0, 1.0])
+_R_BASE = np.array([[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])  # Rz(-pi/2) @ Rx(pi/2)
+TO_PARTNET = _R_BASE.T @ _RZ_PI
+ROWS_TO_PARTNET = TO_PARTNET.T  # row vectors @ ROWS_TO_PARTNET = (TO_PARTNET @ column vectors)^T
 CYLINDER_SIDES = 16
 
 
@@ -116,7 +122,7 @@ def export_object(spec: CabinetSpec | DoorSpec, out: Path | str, object_id: str 
         vis, parts = [], []
         for g in body_el.findall("geom"):
             v, f = _geom_mesh(g)
-            v = (v - offset) @ R_UP  # row vectors: R_UP^T applied to each vertex
+            v = (v - offset) @ ROWS_TO_PARTNET  # into PartNet mesh coordinates
             name = _part_name(g.get("name"), body_el.get("name"))
             fname = f"original-{part_id}.obj"
             colour = (0.75, 0.75, 0.78) if name.startswith("handle") else rgb
@@ -133,13 +139,13 @@ def export_object(spec: CabinetSpec | DoorSpec, out: Path | str, object_id: str 
         j = b.find("joint")
         jtype = j.get("type")
         lo, hi = (float(x) for x in j.get("range").split())
-        axis = _vec(j.get("axis")) @ R_UP
+        axis = _vec(j.get("axis")) @ ROWS_TO_PARTNET
         # URDF turns a link about its own frame's origin, so a hinged link's frame sits on the hinge axis (the
         # meshes are shifted by the anchor); a slider's frame stays at the body origin.
         anchor = _vec(j.get("pos", "0 0 0")) if jtype == "hinge" else np.zeros(3)
         vis, parts = visuals(b, f"link_{k}", anchor)
         links_xml.append(f'  <link name="link_{k}">\n' + "\n".join(vis) + "\n  </link>")
-        origin = (pos + anchor) @ R_UP
+        origin = (pos + anchor) @ ROWS_TO_PARTNET
         urdf_type = "prismatic" if jtype == "slide" else "revolute"
         joints_xml.append(f'  <joint name="joint_{k}" type="{urdf_type}">\n    <origin xyz="{_fmt(origin)}"/>\n'
                           f'    <axis xyz="{_fmt(axis)}"/>\n    <child link="link_{k}"/>\n'
@@ -155,7 +161,8 @@ def export_object(spec: CabinetSpec | DoorSpec, out: Path | str, object_id: str 
                                                 "direction": [float(x) for x in axis]}, "limit": limit}})
     vis, parts = visuals(cab, body_link, np.zeros(3))
     links_xml.append(f'  <link name="{body_link}">\n' + "\n".join(vis) + "\n  </link>")
-    joints_xml.append(f'  <joint name="joint_{len(moving)}" type="fixed">\n    <origin xyz="0 0 0"/>\n'
+    joints_xml.append(f'  <joint name="joint_{len(moving)}" type="fixed">\n'
+                      f'    <origin xyz="0 0 0" rpy="{_fmt(BASE_RPY)}"/>\n'
                       f'    <child link="{body_link}"/>\n    <parent link="base"/>\n  </joint>')
     semantics.append(f"{body_link} heavy furniture_body")
     mobility.append({"id": len(moving), "parent": -1, "joint": "heavy", "name": "furniture_body", "parts": parts,

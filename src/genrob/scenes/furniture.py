@@ -4,7 +4,8 @@
 The rules, in the order they are applied (all of them documented in docs/tasks.md, "Imported furniture"):
 
 * **Pose at rest**: every movable joint at its lower limit (PartNet and most URDFs model "closed" there).
-* **Up**: PartNet-Mobility models are y-up (``up="y"``); other URDFs are taken as z-up unless told.
+* **Up**: z, the URDF convention (PartNet-Mobility's ``mobility.urdf`` turns its y-up meshes upright in the fixed
+  joint to ``base``); ``up="y"`` for a URDF that does not.
 * **Targets**: a slider with a horizontal axis is a drawer, a hinge (revolute or continuous) with a vertical axis a
   door; PartNet's ``semantics.txt`` labels narrow this down (``drawer`` / ``door``). Joints below a target and all
   other movable joints are frozen at their lower limit and belong to the body they hang from.
@@ -380,7 +381,12 @@ def import_urdf(urdf: Path | str, *, object_id: str | None = None, up: str = "z"
     def to_cabinet(p) -> np.ndarray:  # metric cabinet frame before the floor/front shift
         return scale * (r0 @ r_up.T @ root_vertices(p).T).T
 
-    cab_v = np.concatenate([to_cabinet(p) for p in parts.get("", []) if p[0] == "visual"] or [metric])
+    # The body's front: links fixed to the root only (a shut door or a frozen part sticks out of it).
+    def rigid(link: str) -> bool:
+        j = model.parent_joint(link)
+        return j is None or (j.type == "fixed" and rigid(j.parent))
+    cab_v = np.concatenate([to_cabinet(p) for p in parts.get("", []) if p[0] == "visual" and rigid(p[1])]
+                           or [metric])
     shift = np.array([-cab_v[:, 0].max(), -(cab_v[:, 1].min() + cab_v[:, 1].max()) / 2, -metric[:, 2].min()])
 
     def place(p) -> np.ndarray:
@@ -525,7 +531,6 @@ def import_folder(folder: Path | str, **options) -> ImportedCabinet:
                 meta_scale = json.loads(meta.read_text()).get("genrob", {}).get("scale")
             except (json.JSONDecodeError, AttributeError) as err:
                 raise FurnitureImportError(f"{meta}: not valid JSON: {err}") from err
-        options.setdefault("up", "y")
         options.setdefault("default_height", PARTNET_HEIGHT)
         options.setdefault("labels", read_semantics(folder))
         return import_urdf(folder / "mobility.urdf", meta_scale=meta_scale, **options)
