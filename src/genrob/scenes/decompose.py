@@ -88,21 +88,37 @@ class OrientedBox:
     half: np.ndarray  # (3,)
 
 
-def oriented_box(v: np.ndarray) -> OrientedBox:
-    """Bounding box along the principal axes of the vertices (exact for boxes and panels)."""
+def oriented_box(v: np.ndarray, f: np.ndarray | None = None) -> OrientedBox:
+    """The tightest of a few candidate boxes: along the vertices' principal axes, and along each of (up to 64) faces'
+    normal and first edge. The face frames make it exact for boxes and panels even where principal axes are not
+    unique (a square panel, a cube)."""
     mean = v.mean(axis=0)
     _, _, vt = np.linalg.svd(v - mean, full_matrices=False)
-    axes = vt.T
-    if np.linalg.det(axes) < 0:
-        axes[:, 2] *= -1
-    p = (v - mean) @ axes
-    lo, hi = p.min(axis=0), p.max(axis=0)
-    return OrientedBox(centre=mean + axes @ ((lo + hi) / 2), axes=axes, half=(hi - lo) / 2)
+    frames = [vt.T]
+    if f is not None and len(f):
+        for a, b, c in f[:: max(1, len(f) // 64)][:64]:
+            n = np.cross(v[b] - v[a], v[c] - v[a])
+            e = v[b] - v[a]
+            if np.linalg.norm(n) < 1e-12 or np.linalg.norm(e) < 1e-12:
+                continue
+            n, e = n / np.linalg.norm(n), e / np.linalg.norm(e)
+            frames.append(np.column_stack([e, np.cross(n, e), n]))
+    best = None
+    for axes in frames:
+        if np.linalg.det(axes) < 0:
+            axes = axes * np.array([1.0, 1.0, -1.0])
+        p = (v - mean) @ axes
+        lo, hi = p.min(axis=0), p.max(axis=0)
+        ext = hi - lo
+        score = float(np.prod(ext) + 1e-6 * (ext[0] * ext[1] + ext[1] * ext[2] + ext[2] * ext[0]))
+        if best is None or score < best[0] - 1e-15:
+            best = (score, OrientedBox(centre=mean + axes @ ((lo + hi) / 2), axes=axes, half=ext / 2))
+    return best[1]
 
 
 def classify(v: np.ndarray, f: np.ndarray) -> tuple[str, OrientedBox]:
     """'flat', 'box', 'convex' (its own hull) or 'concave' (needs CoACD) for a part given in metres."""
-    box = oriented_box(v)
+    box = oriented_box(v, f)
     if 2 * box.half.min() < FLAT_EPS:
         return "flat", box
     if 2 * box.half.max() < SMALL:

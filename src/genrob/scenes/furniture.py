@@ -251,6 +251,12 @@ def _box_inertia(mass: float, half: np.ndarray) -> np.ndarray:
     return mass / 12.0 * np.array([b * b + c * c, a * a + c * c, a * a + b * b])
 
 
+def _face_multiplicity(f: np.ndarray, v: np.ndarray) -> int:
+    """1, or 2 for meshes that carry every face twice (PartNet's double-sided faces) so volumes are not doubled."""
+    key = np.sort(np.round(v[f] / 1e-7).astype(np.int64).reshape(len(f), -1), axis=1)
+    return 2 if len(np.unique(key, axis=0)) * 2 <= len(f) else 1
+
+
 def closed_volume(v: np.ndarray, f: np.ndarray) -> float:
     """Volume enclosed by a closed triangle mesh (a CoACD hull): the divergence theorem, a sum of signed tetrahedra."""
     return abs(float(np.einsum("ij,ij->i", v[f[:, 0]], np.cross(v[f[:, 1]], v[f[:, 2]])).sum()) / 6.0)
@@ -466,6 +472,12 @@ def import_urdf(urdf: Path | str, *, object_id: str | None = None, up: str = "z"
                 body.boxes.append(Box(box.centre, box.axes, half))
                 part_vol = (8 * np.prod(box.half) if shape == "box"
                             else 4 * np.sort(box.half)[1:].prod() * PANEL)
+                volume += part_vol
+                vol_centres.append((part_vol, box.centre))
+                continue
+            if shape == "convex":  # its own hull: MuJoCo hulls the vertices
+                body.hulls.append(vb)
+                part_vol = closed_volume(vb, f) / _face_multiplicity(f, vb)
                 volume += part_vol
                 vol_centres.append((part_vol, box.centre))
                 continue
