@@ -34,6 +34,8 @@ class RenderArgs:
     """Camera name: front, side or overview (default: front, or overview when a robot is shown)."""
     robot: str | None = None
     """Show a whole-body robot following the hand (name from `genrob robots list`)."""
+    objects: str | None = None
+    """A furniture catalog (`genrob scenes import`) to draw the object from instead of the procedural set."""
 
 
 def main(argv: list[str], prog: str = "genrob render") -> int:
@@ -56,6 +58,8 @@ def render(args: RenderArgs) -> int:
     task = resolve_task(args.task)
     # A named cabinet may be from either split.
     kwargs = dict(split="all" if args.cabinet else args.split, render_mode="rgb_array", width=args.width, height=args.height, camera=args.camera or ("overview" if args.robot else "front"))
+    if args.objects is not None:  # the task's own option: the env reads the catalog (genrob.scenes.objects)
+        kwargs["objects"] = args.objects
     if args.robot is not None:
         from genrob.embodiment import make_follower_env
 
