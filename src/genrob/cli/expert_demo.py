@@ -32,6 +32,8 @@ class DemoArgs:
     """Robot that follows the expert's hand (``hand``: none); see ``genrob robots list``."""
     gain: float = 0.6
     """Expert speed: the fraction of the remaining joint error servoed per step (lower is slower)."""
+    objects: str | None = None
+    """A furniture catalog (`genrob scenes import`): its test-split cabinets instead of the procedural ones."""
 
 
 def main(argv: list[str], prog: str = "genrob expert-demo") -> int:
@@ -56,6 +58,11 @@ def main(argv: list[str], prog: str = "genrob expert-demo") -> int:
     out = ensure_writable_dir(args.out)
     ids = cabinet_ids("test")
     render = dict(render_mode="rgb_array" if args.video else None, width=480, height=360)
+    if args.objects is not None:
+        from genrob.scenes.furniture_catalog import read_catalog
+
+        ids = read_catalog(args.objects).ids("test", "drawer")
+        render["objects"] = args.objects
     if args.robot == "hand":
         env = OpenDrawerEnv(split="test", **render)
     else:
@@ -76,7 +83,7 @@ def main(argv: list[str], prog: str = "genrob expert-demo") -> int:
                 if keep:
                     frames += eps[-1].frames
                 bar.update(1)
-            rows.append((cid, env.unwrapped.scene.spec.handle.kind, np.mean([x.success for x in eps]),
+            rows.append((cid, env.unwrapped.scene.spec.handle_kind(0), np.mean([x.success for x in eps]),
                          np.mean([x.length for x in eps]), np.mean([x.reward for x in eps])))
     lines = ["| cabinet | handle | success | length | reward |", "|---|---|---|---|---|"]
     lines += [f"| {c} | {h} | {s:.0%} | {ln:.1f} | {r:.1f} |" for c, h, s, ln, r in rows]
