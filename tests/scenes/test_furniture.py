@@ -175,3 +175,26 @@ def test_a_mesh_file_that_is_not_a_mesh_is_an_error(tmp_path):
     write_obj(tmp_path / "o" / "meshes" / "front.obj", np.zeros((0, 3)), np.zeros((0, 3), dtype=int))
     with pytest.raises(FurnitureImportError, match="front.obj"):
         import_path(urdf)
+
+
+def test_gym_make_takes_a_catalog_for_drawers_and_doors(tmp_path):
+    import gymnasium as gym
+
+    import genrob  # noqa: F401  (registers the tasks)
+    from genrob.scenes.furniture_catalog import build_catalog
+    from genrob.tasks.door import OpenDoorEnv
+
+    export_object(get_cabinet("cab-07"), tmp_path / "objs" / "cab-07", "cab-07")
+    export_object(get_door("door-22"), tmp_path / "objs" / "door-22", "door-22")
+    cat = str(tmp_path / "cat.json")
+    build_catalog([tmp_path / "objs"], cat, split="test", log=lambda *_: None)
+    drawers = gym.make("genrob/OpenDrawer-v0", objects=cat, split="test").unwrapped
+    assert drawers.cabinet_ids == ["cab-07"]  # the door-only object has no drawer
+    doors = gym.make("genrob/OpenDoor-v0", objects=cat, split="test").unwrapped
+    assert doors.door_ids == ["door-22"]
+    proc = OpenDoorEnv(doors=["door-22"], split="test")
+    (o1, i1), (o2, _) = doors.reset(seed=4), proc.reset(seed=4)
+    np.testing.assert_allclose(o1, o2, atol=5e-5)
+    assert i1["door_id"] == "door-22"
+    with pytest.raises(ValueError, match="no object with a drawer in split 'train'"):
+        gym.make("genrob/OpenDrawer-v0", objects=cat, split="train")

@@ -2,7 +2,8 @@
 load: ``mobility.urdf``, ``textured_objs/*.obj``, ``semantics.txt``, ``mobility_v2.json`` and ``meta.json``.
 
 Conventions are PartNet-Mobility's: meshes y up with the front along +z, turned upright by the fixed joint from the
-root link ``base`` (as ``mobility.urdf`` does), the moving links ``link_0``.., the body last, visual names ``<part>-<id>``, the grip labelled ``handle``
+root link ``base`` (as ``mobility.urdf`` does), the moving links ``link_0``.., the body last, visual names
+``<part>-<id>``, the grip labelled ``handle``
 (its supports, posts and stems, ``handle_mount``, so the handle's bounds are the grip's, as in the procedural
 spec). Unlike PartNet the geometry is metric; ``meta.json`` records ``genrob.scale = 1`` so an import keeps it.
 

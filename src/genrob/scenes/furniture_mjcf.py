@@ -52,7 +52,8 @@ def _moving_body(b: ImportedBody, name: str, joint: str, site: str, assets: list
     lo, hi = b.range
     geoms = _body_geoms(b, name, assets, grip=True)
     return (f'<body name="{name}" pos="{_v(b.pos)}" quat="{_quat(b.rot)}">\n'
-            f'  <joint name="{joint}" type="{jtype}" axis="{_v(b.axis)}" pos="{_v(b.anchor)}" range="{lo:.6g} {hi:.6g}" '
+            f'  <joint name="{joint}" type="{jtype}" axis="{_v(b.axis)}" pos="{_v(b.anchor)}" '
+            f'range="{lo:.6g} {hi:.6g}" '
             f'damping="10" frictionloss="0.1" armature="0.05" limited="true"/>\n'
             f'  {_inertial(b)}\n'
             f'  <site name="{site}" pos="{_v(b.handle_centre)}" size="0.005" group="3"/>\n'
