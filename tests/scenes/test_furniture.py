@@ -198,3 +198,13 @@ def test_gym_make_takes_a_catalog_for_drawers_and_doors(tmp_path):
     assert i1["door_id"] == "door-22"
     with pytest.raises(ValueError, match="no object with a drawer in split 'train'"):
         gym.make("genrob/OpenDrawer-v0", objects=cat, split="train")
+
+
+def test_the_user_names_the_handle_where_no_semantics_exist(tmp_path):
+    urdf = simple_drawer_urdf(tmp_path / "o", handle_name="grip")
+    with pytest.raises(FurnitureImportError, match="no handle part"):
+        import_path(urdf)
+    obj = import_path(urdf, handle=r"^grip-")
+    np.testing.assert_allclose(obj.handle_centre(0), (0.03, 0.0, 0.4), atol=1e-9)
+    np.testing.assert_allclose(obj.handle_half_extents(0), (0.006, 0.06, 0.006), atol=1e-9)
+    assert obj.handle_kind(0) == "bar"
