@@ -122,8 +122,11 @@ class HandScene:
         return mid
 
 
-def compile_hand_scene(object_xml: str, name: str, physics_hz: float, extra_worldbody_xml: str = "", top_xml: str = ""):
-    """(model, data, xml) of the hand beside ``object_xml`` at ``physics_hz``; errors name the object."""
+def compile_hand_scene(object_xml: str, name: str, physics_hz: float, extra_worldbody_xml: str = "",
+                       top_xml: str = ""):
+    """(model, data, xml) of the hand beside ``object_xml`` at ``physics_hz``; errors name the object.
+
+    ``top_xml``: top-level MJCF sections the object needs (an imported object's mesh assets)."""
     if not (np.isfinite(physics_hz) and 20 <= physics_hz <= 5000):
         raise ValueError(f"physics_hz={physics_hz!r} must be within [20, 5000]")
     xml = scene_xml(hand_xml() + "\n    " + object_xml, hand_actuators_xml(), timestep=1.0 / physics_hz,

@@ -39,8 +39,8 @@ import numpy as np
 
 from genrob.geometry import mat_to_quat, quat_from_yaw, rot_z
 from genrob.scenes.door import SUCCESS_ANGLE, DoorSpec
-from genrob.scenes.objects import door_objects
 from genrob.scenes.mjcf import FINGER_MAX
+from genrob.scenes.objects import door_objects
 from genrob.sim.task_scenes import DoorScene, build_door_scene
 from genrob.tasks.cabinet_reward import (
     CLOSE_DIST,

@@ -36,8 +36,8 @@ import numpy as np
 
 from genrob.geometry import quat_from_yaw, rot_z
 from genrob.scenes.cabinet import CabinetSpec
-from genrob.scenes.objects import drawer_objects
 from genrob.scenes.mjcf import FINGER_MAX
+from genrob.scenes.objects import drawer_objects
 from genrob.sim.scene import CabinetScene, build_cabinet_scene
 from genrob.tasks.cabinet_reward import (
     CLOSE_DIST,
