@@ -53,8 +53,8 @@ def main() -> None:
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
         print(f"commit {commit}, {args.steps} steps x {args.rounds} rounds, best round")
         print(f"{'object':<10} {'cold import s':>13} {'cached s':>9} {'CoACD runs':>10}")
+        cache = work / "cache"  # one cache: each object's first import is cold (their meshes differ), the env reuses it
         for src in sources:
-            cache = work / f"cache-{src.name}"
             t = time.perf_counter()
             obj = import_path(src, cache_dir=cache)
             cold = time.perf_counter() - t
@@ -62,7 +62,7 @@ def main() -> None:
             import_path(src, cache_dir=cache)
             warm = time.perf_counter() - t
             print(f"{src.name:<10} {cold:>13.2f} {warm:>9.3f} {obj.cache.misses:>10}")
-        os.environ["GENROB_CACHE_DIR"] = str(work / "cache-env")
+        os.environ["GENROB_CACHE_DIR"] = str(cache)
         build_catalog(sources, work / "cat.json", split="test", log=lambda *_: None)
         print(f"\n{'env (imported vs procedural)':<34} {'imported steps/s':>16} {'procedural steps/s':>18} {'ratio':>6}")
         for src in sources:
