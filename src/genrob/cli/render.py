@@ -41,6 +41,8 @@ class RenderArgs:
     embodiment: str | None = None
     """With a robot: 'kinematic' (the robot drawn following the hand by IK) or 'physical' (the robot itself acts);
     default: the adapter's own, else kinematic."""
+    objects: str | None = None
+    """A furniture catalog (`genrob scenes import`) to draw the object from instead of the procedural set."""
 
 
 def main(argv: list[str], prog: str = "genrob render") -> int:
@@ -74,6 +76,8 @@ def render(args: RenderArgs) -> int:
     # A named cabinet may be from either split.
     kwargs = dict(split="all" if args.cabinet else args.split, render_mode="rgb_array", width=args.width,
                   height=args.height, camera=args.camera or ("overview" if robot else "front"))
+    if args.objects is not None:  # the task's own option: the env reads the catalog (genrob.scenes.objects)
+        kwargs["objects"] = args.objects
     embodiment = args.embodiment or (loaded.embodiment if loaded is not None else None) or "kinematic"
     if robot is not None and embodiment == "kinematic":
         kwargs["visualize"] = True

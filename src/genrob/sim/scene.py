@@ -16,7 +16,8 @@ import mujoco
 import numpy as np
 
 from genrob.scenes.cabinet import CabinetSpec
-from genrob.scenes.mjcf import FINGER_JOINTS, HAND_JOINTS, AgentMjcf, cabinet_xml, hand_mjcf, scene_xml
+from genrob.scenes.mjcf import FINGER_JOINTS, HAND_JOINTS, AgentMjcf, hand_mjcf, scene_xml
+from genrob.scenes.objects import drawer_object_xml
 
 
 @dataclass
@@ -203,14 +204,17 @@ class TaskScene:
 HandScene = TaskScene
 
 
-def compile_scene(object_xml: str, name: str, physics_hz: float, extra_worldbody_xml: str = "", agent=None):
+def compile_scene(object_xml: str, name: str, physics_hz: float, extra_worldbody_xml: str = "", agent=None,
+                  top_xml: str = ""):
     """(model, data, xml, agent ids) of ``agent`` (default: the free hand) beside ``object_xml`` at
-    ``physics_hz``; errors name the object."""
+    ``physics_hz``; errors name the object. ``top_xml``: top-level MJCF sections the object needs (an imported
+    object's mesh assets)."""
     if not (np.isfinite(physics_hz) and 20 <= physics_hz <= 5000):
         raise ValueError(f"physics_hz={physics_hz!r} must be within [20, 5000]")
     frag: AgentMjcf = hand_mjcf() if agent is None else agent.mjcf()
     xml = scene_xml(frag.worldbody + "\n    " + object_xml, frag.actuators, timestep=1.0 / physics_hz,
-                    extra_worldbody_xml=extra_worldbody_xml, model_name=name, contacts=frag.contacts)
+                    extra_worldbody_xml=extra_worldbody_xml, model_name=name, contacts=frag.contacts,
+                    top_xml=top_xml)
     try:
         model = mujoco.MjModel.from_xml_string(xml)
     except ValueError as err:  # MuJoCo's compile errors are ValueErrors; say which object failed.
@@ -219,34 +223,21 @@ def compile_scene(object_xml: str, name: str, physics_hz: float, extra_worldbody
     return model, mujoco.MjData(model), xml, ids
 
 
-def compile_hand_scene(object_xml: str, name: str, physics_hz: float, extra_worldbody_xml: str = ""):
-    """(model, data, xml) of the free hand beside ``object_xml`` (see :func:`compile_scene`)."""
-    if not (np.isfinite(physics_hz) and 20 <= physics_hz <= 5000):
-        raise ValueError(f"physics_hz={physics_hz!r} must be within [20, 5000]")
-    frag = hand_mjcf()
-    xml = scene_xml(frag.worldbody + "\n    " + object_xml, frag.actuators, timestep=1.0 / physics_hz,
-                    extra_worldbody_xml=extra_worldbody_xml, model_name=name)
-    try:
-        model = mujoco.MjModel.from_xml_string(xml)
-    except ValueError as err:  # MuJoCo's compile errors are ValueErrors; say which object failed.
-        raise ValueError(f"could not build the scene {name}: {err}") from err
-    return model, mujoco.MjData(model), xml
-
-
 @dataclass
 class CabinetScene(TaskScene):
     """An agent in front of a cabinet, with its drawers looked up."""
 
-    spec: CabinetSpec
+    spec: CabinetSpec  # or an ImportedCabinet (genrob.scenes.furniture): the same geometry calls
     cabinet_body: int
     drawers: list[DrawerIds]
 
 
 def build_cabinet_scene(spec: CabinetSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "",
                         agent=None) -> CabinetScene:
-    """Compile the agent (default: the free hand) + cabinet scene for ``spec`` at the given physics rate."""
-    model, data, xml, ids = compile_scene(cabinet_xml(spec), f"cabinet_{spec.seed}", physics_hz,
-                                          extra_worldbody_xml, agent)
+    """Compile the agent (default: the free hand) + cabinet scene for ``spec`` (procedural, or an imported
+    cabinet: genrob.scenes.objects) at the given physics rate."""
+    name, body_xml, top_xml = drawer_object_xml(spec)
+    model, data, xml, ids = compile_scene(body_xml, name, physics_hz, extra_worldbody_xml, agent, top_xml)
     drawers = []
     for i in range(spec.n_drawers):
         j = model.joint(f"drawer{i}_slide")
