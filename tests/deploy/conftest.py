@@ -67,12 +67,12 @@ def base_export(tmp_path_factory) -> Path:
 
 @pytest.fixture()
 def live(base_export):
-    """A runtime on the a2single export and a kinematic simulated robot at the start of a test episode."""
+    """A runtime on the a2single export and the physically simulated robot at the start of a test episode."""
     from genrob.deploy.runtime import PolicyRuntime
-    from genrob.deploy.sim import SimulatedRobot, make_kinematic_env
+    from genrob.deploy.sim import SimulatedRobot, make_physical_robot_env
 
     runtime = PolicyRuntime(base_export)
-    env = make_kinematic_env(TASK, runtime.robot, {}, split="test")
+    env = make_physical_robot_env(TASK, runtime.robot, {}, split="test")
     sim = SimulatedRobot(env, runtime.spec["observation"], runtime.period)
     sim.reset(seed=10_000)
     runtime.reset(sim.read_joints())

@@ -15,7 +15,7 @@ from genrob.deploy.observation import (
     tcp_from_hand_joints,
     twist_from_hand_rates,
 )
-from genrob.deploy.sim import task_hand
+from genrob.deploy.observation import task_hand
 from genrob.robots.transforms import quat_to_matrix, rotation_log
 
 HAND = task_hand()

@@ -21,7 +21,7 @@ class DeployArgs:
     export: Path
     """Export folder (policy.onnx + policy.json)."""
     sim: bool = False
-    """Drive a simulated robot (the only target this command has; real robots: the Python API)."""
+    """Drive the physically simulated robot (the only target this command has; real robots: the Python API)."""
     robot: str | None = None
     """Robot to simulate; must be the export's (checked); None = the export's."""
     episodes: int = 50
@@ -33,7 +33,7 @@ class DeployArgs:
     env_kwargs: str = '{"split": "test"}'
     """JSON keyword arguments of the task env (default: the held-out objects)."""
     follower_kwargs: str = "{}"
-    """JSON FollowerConfig fields for base placement at reset (as ``genrob evaluate``)."""
+    """JSON FollowerConfig fields for base placement at reset (as ``genrob evaluate --embodiment physical``)."""
     max_faults: int = 5
     """Consecutive refused steps after which the runtime stops an episode."""
     ik_pos_bound: float = 0.02
@@ -49,7 +49,7 @@ def main(argv: list[str], prog: str = "genrob deploy") -> int:
     from genrob.deploy.manifest import read_manifest
     from genrob.deploy.safety import SafetyConfig
     from genrob.deploy.sim import run_sim_episodes
-    from genrob.rl.config import _json_object
+    from genrob.io import json_object
 
     if not args.sim:
         raise ValueError("genrob deploy drives simulated robots only (--sim); wire a real robot through "
@@ -60,13 +60,13 @@ def main(argv: list[str], prog: str = "genrob deploy") -> int:
     logging.basicConfig(level=logging.WARNING if args.verbose else logging.ERROR, format="%(name)s: %(message)s")
     safety = SafetyConfig(max_faults=args.max_faults, ik_pos_bound=args.ik_pos_bound)
     result = run_sim_episodes(args.export, args.episodes, args.num_envs, args.seed,
-                              _json_object(args.env_kwargs, "env_kwargs"),
-                              _json_object(args.follower_kwargs, "follower_kwargs"), safety)
+                              json_object(args.env_kwargs, "env_kwargs"),
+                              json_object(args.follower_kwargs, "follower_kwargs"), safety)
     per = result["per_episode"]
     print(json.dumps({"policy": str(args.export), "robot": spec["robot"]["name"], "runtime": "onnx",
                       "success_rate": result["success_rate"], "episode_length": result["episode_length"],
                       "episodes": result["episodes"],
-                      "task_success_rate": sum(per["task_success"]) / max(1, len(per["task_success"])),
+                      "success_strict_rate": sum(per["success_strict"]) / max(1, len(per["success_strict"])),
                       "infeasible_steps": sum(per["infeasible_steps"]), "refused_steps": sum(per["refused_steps"]),
                       "stopped_episodes": sum(per["stopped"])}))
     if args.out is not None:

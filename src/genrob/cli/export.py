@@ -32,9 +32,9 @@ class ExportArgs:
 def main(argv: list[str], prog: str = "genrob export") -> int:
     args = tyro.cli(ExportArgs, args=argv, prog=prog)
     from genrob.deploy.export import export_policy
-    from genrob.rl.config import _json_object
+    from genrob.io import json_object
 
-    spec = export_policy(args.base, args.adapter, args.robot, args.out, _json_object(args.follower_kwargs,
+    spec = export_policy(args.base, args.adapter, args.robot, args.out, json_object(args.follower_kwargs,
                          "follower_kwargs"), tolerance=args.tolerance, command=["genrob", "export", *argv])
     ver = spec["provenance"]["verification"]
     print(json.dumps({"out": str(args.out), "method": spec["policy"]["method"], "robot": spec["robot"]["name"],

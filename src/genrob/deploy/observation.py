@@ -112,3 +112,11 @@ class ObservationBuilder:
             a, b = self.blocks[name]
             obs[a:b] = value
         return obs
+
+
+def task_hand() -> dict:
+    """The hand task's conventions (TCP offset, mount rotation), as ``policy.json``'s ``hand`` section holds them."""
+    from genrob.scenes.mjcf import TCP_OFFSET
+    from genrob.tasks.hand_task import HAND_MOUNT
+
+    return {"tcp_offset": float(TCP_OFFSET), "mount": HAND_MOUNT.tolist()}
