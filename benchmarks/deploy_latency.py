@@ -136,7 +136,7 @@ def main(argv=None) -> int:
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
     from deploy.conftest import make_adapter  # the tests' adapter maker: weights moved off their zero init
 
-    from genrob.deploy.export import _fp32, export_policy, load_adapted_actor
+    from genrob.deploy.export import fp32_actor, export_policy, load_adapted_actor
     from genrob.deploy.runtime import PolicyRuntime
     from genrob.robots.ik import solve_nearby
 
@@ -162,7 +162,7 @@ def main(argv=None) -> int:
                     runtime.reset(ep[0][0])
                     obs += [o for o in (runtime.step(*r).obs for r in ep) if o is not None]  # None: stopped
                 actor = load_adapted_actor("shipped", adapter)[0]
-                actor32 = _fp32(load_adapted_actor("shipped", adapter)[0])
+                actor32 = fp32_actor(load_adapted_actor("shipped", adapter)[0])
                 onnx_policy = runtime.policy
 
                 def torch_policy(o, a=actor):

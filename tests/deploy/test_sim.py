@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import torch
 
-from genrob.deploy.export import _fp32, load_adapted_actor
+from genrob.deploy.export import fp32_actor, load_adapted_actor
 from genrob.deploy.runtime import OnnxPolicy
 from genrob.deploy.sim import run_sim_episodes
 from tests.deploy.conftest import ROBOT, TASK
@@ -49,13 +49,13 @@ def _evaluate(actor, episodes, robot=ROBOT):
         envs.close()
 
 
-def _torch_fp32():
+def _torchfp32_actor():
     actor, _, _ = load_adapted_actor("shipped", None)
-    return _fp32(actor)
+    return fp32_actor(actor)
 
 
 def test_onnx_policy_in_evaluate_reproduces_the_torch_episodes(base_export):
-    ref = _evaluate(_torch_fp32(), 5)
+    ref = _evaluate(_torchfp32_actor(), 5)
     got = _evaluate(OnnxActor(base_export), 5)
     for key in ("success", "length", "object"):  # rewards drift by ~1e-3: 1e-7 of action moves the physics a hair
         assert got["per_episode"][key] == ref["per_episode"][key]
@@ -63,7 +63,7 @@ def test_onnx_policy_in_evaluate_reproduces_the_torch_episodes(base_export):
 
 
 def test_runtime_on_the_kinematic_robot_matches_evaluate(base_export):
-    ref = _evaluate(_torch_fp32(), 10)["per_episode"]
+    ref = _evaluate(_torchfp32_actor(), 10)["per_episode"]
     got = run_sim_episodes(base_export, 10, num_envs=5, seed=10_000)["per_episode"]
     assert got["object"] == ref["object"]  # same seeds: the same cabinets in the same order
     agree = sum(a == b for a, b in zip(got["success"], ref["success"]))

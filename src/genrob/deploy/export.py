@@ -1,8 +1,8 @@
 """``genrob export``: a base policy plus its adapter as ``policy.onnx`` + ``policy.json`` (see :mod:`manifest`).
 
-The export loads base and adapter exactly as training and evaluation do (``checkpoint.load_base``,
-``adapters.load_adapter``: a mismatched pair is refused there), folds the adapter into the graph
-(:mod:`genrob.deploy.fold`), and checks the ONNX graph against the torch actor (float32) on real observations of
+The export loads base and adapter through the one policy loader training and evaluation use
+(``genrob.rl.policy.load_policy``: a mismatched pair is refused there), folds the adapter into the graph as its
+family says (:mod:`genrob.deploy.fold`), and checks the ONNX graph against the torch actor (float32) on real observations of
 the task before it writes anything: an export whose actions differ by more than ``tolerance`` is refused.
 
 What does not export, and why (:func:`unsupported_reason`):
@@ -48,27 +48,26 @@ def unsupported_reason(task: str, alignment: str) -> str | None:
 
 
 def load_adapted_actor(base: str | Path, adapter: str | Path | None):
-    """(actor with the adapter active, base meta, adapter info or None); refuses a mismatched pair."""
-    from genrob.assets import resolve_base
-    from genrob.nn import adapters
-    from genrob.nn.adapters import ActorCritic
-    from genrob.rl import checkpoint as ckpt
-
-    base_dir = resolve_base(base)
-    actor, critic, _, meta = ckpt.load_base(base_dir)
-    info = None
-    if adapter is not None:
-        info = adapters.read_adapter_info(adapter)
-        container = ActorCritic(actor, critic)
-        adapters.load_adapter(adapter, container, "deploy", base_dir=base_dir)
-        if info.get("base_sha256") is None:
-            raise ValueError(f"adapter {adapter} does not record the sha256 of its base; cannot check it fits {base}")
-    actor.eval()
-    return actor, meta, info
+    """(actor with the adapter active, base meta, adapter info or None), loaded by the one policy loader
+    (``genrob.rl.policy.load_policy``: a mismatched pair is refused there); an adapter must record its base."""
+    policy = load_export_policy(base, adapter)
+    return policy.actor, policy.meta, policy.info
 
 
-def _fp32(actor):
-    """The actor with bf16 autocast off everywhere (the reference the ONNX graph is held to)."""
+def load_export_policy(base: str | Path, adapter: str | Path | None):
+    """``genrob.rl.policy.load_policy(base, adapter)``, eval mode, refusing an adapter that records no base sha256
+    (the export writes it into policy.json)."""
+    from genrob.rl.policy import load_policy
+
+    policy = load_policy(base, adapter, adapter_name="deploy")
+    if policy.info is not None and policy.info.get("base_sha256") is None:
+        raise ValueError(f"adapter {adapter} does not record the sha256 of its base; cannot check it fits {base}")
+    policy.actor.eval()
+    return policy
+
+
+def fp32_actor(actor):
+    """``actor`` with bf16 autocast off everywhere (the reference the ONNX graph is held to); returns it."""
     for m in actor.modules():
         if hasattr(m, "bf16"):
             m.bf16 = False
@@ -170,25 +169,22 @@ def export_policy(base: str | Path, adapter: str | Path | None, robot: str, out:
     import onnxruntime as ort
     import torch
 
-    from genrob.assets import resolve_base
-    from genrob.io import atomic_write_bytes, ensure_writable_dir
+    from genrob.io import atomic_write_bytes, atomic_write_json, ensure_writable_dir
     from genrob.nn import adapters
-    from genrob.rl.checkpoint import atomic_write_json
-    from genrob.rl.pretrain import git_commit
+    from genrob.rl.provenance import git_commit
     from genrob.robots.registry import make_robot
-    from genrob.tasks.alignment import alignment_mode
     from genrob.tasks.registry import resolve_task
 
-    actor, meta, info = load_adapted_actor(base, adapter)
+    policy = load_export_policy(base, adapter)
+    actor, meta, info = policy.actor, policy.meta, policy.info
     method = "direct" if info is None else info["method"]
-    if info is not None and info.get("robot") not in (None, "hand", robot):
-        raise ValueError(f"adapter {adapter} was trained for robot {info['robot']!r}, not {robot!r}")
-    task = resolve_task((info or {}).get("task") or meta["task"])
-    alignment = (info or {}).get("alignment") or alignment_mode(task, int(meta["obs_dim"]), "direct_align")
-    reason = unsupported_reason(task, alignment)
+    if policy.robot not in (None, "hand", robot):
+        raise ValueError(f"adapter {adapter} was trained for robot {policy.robot!r}, not {robot!r}")
+    task = resolve_task(policy.task)
+    reason = unsupported_reason(task, policy.alignment)
     if reason is not None:
         raise ValueError(f"cannot export {method} policy {adapter or base}: {reason}")
-    extra = tuple((info or {}).get("extra_obs", ()))
+    extra = policy.extra_obs
     rob = make_robot(robot) if isinstance(robot, str) else robot
 
     folded = fold_actor(actor)
@@ -204,7 +200,7 @@ def export_policy(base: str | Path, adapter: str | Path | None, robot: str, out:
     got = session.run(None, {INPUT: obs})[0]
     with torch.no_grad():
         ref_bf16 = actor.act(torch.from_numpy(obs), deterministic=True).numpy()
-        ref = _fp32(actor).act(torch.from_numpy(obs), deterministic=True).numpy()
+        ref = fp32_actor(actor).act(torch.from_numpy(obs), deterministic=True).numpy()
     err, err_bf16 = float(np.abs(got - ref).max()), float(np.abs(got - ref_bf16).max())
     if not err <= tolerance:
         raise ValueError(f"ONNX graph of {method} policy differs from the torch actor by {err:.2e} > {tolerance:.0e} "
@@ -214,7 +210,7 @@ def export_policy(base: str | Path, adapter: str | Path | None, robot: str, out:
     action = {"dim": folded.act_dim, "scale": folded.action_scale.tolist(), "bias": folded.action_bias.tolist(),
               "max_vel": control.pop("max_vel"), "target_band": control.pop("target_band"),
               "finger_max": control.pop("finger_max")}
-    base_dir = resolve_base(base)
+    base_dir = policy.base
     adapter_sha = {}
     if adapter is not None:
         for name in ADAPTER_FILES:

@@ -6,15 +6,14 @@ forward passes branch on flags. None of that belongs on a robot. What the policy
 ``y = W x + b``, optionally plus a residual bottleneck ``s * up(relu(down(y)))`` (gated by ``d < d_ths`` for the
 gated adapter, whose bottleneck also reads the extra inputs), then ReLU, and finally ``tanh(mean) * scale + bias``.
 
-* LoRA, DoRA, IA3, LoHa, LoKr: folded into ``W`` by PEFT's own ``merge`` (through ``genrob.nn.adapters.merge``),
-  on a private float64 copy of the actor, then rounded to float32 once (merging in float32 rounds twice and cost
-  up to 1e-5 of action on random inputs).
-* ResAdapter / GatedResAdapter: not linear (a ReLU inside the bottleneck), so they stay as graph operations.
-* ``full`` and train_base adapters: their tuned weights are already in the loaded base.
+The adapter families decide (``genrob.nn.adapters.export_form`` / ``exported_layer``); this module only reads
+linears. No method name appears here:
 
-The fold reads today's public adapter API (``residual.ResAdapterLinear``'s ``base_layer`` / ``resadapter_*``
-parameters, PEFT's ``get_base_layer``). When the adapters become families with a ``merge`` method, the per-family
-branches of :func:`_fold_linear` belong there.
+* families that merge (none, full, the PEFT methods: LoRA, DoRA, IA3, LoHa, LoKr) are folded into ``W`` by their
+  ``merge``, on a private float64 copy of the actor, then rounded to float32 once (merging in float32 rounds
+  twice and cost up to 1e-5 of action on random inputs); train_base adapters' tuned weights are in the loaded base;
+* families that cannot (ResAdapter, gated ResAdapter: a ReLU inside the bottleneck) export unmerged: each of their
+  layers is described as its linear plus a :class:`genrob.nn.adapters.ResidualBranch`, kept as graph operations.
 """
 
 from __future__ import annotations
@@ -83,45 +82,39 @@ def _arr(t) -> np.ndarray:
     return t.detach().float().cpu().numpy().astype(np.float32)
 
 
+def _dense(linear: nn.Linear, where: str, residual: Residual | None = None) -> DenseLayer:
+    if linear.bias is None:
+        raise ValueError(f"layer {where} has no bias; the export expects biased linears")
+    return DenseLayer(_arr(linear.weight), _arr(linear.bias), residual)
+
+
 def _fold_linear(module: nn.Module, where: str) -> DenseLayer:
-    from genrob.nn.adapters import residual
+    """One linear slot of the export form: a plain linear, or a family's layer it describes (base + residual)."""
+    from genrob.nn import adapters
 
     if type(module) is nn.Linear:
-        return DenseLayer(_arr(module.weight), _arr(module.bias))
-    if isinstance(module, residual.ResAdapterLinear):
-        base = module.base_layer
-        name = module.active_adapter
-        if module.disabled or name is None:
-            return DenseLayer(_arr(base.weight), _arr(base.bias))
-        gate = None
-        if isinstance(module, residual.GatedResAdapterLinear):
-            col, thr = module.gates[name]
-            gate = (int(col), float(thr))
-        down, up = module.resadapter_down[name], module.resadapter_up[name]
-        res = Residual(_arr(down.weight), _arr(down.bias), _arr(up.weight), _arr(up.bias),
-                       float(module.resadapter_scale[name].detach()), gate)
-        return DenseLayer(_arr(base.weight), _arr(base.bias), res)
-    get_base = getattr(module, "get_base_layer", None)  # a PEFT tuner layer, merged by fold_actor
-    if get_base is not None:
-        if not getattr(module, "merged", False):
-            raise ValueError(f"layer {where} ({type(module).__name__}) was not merged: PEFT could not fold it")
-        base = get_base()
-        if base.bias is None:
-            raise ValueError(f"layer {where} has no bias; the export expects biased linears")
-        return DenseLayer(_arr(base.weight), _arr(base.bias))
-    raise ValueError(f"layer {where} is a {type(module).__name__}, which the export cannot fold "
-                     "(known: nn.Linear, PEFT LoRA-family layers, ResAdapter layers)")
+        return _dense(module, where)
+    described = adapters.exported_layer(module)
+    if described is None:
+        raise ValueError(f"layer {where} is a {type(module).__name__}: no adapter family merges it or describes it "
+                         "for export (AdapterFamily.export_form / exported_layer)")
+    linear, branch = described
+    if branch is None:
+        return _dense(linear, where)
+    down, up = branch.down, branch.up
+    return _dense(linear, where, Residual(_arr(down.weight), _arr(down.bias), _arr(up.weight), _arr(up.bias),
+                                          float(branch.scale), branch.gate))
 
 
 def fold_actor(actor: nn.Module) -> FoldedActor:
     """The deterministic action of ``actor`` (a genrob ``Actor``, adapters injected and active) as arrays.
 
-    Works on a deep copy: the caller's actor (and its PEFT layers' merge state) is left untouched.
+    Works on a copy (``adapters.export_form``): the caller's actor is left untouched.
     """
     from genrob.nn import adapters
 
-    actor = copy.deepcopy(actor).double()  # merge in float64: the folded weights are then W + dW rounded once
-    adapters.merge(actor)  # PEFT methods: fold into the base weights; no-op for everything else
+    # merge in float64: the folded weights are then W + dW rounded once
+    actor = adapters.export_form(copy.deepcopy(actor).double())
     mlp = actor.net
     body = list(mlp.body)
     layers: list[DenseLayer] = []
@@ -136,11 +129,11 @@ def fold_actor(actor: nn.Module) -> FoldedActor:
             raise ValueError(f"actor body layer {i} is not followed by a ReLU")
         layers.append(_fold_linear(module, f"net.body.{i}"))
     layers.append(_fold_linear(mlp.head, "net.head"))
-    ctx = getattr(actor, "_gate_ctx", None)
-    base_dim = int(ctx.base_dim) if ctx is not None else int(actor.obs_dim)
+    # The base reads the first layer's inputs; a gated residual's bottleneck reads [y, extra] beyond them.
+    base_dim = int(layers[0].weight.shape[1])
     gated = [layer for layer in layers if layer.residual is not None and layer.residual.gate is not None]
     extra_dim = gated[0].residual.down_w.shape[1] - gated[0].weight.shape[0] if gated else 0
-    if gated and (ctx is None or layers[0].weight.shape[1] != base_dim):
-        raise ValueError("gated adapter layers found but the actor does not split its input (no gate context)")
+    if not gated and base_dim != int(actor.obs_dim):
+        raise ValueError(f"the actor reads {actor.obs_dim} observation columns but its first layer {base_dim}")
     return FoldedActor(layers, base_dim, base_dim + int(extra_dim), int(actor.act_dim),
                        _arr(actor.action_scale), _arr(actor.action_bias))

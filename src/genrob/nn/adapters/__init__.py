@@ -35,6 +35,7 @@ from torch import nn
 from genrob.nn.adapters.family import (
     AdapterFamily,
     MethodSpec,
+    ResidualBranch,
     disabled,
     families,
     families_in,
@@ -60,8 +61,8 @@ for _family in (NoAdapter(), FullFineTune(), PeftFamily(), ResAdapterFamily(), G
 
 __all__ = [
     "ADAPTER_FORMAT", "TUNED_BASE_FILE", "ActorCritic", "AdapterConfig", "AdapterFamily", "MethodSpec",
-    "adapter_names", "base_fingerprint", "check_method", "count_parameters", "default_extra_obs", "disabled",
-    "families", "families_in", "family_of", "inject", "linear_targets", "load_adapter", "mark_trainable", "merge",
+    "ResidualBranch", "adapter_names", "base_fingerprint", "check_method", "count_parameters", "default_extra_obs",
+    "disabled", "export_form", "exported_layer", "families", "families_in", "family_of", "inject", "linear_targets", "load_adapter", "mark_trainable", "merge",
     "methods", "read_adapter_info", "reads_extra_inputs", "register", "save_adapter", "set_active",
     "tunes_own_weights", "trains", "unregister",
 ]
@@ -196,6 +197,28 @@ def merge(module: nn.Module) -> nn.Module:
 
         plain = copy.deepcopy(module)
     return plain
+
+
+def export_form(module: nn.Module) -> nn.Module:
+    """A new module an exporter reads layer by layer (``genrob.deploy.fold``): every family that merges folded in
+    (as :func:`merge`), every family that cannot keeping its own layers, which :func:`exported_layer` describes;
+    ``module`` itself is unchanged."""
+    import copy
+
+    plain = copy.deepcopy(module)
+    for family in families_in(module):
+        plain = family.export_form(plain)
+    return plain
+
+
+def exported_layer(layer: nn.Module) -> tuple[nn.Linear, ResidualBranch | None] | None:
+    """A layer of :func:`export_form`'s result that is not a plain ``nn.Linear``, as (its linear, the residual
+    adapter beside it or None), asked of every family; None: no family knows the layer."""
+    for family in families():
+        described = family.exported_layer(layer)
+        if described is not None:
+            return described
+    return None
 
 
 def count_parameters(container: nn.Module) -> dict[str, int]:

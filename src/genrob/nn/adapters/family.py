@@ -18,6 +18,18 @@ from dataclasses import dataclass
 from torch import nn
 
 
+@dataclass
+class ResidualBranch:
+    """An adapter that stays beside a linear layer in an export: ``s * up(relu(down(inp)))`` added to the layer's
+    output ``y``, ``inp`` being ``y`` or, with a ``gate``, ``[y, extra]`` (the inputs past the base's), and the
+    residual counted only where ``extra[..., column] < threshold`` (``gate = (column, threshold)``)."""
+
+    down: nn.Linear
+    up: nn.Linear
+    scale: float
+    gate: tuple[int, float] | None = None
+
+
 @dataclass(frozen=True)
 class MethodSpec:
     """One method name a family serves: what it is (``genrob adapters list``) and how a report names it."""
@@ -114,6 +126,16 @@ class AdapterFamily:
         import copy
 
         return copy.deepcopy(module)
+
+    def export_form(self, module: nn.Module) -> nn.Module:
+        """A new module an exporter (``genrob.deploy``) can read layer by layer: :meth:`merge` where the family
+        merges; a family that cannot returns a copy whose own layers :meth:`exported_layer` describes."""
+        return self.merge(module)
+
+    def exported_layer(self, layer: nn.Module) -> tuple[nn.Linear, ResidualBranch | None] | None:
+        """``layer`` of :meth:`export_form`'s result as (its linear, the active adapter's residual or None), if it is
+        one of this family's layers; None otherwise (families that merge leave none behind)."""
+        return None
 
 
 def copy_checked(container: nn.Module, state: dict, expected: set, live_key, source: str) -> None:

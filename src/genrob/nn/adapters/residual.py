@@ -26,7 +26,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from genrob.nn.adapters.family import AdapterFamily, MethodSpec, copy_checked
+from genrob.nn.adapters.family import AdapterFamily, MethodSpec, ResidualBranch, copy_checked
 
 PREFIX = "resadapter_"
 
@@ -244,6 +244,25 @@ class ResAdapterFamily(AdapterFamily):
 
     def merge(self, module):
         raise ValueError(f"{type(self).__name__} cannot merge: {type(self).__doc__.split('Cannot merge: ')[1]}")
+
+    def export_form(self, module):
+        """Exports unmerged: a copy, its adapter layers kept (plain ``nn.Linear`` inside), see :meth:`exported_layer`."""
+        import copy
+
+        return copy.deepcopy(module)
+
+    def exported_layer(self, layer):
+        if not isinstance(layer, ResAdapterLinear) or isinstance(layer, GatedResAdapterLinear) != self.gated:
+            return None
+        name = layer.active_adapter
+        if layer.disabled or name is None:
+            return layer.base_layer, None
+        gate = None
+        if isinstance(layer, GatedResAdapterLinear):
+            column, threshold = layer.gates[name]
+            gate = (int(column), float(threshold))
+        return layer.base_layer, ResidualBranch(layer.resadapter_down[name], layer.resadapter_up[name],
+                                                float(layer.resadapter_scale[name].detach()), gate)
 
 
 class GatedResAdapterFamily(ResAdapterFamily):
