@@ -1,7 +1,7 @@
 """Deploy latency: one control step of the torch-free runtime (observation + ONNX policy + IK + safety rules) against
 the 20 Hz period, beside the same step with the torch actor in the ONNX graph's place, on one core.
 
-What is timed, per recorded step (a replay of real drawer episodes on the kinematic simulated robot, so every
+What is timed, per recorded step (a replay of real drawer episodes on the physically simulated robot, so every
 row sees the joint states and estimates a robot would send; the simulator itself is not timed):
   runtime step   PolicyRuntime.step: FK, observation, ONNX action, servo target, solve_nearby, safety checks
   onnx policy    the ONNX graph alone on one observation
@@ -39,9 +39,9 @@ def _record(runtime, episodes: int, seed: int):
     """[(JointState, ObjectEstimate, now)] of real episodes, and the IK problems the runtime posed."""
     import copy
 
-    from genrob.deploy.sim import SimulatedRobot, make_kinematic_env
+    from genrob.deploy.sim import SimulatedRobot, make_physical_robot_env
 
-    env = make_kinematic_env(runtime.spec["policy"]["task"], runtime.robot, {}, split="test")
+    env = make_physical_robot_env(runtime.spec["policy"]["task"], runtime.robot, {}, split="test")
     sim = SimulatedRobot(env, runtime.spec["observation"], runtime.period)
     rows, ik = [], []
     from genrob.robots import ik as ik_mod
@@ -133,10 +133,8 @@ def main(argv=None) -> int:
 
     logging.disable(logging.WARNING)
     torch.set_num_threads(1)
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-    from deploy.conftest import make_adapter  # the tests' adapter maker: weights moved off their zero init
-
-    from genrob.deploy.export import fp32_actor, export_policy, load_adapted_actor
+    from genrob.deploy.export import export_policy, fp32_actor, load_adapted_actor
+    from genrob.deploy.perturbed import perturbed_adapter
     from genrob.deploy.runtime import PolicyRuntime
     from genrob.robots.ik import solve_nearby
 
@@ -151,7 +149,7 @@ def main(argv=None) -> int:
             for method in args.methods:
                 adapter = None
                 if method != "direct":
-                    adapter = make_adapter(Path(tmp) / f"{robot}-{method}", method, robot=robot)
+                    adapter = perturbed_adapter(Path(tmp) / f"{robot}-{method}", method, robot=robot)
                 out = Path(tmp) / f"export-{robot}-{method}"
                 export_policy("shipped", adapter, robot, out, verify_episodes=1)
                 runtime = PolicyRuntime(out)

@@ -15,31 +15,10 @@ METHODS = ("full", "lora", "dora", "ia3", "loha", "lokr", "resadapter", "gated_r
 
 
 def make_adapter(directory: Path, method: str, seed: int = 0, robot: str = ROBOT, base: str = "shipped") -> Path:
-    """Save a ``method`` adapter on ``base`` whose weights are perturbed (adapted != base), as finetune saves it."""
-    import torch
+    """A ``method`` adapter on ``base`` whose weights are perturbed (adapted != base), as finetune saves it."""
+    from genrob.deploy.perturbed import perturbed_adapter
 
-    from genrob.assets import resolve_base
-    from genrob.nn import adapters
-    from genrob.nn.adapters import ActorCritic, AdapterConfig
-    from genrob.rl import checkpoint as ckpt
-
-    actor, critic, _, _ = ckpt.load_base(resolve_base(base))
-    container = ActorCritic(actor, critic)
-    gated = method == "gated_resadapter"
-    cfg = AdapterConfig(rank=8, bottleneck=16, extra_obs_dim=1 if gated else 1, gate_threshold=0.1)
-    mcfg = adapters.inject(container, method, cfg, "robot")
-    gen = torch.Generator().manual_seed(seed)
-    prefix = adapters.prefix(method)
-    with torch.no_grad():
-        for name, p in container.named_parameters():
-            if method == "full" or any(part.startswith(prefix) for part in name.split(".")):
-                p.add_(0.02 * torch.randn(p.shape, generator=gen))
-            if name.endswith("resadapter_scale.robot"):
-                p.fill_(0.5)
-    meta = {"robot": robot, "task": TASK, "base_sha256": adapters.base_fingerprint(resolve_base(base)),
-            "extra_obs": ["handle_distance"] if gated else [], "alignment": "none", "train_base": False}
-    adapters.save_adapter(directory, container, method, mcfg, "robot", meta)
-    return directory
+    return perturbed_adapter(directory, method, seed, robot, base, TASK)
 
 
 @pytest.fixture(scope="session")

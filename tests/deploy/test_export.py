@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from genrob.deploy import manifest
-from genrob.deploy.export import fp32_actor, export_policy, load_adapted_actor
+from genrob.deploy.export import export_policy, fp32_actor, load_adapted_actor
 from genrob.deploy.runtime import OnnxPolicy
 from tests.deploy.conftest import METHODS, ROBOT, TASK, make_adapter
 
@@ -35,7 +35,7 @@ def test_onnx_matches_torch_on_real_observations(tmp_path, real_obs, method):
     if method != "direct":  # the adapter really changed the policy (so folding it in is what is tested)
         assert np.abs(ref - base_only).max() > 1e-3
     assert spec["policy"]["method"] == method
-    assert spec["provenance"]["verification"]["max_abs_difffp32_actor"] <= 1e-5
+    assert spec["provenance"]["verification"]["max_abs_diff_fp32"] <= 1e-5
 
 
 def test_manifest_records_layout_scaling_robot_and_hashes(tmp_path):
