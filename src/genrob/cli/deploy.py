@@ -38,6 +38,8 @@ class DeployArgs:
     """Consecutive refused steps after which the runtime stops an episode."""
     ik_pos_bound: float = 0.02
     """Largest IK miss (m) still sent as a best-effort step."""
+    ik_rot_bound: float = 0.2
+    """Largest IK orientation miss (rad) still sent as a best-effort step."""
     out: Path | None = None
     """Write the results (with per-episode lists) here as JSON."""
     verbose: bool = False
@@ -58,7 +60,8 @@ def main(argv: list[str], prog: str = "genrob deploy") -> int:
     if args.robot is not None and args.robot != spec["robot"]["name"]:
         raise ValueError(f"export {args.export} was made for robot {spec['robot']['name']!r}, not {args.robot!r}")
     logging.basicConfig(level=logging.WARNING if args.verbose else logging.ERROR, format="%(name)s: %(message)s")
-    safety = SafetyConfig(max_faults=args.max_faults, ik_pos_bound=args.ik_pos_bound)
+    safety = SafetyConfig(max_faults=args.max_faults, ik_pos_bound=args.ik_pos_bound,
+                          ik_rot_bound=args.ik_rot_bound)
     result = run_sim_episodes(args.export, args.episodes, args.num_envs, args.seed,
                               json_object(args.env_kwargs, "env_kwargs"),
                               json_object(args.follower_kwargs, "follower_kwargs"), safety)

@@ -11,7 +11,8 @@ One control step (:meth:`PolicyRuntime.step`), the loop the hand task runs, with
 3. the action from the ONNX graph;
 4. the hand task's servo law on a TCP target: ``target += a * max_vel * period``, kept within ``target_band`` of
    the measured pose and the hand's joint range; fingers ``(a + 1) / 2 * finger_max``;
-5. ``solve_nearby`` from the last safe joint target to that TCP target, within the box velocity x period;
+5. ``solve_nearby`` from the measured joints to that TCP target, within the IK box, the result limited to
+   velocity x period from the last safe target (the physical robot's own controller, ``genrob.embodiment.physical``);
 6. the safety rules (:mod:`genrob.deploy.safety`): send the new target, or hold the last safe one and say why.
 """
 
@@ -206,13 +207,17 @@ class PolicyRuntime:
         finger_target = (a[6:] + 1.0) * (0.5 * self.finger_max)
         from genrob.robots.ik import solve_nearby  # looked up per call: numba loads on first use only
 
+        # From the measured configuration (a hair past a limit after contact: clipped into them), as the physical
+        # robot's own controller solves; then at most velocity x period from the last safe target, as the
+        # velocity-limited servos would move it anyway.
+        q_start = np.clip(q, self.robot.lower, self.robot.upper)
         try:
-            res = solve_nearby(self.robot, self.q_safe, tcp_from_hand_joints(target, self.hand), self.ik_box,
+            res = solve_nearby(self.robot, q_start, tcp_from_hand_joints(target, self.hand), self.ik_box,
                                self.ik_tol, self.ik_iters, backend=self.ik_backend)
-        except ValueError as err:  # e.g. a start outside the joint limits
+        except ValueError as err:
             return self._refuse([f"ik: {err}"], obs, action)
         ik = (bool(res.success[0]), float(res.pos_err[0]), float(res.rot_err[0]))
-        q_new = res.q[0]
+        q_new = np.clip(res.q[0], self.q_safe - self.max_step, self.q_safe + self.max_step)
         reasons = [r for r in (check_ik(*ik, self.safety),
                                check_jump(q_new, self.q_safe, self.max_step, self.robot.joint_names,
                                           self.safety.jump_slack)) if r]

@@ -5,8 +5,8 @@ A *robot env* exposes on ``env.unwrapped`` ``robot_joint_positions() -> q`` and 
 finger_target) -> (obs, reward, terminated, truncated, info)``, with ``obs`` in the task's observation layout and
 ``info["success"]``: the tasks do with ``embodiment="physical"`` (``genrob.embodiment.physical``: the robot's links,
 servos and fingers simulated in the scene), and :func:`make_physical_robot_env` builds one. :class:`SimulatedRobot`
-adapts a robot env to ``RobotInterface``: joints from the env (no joint velocities: the runtime differentiates
-positions, as on a robot that reports none), fingers and the object blocks from the observation (the task's own
+adapts a robot env to ``RobotInterface``: joint positions from the env, joint velocities from the simulator (as
+encoders report them; optional, the runtime differentiates positions without them), fingers and the object blocks from the observation (the task's own
 observation code, so the estimate is ground truth), a clock that advances one control period per command.
 
 Why no kinematic robot here: a robot applied kinematically to the *free-hand* task would have to write the
@@ -31,8 +31,9 @@ from genrob.deploy.interface import JointState, ObjectEstimate
 class SimulatedRobot:
     """``RobotInterface`` over a robot env (see the module docstring); the estimate is the simulator's truth."""
 
-    def __init__(self, env: gym.Env, observation: dict, period: float):
+    def __init__(self, env: gym.Env, observation: dict, period: float, report_velocities: bool = True):
         self.env = env
+        self.report_velocities = report_velocities
         self.target = env.unwrapped
         if not hasattr(self.target, "step_joint_targets"):
             raise TypeError(f"{type(self.target).__name__} has no step_joint_targets(q_target, finger_target): "
@@ -54,9 +55,17 @@ class SimulatedRobot:
         return self.t
 
     def read_joints(self) -> JointState:
+        """Positions from ``robot_joint_positions``; velocities (joints and fingers) as encoders would report them,
+        the simulator's own joint velocities (``scene.qvel`` at the robot's ids), unless ``report_velocities`` is
+        off (then the runtime differentiates positions)."""
         a = self.blocks["ee_qpos"][0]
+        dq = fv = None
+        if self.report_velocities:
+            scene = self.target.scene
+            dq = np.asarray(scene.qvel[scene.agent.qvel], dtype=float).copy()
+            fv = np.asarray(scene.qvel[scene.agent.finger_qvel], dtype=float).copy()
         return JointState(np.asarray(self.target.robot_joint_positions(), dtype=float),
-                          np.asarray(self.obs[a + 6: a + 8], dtype=float), self.t)
+                          np.asarray(self.obs[a + 6: a + 8], dtype=float), self.t, dq, fv)
 
     def read_object(self) -> ObjectEstimate:
         blocks = {k: np.asarray(self.obs[slice(*self.blocks[k])], dtype=float) for k in self.object_blocks}
