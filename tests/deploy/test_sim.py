@@ -37,12 +37,12 @@ class OnnxActor:
         return torch.from_numpy(self.policy(obs.numpy()))
 
 
-def _evaluate(actor, episodes, robot=ROBOT):
-    """``genrob evaluate --embodiment physical``'s loop: its env builder, 5 copies, seed 10000."""
+def _evaluate(actor, episodes, robot=ROBOT, embodiment="physical"):
+    """``genrob evaluate --embodiment EMBODIMENT``'s loop: its env builder, 5 copies, seed 10000."""
     from genrob.rl.evaluate import evaluate_policy
     from genrob.rl.policy_env import make_policy_envs
 
-    envs = make_policy_envs(TASK, robot, 5, {"split": "test"}, embodiment="physical")
+    envs = make_policy_envs(TASK, robot, 5, {"split": "test"}, embodiment=embodiment)
     try:
         return evaluate_policy(actor, envs, episodes, seed=10_000)
     finally:
@@ -55,8 +55,10 @@ def _torch_fp32():
 
 
 def test_onnx_policy_in_evaluate_reproduces_the_torch_episodes(base_export):
-    ref = _evaluate(_torch_fp32(), 5)
-    got = _evaluate(OnnxActor(base_export), 5)
+    """On the kinematic follower, where 1e-7 of action stays 1e-7; on the physical robot contacts amplify it and
+    single episodes flip (observed: 1 of 5), which the runtime comparisons below bound instead."""
+    ref = _evaluate(_torch_fp32(), 5, embodiment="kinematic")
+    got = _evaluate(OnnxActor(base_export), 5, embodiment="kinematic")
     for key in ("success", "length", "object"):  # rewards drift: 1e-7 of action moves the physics a hair
         assert got["per_episode"][key] == ref["per_episode"][key]
     np.testing.assert_allclose(got["per_episode"]["reward"], ref["per_episode"]["reward"], rtol=1e-2)
@@ -67,13 +69,54 @@ def test_simulated_robot_needs_a_joint_target_env():
     from genrob.rl.policy_env import make_policy_env
 
     env = make_policy_env(TASK, ROBOT, {"split": "test"})  # the kinematic follower: hand actions only
-    with pytest.raises(TypeError, match="no step_joint_targets.*embodiment='physical'"):
-        SimulatedRobot(env, {"blocks": {}, "object_blocks": []}, 0.05)
+    sim = SimulatedRobot(env, {"blocks": {}, "object_blocks": []}, 0.05)
+    with pytest.raises(TypeError, match=r"needs embodiment='physical'"):
+        sim.reset(seed=0)
     env.close()
 
 
-def test_simulated_robot_reports_no_joint_velocities(live):
+def test_simulated_robot_reports_joint_velocities_or_none(live):
     _, sim = live
+    scene = sim.env.unwrapped.scene
     state = sim.read_joints()
-    assert state.dq is None and state.finger_velocities is None  # the runtime differentiates positions
     np.testing.assert_array_equal(state.q, sim.env.unwrapped.robot_joint_positions())
+    np.testing.assert_array_equal(state.dq, scene.qvel[scene.agent.qvel])
+    sim.report_velocities = False
+    assert sim.read_joints().dq is None and sim.read_joints().finger_velocities is None
+
+
+#: Safety rules that never refuse: the comparison with evaluate is of the loops (evaluate has no safety rules).
+NO_REFUSALS = dict(max_faults=10**9, ik_pos_bound=1e9, ik_rot_bound=1e9)
+
+
+def _runtime_vs_evaluate(export_dir, robot, episodes):
+    from genrob.deploy.safety import SafetyConfig
+
+    ref = _evaluate(load_adapted_actor("shipped", None)[0], episodes, robot)["per_episode"]  # bf16: genrob evaluate
+    got = run_sim_episodes(export_dir, episodes, num_envs=5, seed=10_000, safety=SafetyConfig(**NO_REFUSALS))
+    got = got["per_episode"]
+    assert got["object"] == ref["object"]  # same seeds: the same cabinets in the same order
+    assert not any(got["refused_steps"]) and not any(got["stopped"])
+    return ref["success"], got["success"]
+
+
+def test_runtime_on_the_physical_robot_matches_evaluate(tmp_path):
+    """5 hsr episodes (the first of each env copy), where the shipped base succeeds in some: measured, evaluate
+    and the runtime 3 of 5 each, 3 episodes agree (86 % agree over 50, docs/deploy.md)."""
+    from genrob.deploy.export import export_policy
+
+    export_policy("shipped", None, "hsr", tmp_path / "hsr", verify_episodes=1)
+    ref, got = _runtime_vs_evaluate(tmp_path / "hsr", "hsr", 5)
+    assert sum(a == b for a, b in zip(ref, got)) >= 3 and sum(got) >= 2, (ref, got)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("robot, min_agree, max_gap", [("a2single", 34, 0.12), ("hsr", 40, 0.1)])
+def test_runtime_matches_evaluate_on_50_episodes(tmp_path, robot, min_agree, max_gap):
+    """Measured (docs/deploy.md): a2single 36 of 50 agree, 26 vs 18 %; hsr 43 of 50, 54 vs 56 %."""
+    from genrob.deploy.export import export_policy
+
+    export_policy("shipped", None, robot, tmp_path / "out", verify_episodes=1)
+    ref, got = _runtime_vs_evaluate(tmp_path / "out", robot, 50)
+    assert sum(a == b for a, b in zip(ref, got)) >= min_agree, (ref, got)
+    assert abs(np.mean(got) - np.mean(ref)) <= max_gap

@@ -49,6 +49,7 @@ class SimulatedRobot:
     def reset(self, seed: int | None = None) -> dict:
         self.obs, self.info = self.env.reset(seed=seed)
         self.t, self.terminated, self.truncated = 0.0, False, False
+        self.target.robot_joint_positions()  # a robot env without joints says so here (TypeError), not mid-episode
         return self.info
 
     def now(self) -> float:
