@@ -12,7 +12,8 @@ One control step (:meth:`PolicyRuntime.step`), the loop the hand task runs, with
 4. the hand task's servo law on a TCP target: ``target += a * max_vel * period``, kept within ``target_band`` of
    the measured pose and the hand's joint range; fingers ``(a + 1) / 2 * finger_max``;
 5. ``solve_nearby`` from the measured joints to that TCP target, within the IK box, the result limited to
-   velocity x period from the last safe target (the physical robot's own controller, ``genrob.embodiment.physical``);
+   velocity x period from the last safe target (the physical robot's own controller, ``genrob.embodiment.physical``;
+   a result farther than velocity x period from the measured joints is a jump, refused);
 6. the safety rules (:mod:`genrob.deploy.safety`): send the new target, or hold the last safe one and say why.
 """
 
@@ -217,12 +218,13 @@ class PolicyRuntime:
         except ValueError as err:
             return self._refuse([f"ik: {err}"], obs, action)
         ik = (bool(res.success[0]), float(res.pos_err[0]), float(res.rot_err[0]))
-        q_new = np.clip(res.q[0], self.q_safe - self.max_step, self.q_safe + self.max_step)
+        # A jump: farther from where the robot is than it can move in one period (an IK gone wrong).
         reasons = [r for r in (check_ik(*ik, self.safety),
-                               check_jump(q_new, self.q_safe, self.max_step, self.robot.joint_names,
+                               check_jump(res.q[0], q_start, self.max_step, self.robot.joint_names,
                                           self.safety.jump_slack)) if r]
         if reasons:
             return self._refuse(reasons, obs, action, ik)
+        q_new = np.clip(res.q[0], self.q_safe - self.max_step, self.q_safe + self.max_step)
         self.faults = 0
         self.target = target
         self.q_safe, self.fingers_safe = q_new.copy(), finger_target
