@@ -2,8 +2,9 @@
 
 The export loads base and adapter through the one policy loader training and evaluation use
 (``genrob.rl.policy.load_policy``: a mismatched pair is refused there), folds the adapter into the graph as its
-family says (:mod:`genrob.deploy.fold`), and checks the ONNX graph against the torch actor (float32) on real observations of
-the task before it writes anything: an export whose actions differ by more than ``tolerance`` is refused.
+family says (:mod:`genrob.deploy.fold`), and checks the ONNX graph against the torch actor (float32) on real
+observations of the task before it writes anything: an export whose actions differ by more than ``tolerance`` is
+refused.
 
 What does not export, and why (:func:`unsupported_reason`):
 * cross-task policies that read *aligned* observations (a drawer base on doors or chairs, Direct-Align or an

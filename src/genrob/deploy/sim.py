@@ -3,11 +3,12 @@ the loop it drives on hardware.
 
 A *robot env* exposes on ``env.unwrapped`` ``robot_joint_positions() -> q`` and ``step_joint_targets(q_target,
 finger_target) -> (obs, reward, terminated, truncated, info)``, with ``obs`` in the task's observation layout and
-``info["success"]``: the tasks do with ``embodiment="physical"`` (``genrob.embodiment.physical``: the robot's links,
-servos and fingers simulated in the scene), and :func:`make_physical_robot_env` builds one. :class:`SimulatedRobot`
-adapts a robot env to ``RobotInterface``: joint positions from the env, joint velocities from the simulator (as
-encoders report them; optional, the runtime differentiates positions without them), fingers and the object blocks from the observation (the task's own
-observation code, so the estimate is ground truth), a clock that advances one control period per command.
+``info["success"]``: the tasks do with ``embodiment="physical"`` (``genrob.embodiment.physical``: the robot's
+links, servos and fingers simulated in the scene), and :func:`make_physical_robot_env` builds one.
+:class:`SimulatedRobot` adapts a robot env to ``RobotInterface``: joint positions from the env, joint velocities
+from the simulator (as encoders report them; optional, the runtime differentiates positions without them), fingers
+and the object blocks from the observation (the task's own observation code, so the estimate is ground truth), a
+clock that advances one control period per command.
 
 Why no kinematic robot here: a robot applied kinematically to the *free-hand* task would have to write the
 hand's servo controls and the task's step counter and reward itself (the free hand takes hand actions only, and
@@ -74,7 +75,8 @@ class SimulatedRobot:
         return ObjectEstimate(blocks, self.t)
 
     def send(self, q_target, finger_target) -> None:
-        self.obs, _, self.terminated, self.truncated, self.info = self.target.step_joint_targets(q_target, finger_target)
+        step = self.target.step_joint_targets(q_target, finger_target)
+        self.obs, _, self.terminated, self.truncated, self.info = step
         self.t += self.period
 
     @property

@@ -62,7 +62,8 @@ for _family in (NoAdapter(), FullFineTune(), PeftFamily(), ResAdapterFamily(), G
 __all__ = [
     "ADAPTER_FORMAT", "TUNED_BASE_FILE", "ActorCritic", "AdapterConfig", "AdapterFamily", "MethodSpec",
     "ResidualBranch", "adapter_names", "base_fingerprint", "check_method", "count_parameters", "default_extra_obs",
-    "disabled", "export_form", "exported_layer", "families", "families_in", "family_of", "inject", "linear_targets", "load_adapter", "mark_trainable", "merge",
+    "disabled", "export_form", "exported_layer", "families", "families_in", "family_of", "inject", "linear_targets",
+    "load_adapter", "mark_trainable", "merge",
     "methods", "read_adapter_info", "reads_extra_inputs", "register", "save_adapter", "set_active",
     "tunes_own_weights", "trains", "unregister",
 ]

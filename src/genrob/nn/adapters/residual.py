@@ -246,7 +246,8 @@ class ResAdapterFamily(AdapterFamily):
         raise ValueError(f"{type(self).__name__} cannot merge: {type(self).__doc__.split('Cannot merge: ')[1]}")
 
     def export_form(self, module):
-        """Exports unmerged: a copy, its adapter layers kept (plain ``nn.Linear`` inside), see :meth:`exported_layer`."""
+        """Exports unmerged: a copy, its adapter layers kept (plain ``nn.Linear`` inside); see
+        :meth:`exported_layer`."""
         import copy
 
         return copy.deepcopy(module)
