@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from genrob.deploy import manifest
-from genrob.deploy.export import _fp32, export_policy, load_adapted_actor
+from genrob.deploy.export import export_policy, fp32_actor, load_adapted_actor
 from genrob.deploy.runtime import OnnxPolicy
 from tests.deploy.conftest import METHODS, ROBOT, TASK, make_adapter
 
@@ -17,7 +17,7 @@ from tests.deploy.conftest import METHODS, ROBOT, TASK, make_adapter
 def _torch_actions(base, adapter, obs):
     actor, _, _ = load_adapted_actor(base, adapter)
     with torch.no_grad():
-        return _fp32(actor).act(torch.from_numpy(obs), deterministic=True).numpy()
+        return fp32_actor(actor).act(torch.from_numpy(obs), deterministic=True).numpy()
 
 
 @pytest.mark.parametrize("method", ("direct", *METHODS))

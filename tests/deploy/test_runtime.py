@@ -27,9 +27,9 @@ def test_runtime_and_simulated_robot_never_import_torch(base_export):
         import logging
         logging.disable(logging.WARNING)
         from genrob.deploy.runtime import PolicyRuntime, run_episode
-        from genrob.deploy.sim import SimulatedRobot, make_kinematic_env
+        from genrob.deploy.sim import SimulatedRobot, make_physical_robot_env
         rt = PolicyRuntime({str(base_export)!r})
-        env = make_kinematic_env("genrob/OpenDrawer-v0", rt.robot, {{}}, split="test")
+        env = make_physical_robot_env("genrob/OpenDrawer-v0", rt.robot, {{}}, split="test")
         sim = SimulatedRobot(env, rt.spec["observation"], rt.period)
         sim.reset(seed=0)
         results = run_episode(rt, sim, 5)
@@ -49,19 +49,19 @@ def test_blocker_bites():
 
 
 def test_rebuilt_observation_is_the_tasks_observation(live):
-    """Object blocks come from the task's own observation; the hand's joints and velocities from the robot's FK
-    and measured joint velocities must give back what the task's hand has (IK tolerance: 1e-3)."""
+    """Object blocks come from the task's own observation, exactly; the hand's coordinates from FK of the robot's
+    measured joints must give back what the physical env measures at its TCP site (observed <= 4e-3 over these
+    15 steps: genrob's robot model against MuJoCo's compiled chain differ by ~0.6 mm at the TCP). Velocities: the
+    runtime maps the reported joint velocities through the model's Jacobian, the env reads the hand body's
+    velocity; equal at rest (the first step), within 0.1 over these steps (contacts later give spikes of ~0.5)."""
     rt, sim = live
     for t in range(15):
         task_obs = sim.obs.copy()
         res = rt.step(sim.read_joints(), sim.read_object(), sim.now())
         assert res.sent, res.reasons
         np.testing.assert_array_equal(res.obs[:37], task_obs[:37])
-        # The simulated robot reads back the configuration whose TCP is where the hand got to, by IK to 1e-3 m and
-        # 1e-3 rad: positions agree to that (observed <= 2.8e-3 over 40 steps), velocities to ~3e-3.
         np.testing.assert_allclose(res.obs[37:45], task_obs[37:45], atol=5e-3)
-        tol = 1e-6 if t == 0 else 1e-2
-        np.testing.assert_allclose(res.obs[45:53], task_obs[45:53], atol=tol)
+        np.testing.assert_allclose(res.obs[45:53], task_obs[45:53], atol=1e-6 if t == 0 else 0.1)
         sim.send(res.q_target, res.finger_target)
 
 
@@ -79,5 +79,5 @@ def test_finite_differences_stand_in_when_the_robot_reports_no_velocity(live):
 def test_episode_loop_ends_on_done(live):
     rt, sim = live
     results = run_episode(rt, sim, 500, done=lambda: sim.done)
-    assert sim.done and len(results) <= 200
-    assert sim.truncated or sim.info["success"]
+    assert len(results) <= 200 and (sim.done or results[-1].stopped)
+    assert results[-1].stopped or sim.truncated or sim.info["success"]

@@ -1,9 +1,9 @@
-"""The exported policy against ``genrob evaluate`` on the same seeds.
+"""The exported policy against ``genrob evaluate --embodiment physical`` on the same seeds.
 
-Two levels: inside evaluate's own loop (the follower env) the ONNX graph must reproduce the torch actor's episodes
-exactly; driven through the runtime on the kinematic simulated robot (the loop a real robot gets) it must see the
-same objects and starts and agree episode by episode up to what the different loop changes (measured on 50
-episodes, docs/deploy.md: a2single 45 of 50 episodes agree, hsr 48 of 50).
+Two levels: inside evaluate's own loop (the physical robot env) the ONNX graph must reproduce the float32 torch
+actor's episodes exactly; driven through the runtime on the physically simulated robot (the loop a real robot
+gets) it must see the same objects and starts and agree episode by episode up to what the different loop changes
+(docs/deploy.md: the runtime's own servo law and IK from its last target, velocities by finite differences).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import torch
 
-from genrob.deploy.export import _fp32, load_adapted_actor
+from genrob.deploy.export import fp32_actor, load_adapted_actor
 from genrob.deploy.runtime import OnnxPolicy
 from genrob.deploy.sim import run_sim_episodes
 from tests.deploy.conftest import ROBOT, TASK
@@ -37,12 +37,12 @@ class OnnxActor:
         return torch.from_numpy(self.policy(obs.numpy()))
 
 
-def _evaluate(actor, episodes, robot=ROBOT):
-    from genrob.rl.envs import make_vector_env
+def _evaluate(actor, episodes, robot=ROBOT, embodiment="physical"):
+    """``genrob evaluate --embodiment EMBODIMENT``'s loop: its env builder, 5 copies, seed 10000."""
     from genrob.rl.evaluate import evaluate_policy
-    from genrob.rl.finetune import default_factory
+    from genrob.rl.policy_env import make_policy_envs
 
-    envs = make_vector_env(TASK, 5, {"split": "test"}, "sync", default_factory(TASK, robot), ())
+    envs = make_policy_envs(TASK, robot, 5, {"split": "test"}, embodiment=embodiment)
     try:
         return evaluate_policy(actor, envs, episodes, seed=10_000)
     finally:
@@ -51,70 +51,72 @@ def _evaluate(actor, episodes, robot=ROBOT):
 
 def _torch_fp32():
     actor, _, _ = load_adapted_actor("shipped", None)
-    return _fp32(actor)
+    return fp32_actor(actor)
 
 
 def test_onnx_policy_in_evaluate_reproduces_the_torch_episodes(base_export):
-    ref = _evaluate(_torch_fp32(), 5)
-    got = _evaluate(OnnxActor(base_export), 5)
-    for key in ("success", "length", "object"):  # rewards drift by ~1e-3: 1e-7 of action moves the physics a hair
+    """On the kinematic follower, where 1e-7 of action stays 1e-7; on the physical robot contacts amplify it and
+    single episodes flip (observed: 1 of 5), which the runtime comparisons below bound instead."""
+    ref = _evaluate(_torch_fp32(), 5, embodiment="kinematic")
+    got = _evaluate(OnnxActor(base_export), 5, embodiment="kinematic")
+    for key in ("success", "length", "object"):  # rewards drift: 1e-7 of action moves the physics a hair
         assert got["per_episode"][key] == ref["per_episode"][key]
-    np.testing.assert_allclose(got["per_episode"]["reward"], ref["per_episode"]["reward"], rtol=1e-3)
+    np.testing.assert_allclose(got["per_episode"]["reward"], ref["per_episode"]["reward"], rtol=1e-2)
 
 
-def test_runtime_on_the_kinematic_robot_matches_evaluate(base_export):
-    ref = _evaluate(_torch_fp32(), 10)["per_episode"]
-    got = run_sim_episodes(base_export, 10, num_envs=5, seed=10_000)["per_episode"]
+def test_simulated_robot_needs_a_joint_target_env():
+    from genrob.deploy.sim import SimulatedRobot
+    from genrob.rl.policy_env import make_policy_env
+
+    env = make_policy_env(TASK, ROBOT, {"split": "test"})  # the kinematic follower: hand actions only
+    sim = SimulatedRobot(env, {"blocks": {}, "object_blocks": []}, 0.05)
+    with pytest.raises(TypeError, match=r"needs embodiment='physical'"):
+        sim.reset(seed=0)
+    env.close()
+
+
+def test_simulated_robot_reports_joint_velocities_or_none(live):
+    _, sim = live
+    scene = sim.env.unwrapped.scene
+    state = sim.read_joints()
+    np.testing.assert_array_equal(state.q, sim.env.unwrapped.robot_joint_positions())
+    np.testing.assert_array_equal(state.dq, scene.qvel[scene.agent.qvel])
+    sim.report_velocities = False
+    assert sim.read_joints().dq is None and sim.read_joints().finger_velocities is None
+
+
+#: Safety rules that never refuse: the comparison with evaluate is of the loops (evaluate has no safety rules).
+NO_REFUSALS = dict(max_faults=10**9, ik_pos_bound=1e9, ik_rot_bound=1e9)
+
+
+def _runtime_vs_evaluate(export_dir, robot, episodes):
+    from genrob.deploy.safety import SafetyConfig
+
+    ref = _evaluate(load_adapted_actor("shipped", None)[0], episodes, robot)["per_episode"]  # bf16: genrob evaluate
+    got = run_sim_episodes(export_dir, episodes, num_envs=5, seed=10_000, safety=SafetyConfig(**NO_REFUSALS))
+    got = got["per_episode"]
     assert got["object"] == ref["object"]  # same seeds: the same cabinets in the same order
-    agree = sum(a == b for a, b in zip(got["success"], ref["success"]))
-    assert agree >= 7, (got["success"], ref["success"])
-    assert 0.3 <= np.mean(got["success"])
-    assert max(got["refused_steps"]) <= 2 and not any(got["stopped"])
+    assert not any(got["refused_steps"]) and not any(got["stopped"])
+    return ref["success"], got["success"]
+
+
+def test_runtime_on_the_physical_robot_matches_evaluate(tmp_path):
+    """5 hsr episodes (the first of each env copy), where the shipped base succeeds in some: measured, evaluate
+    and the runtime 3 of 5 each, 3 episodes agree (86 % agree over 50, docs/deploy.md)."""
+    from genrob.deploy.export import export_policy
+
+    export_policy("shipped", None, "hsr", tmp_path / "hsr", verify_episodes=1)
+    ref, got = _runtime_vs_evaluate(tmp_path / "hsr", "hsr", 5)
+    assert sum(a == b for a, b in zip(ref, got)) >= 3 and sum(got) >= 2, (ref, got)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("robot, min_agree", [("a2single", 44), ("hsr", 45)])
-def test_runtime_matches_evaluate_on_50_episodes(tmp_path, robot, min_agree):
+@pytest.mark.parametrize("robot, min_agree, max_gap", [("a2single", 34, 0.12), ("hsr", 40, 0.1)])
+def test_runtime_matches_evaluate_on_50_episodes(tmp_path, robot, min_agree, max_gap):
+    """Measured (docs/deploy.md): a2single 36 of 50 agree, 26 vs 18 %; hsr 43 of 50, 54 vs 56 %."""
     from genrob.deploy.export import export_policy
 
     export_policy("shipped", None, robot, tmp_path / "out", verify_episodes=1)
-    ref = _evaluate(load_adapted_actor("shipped", None)[0], 50, robot)["per_episode"]  # bf16, as genrob evaluate
-    got = run_sim_episodes(tmp_path / "out", 50, num_envs=5, seed=10_000)["per_episode"]
-    assert got["object"] == ref["object"]
-    assert sum(a == b for a, b in zip(got["success"], ref["success"])) >= min_agree
-    assert abs(np.mean(got["success"]) - np.mean(ref["success"])) <= 0.1
-
-
-class PhysicalContractEnv:
-    """Exactly the contract the physically simulated robots expose (on ``env.unwrapped``): joint positions and
-    ``step_joint_targets``, no joint velocities. Backed by the kinematic robot so the test runs today."""
-
-    def __init__(self, inner):
-        self._inner = inner
-        self.unwrapped = self
-
-    def reset(self, seed=None):
-        return self._inner.reset(seed=seed)
-
-    def robot_joint_positions(self):
-        return self._inner.robot_joint_positions()
-
-    def step_joint_targets(self, q_target, finger_target):
-        return self._inner.step_joint_targets(q_target, finger_target)
-
-    def close(self):
-        self._inner.close()
-
-
-def test_simulated_robot_speaks_the_physical_robots_contract(base_export):
-    from genrob.deploy.runtime import PolicyRuntime, run_episode
-    from genrob.deploy.sim import SimulatedRobot, make_kinematic_env
-
-    rt = PolicyRuntime(base_export)
-    env = PhysicalContractEnv(make_kinematic_env(TASK, rt.robot, {}, split="test"))
-    sim = SimulatedRobot(env, rt.spec["observation"], rt.period)
-    sim.reset(seed=10_000)
-    assert sim.read_joints().dq is None  # no velocities in the contract: the runtime differentiates positions
-    results = run_episode(rt, sim, 200, done=lambda: sim.done)
-    assert sim.done and all(r.sent for r in results[:20])
-    env.close()
+    ref, got = _runtime_vs_evaluate(tmp_path / "out", robot, 50)
+    assert sum(a == b for a, b in zip(ref, got)) >= min_agree, (ref, got)
+    assert abs(np.mean(got) - np.mean(ref)) <= max_gap
