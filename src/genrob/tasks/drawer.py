@@ -36,6 +36,7 @@ import numpy as np
 
 from genrob.geometry import quat_from_yaw, rot_z
 from genrob.scenes.cabinet import CabinetSpec
+from genrob.scenes.cabinet_jitter import perturb_cabinet
 from genrob.scenes.catalog import cabinet_ids, get_cabinet
 from genrob.scenes.mjcf import FINGER_MAX
 from genrob.sim.scene import CabinetScene, build_cabinet_scene
@@ -89,6 +90,7 @@ class OpenDrawerEnv(HandTaskEnv):
         split: str = "train",
         cabinets: list[str] | None = None,
         specs: list[CabinetSpec] | None = None,
+        geometry_jitter: float = 0.0,
         **hand_options,
     ):
         """
@@ -96,6 +98,9 @@ class OpenDrawerEnv(HandTaskEnv):
             split: 'train' (15 cabinets), 'test' (10 held-out cabinets) or 'all'.
             cabinets: explicit cabinet ids (overrides ``split``).
             specs: explicit cabinet specs (e.g. freshly sampled ones) instead of named ids.
+            geometry_jitter: 0 (default) = each episode uses its cabinet as specified. > 0 = each episode builds a
+                fresh cabinet near the chosen one, ``perturb_cabinet(spec, seed from the episode RNG, scale)``
+                (``genrob.scenes.cabinet_jitter``): per-episode geometry randomisation for training envs.
             hand_options: the options every hand task shares (physics_hz, control_hz, reward_mode, randomize,
                 render_mode, ...; see :class:`genrob.tasks.hand_task.HandTaskEnv`).
         """
@@ -103,6 +108,9 @@ class OpenDrawerEnv(HandTaskEnv):
         ids = cabinets if cabinets is not None else cabinet_ids(split)
         self._specs = self._select_specs(specs, ids, get_cabinet, "cabinets")
         self.split = split
+        self.geometry_jitter = float(geometry_jitter)
+        if not (np.isfinite(self.geometry_jitter) and self.geometry_jitter >= 0):
+            raise ValueError(f"geometry_jitter must be a finite number >= 0, got {geometry_jitter!r}")
         self._scenes: dict[str, CabinetScene] = {}
         self._grasp_cache: dict[str, np.ndarray] = {}
         self._obs_buf = np.zeros(OBS_DIM, dtype=np.float32)
@@ -120,6 +128,12 @@ class OpenDrawerEnv(HandTaskEnv):
             self._scenes[cid] = build_cabinet_scene(self._specs[cid], self.physics_hz, self._extra_xml)
         return self._scenes[cid]
 
+    # -- opt-in per-episode geometry randomisation (geometry_jitter > 0); nothing else reads it --------------
+    def _jittered_scene(self, cid: str, rng: np.random.Generator) -> CabinetScene:
+        """A scene of a cabinet near ``cid``'s spec, new every episode (built in ~4 ms, not cached)."""
+        spec = perturb_cabinet(self._specs[cid], int(rng.integers(2**31)), self.geometry_jitter)
+        return build_cabinet_scene(spec, self.physics_hz, self._extra_xml)
+
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         options = dict(options or {})
@@ -129,7 +143,7 @@ class OpenDrawerEnv(HandTaskEnv):
             cid = self.cabinet_ids[int(rng.integers(len(self._specs)))]
         elif cid not in self._specs:
             raise ValueError(f"cabinet_id {cid!r} is not in this env's cabinets {self.cabinet_ids}")
-        sc = self._scene(cid)
+        sc = self._scene(cid) if self.geometry_jitter == 0 else self._jittered_scene(cid, rng)
         drawer = options.pop("drawer", None)
         if drawer is None:
             drawer = int(rng.integers(len(sc.drawers)))
