@@ -25,7 +25,7 @@ from torch import nn
 OBS, ACT, HID, BATCH, BUFFER = 53, 8, 256, 256, 100_000
 
 
-def random_batches(n: int, seed: int = 0):
+def random_batches(n: int, seed: int = 0, batch: int = BATCH):
     g = torch.Generator().manual_seed(seed)
     data = {
         "obs": torch.randn(BUFFER, OBS, generator=g),
@@ -35,7 +35,7 @@ def random_batches(n: int, seed: int = 0):
         "term": (torch.rand(BUFFER, generator=g) < 0.01).float(),
     }
     while True:
-        idx = torch.randint(0, BUFFER, (BATCH,), generator=g)
+        idx = torch.randint(0, BUFFER, (batch,), generator=g)
         yield {k: v[idx] for k, v in data.items()}
 
 
@@ -119,7 +119,7 @@ def bench_genrob(seconds, **overrides):
     net = NetConfig(hidden=(HID, HID), bf16=overrides.pop("bf16", True))
     cfg = SACConfig(**overrides)
     agent = SACAgent(Actor(OBS, ACT, net), TwinCritic(OBS, ACT, net), cfg)
-    return time_updates(agent.update, random_batches(0), seconds)
+    return time_updates(agent.update, random_batches(0, batch=cfg.batch_size), seconds)
 
 
 def bench_sb3(seconds):
@@ -163,6 +163,8 @@ def main():
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--levers", action="store_true", help="also time genrob with each lever switched off")
+    ap.add_argument("--work-rows", action="store_true",
+                    help="also time settings that do other work per update (larger batch, delayed actor)")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
@@ -180,6 +182,34 @@ def main():
     for name, (ups, cpu) in rows:
         print(f"{name:<48} {ups:7.1f}/s {ups / ref:5.2f}x ref {ups / sb3:5.2f}x SB3   "
               f"{cpu:7.1f}/s {cpu / ref_cpu:5.2f}x ref {cpu / sb3_cpu:5.2f}x SB3")
+    if args.work_rows:
+        work_rows(args.seconds, ref, ref_cpu)
+
+
+# ---------------------------------------------------------------- rows that do a different amount of work
+#: (label, genrob overrides, actor updates per critic update): equal-work rows first, then less actor work,
+#: then larger batches. Not comparable to the table above as "updates/s": compare transitions/s (updates/s x
+#: batch), i.e. the learner's throughput at the same number of sampled transitions per env step
+#: (batch 512 at half the UTD sees as many transitions as batch 256).
+WORK_ROWS = (
+    ("genrob defaults, batch 256, actor every update", {}, 1.0),
+    ("genrob, batch 256, actor every 2nd update", {"actor_update_interval": 2}, 0.5),
+    ("genrob, batch 512, actor every update", {"batch_size": 512}, 1.0),
+    ("genrob, batch 1024, actor every update", {"batch_size": 1024}, 1.0),
+    ("genrob, batch 1024, actor every 2nd update", {"batch_size": 1024, "actor_update_interval": 2}, 0.5),
+)
+
+
+def work_rows(seconds: float, ref: float, ref_cpu: float) -> None:
+    print(f"\ntransitions/s (updates/s x batch) against the reference's at batch {BATCH}, actor every update")
+    print(f"{'':<48} {'batch':>5} {'actor/upd':>9} {'updates/s':>10} {'per CPU-s':>10} {'trans./s x ref':>15} "
+          f"{'per CPU-s x ref':>16}")
+    for name, overrides, actor_share in WORK_ROWS:
+        batch = overrides.get("batch_size", BATCH)
+        ups, cpu = bench_genrob(seconds, **overrides)
+        scale = batch / BATCH
+        print(f"{name:<48} {batch:5d} {actor_share:9.2f} {ups:10.1f} {cpu:10.1f} {ups * scale / ref:15.2f} "
+              f"{cpu * scale / ref_cpu:16.2f}")
 
 
 if __name__ == "__main__":
