@@ -10,7 +10,9 @@ seeded 10000, 10001, ... The table prints mean +- std over seeds of that final r
     python benchmarks/sac_parity.py --env Hopper-v5 --steps 30000 --seeds 0 1 2 --learners genrob sb3
 
 Learners: ``genrob`` (defaults: bf16 hidden layers, fused MLP node, FastAdam), ``genrob-fp32`` (the same with
-``NetConfig(bf16=False)``: the speed levers' cost in return is the difference of these two rows), ``sb3``.
+``NetConfig(bf16=False)``: the speed levers' cost in return is the difference of these two rows), ``genrob-b512``
+(batch 512 at half the updates, UTD 0.5: the same transitions per env step, the "larger batch, fewer updates"
+lever of ``sac_updates.py --work-rows``), ``sb3``.
 Results are appended one line per (learner, env, seed) to ``--out`` (JSON lines) as soon as a run ends, and runs
 already there are skipped, so a killed sweep continues where it stopped.
 """
@@ -30,7 +32,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-LEARNERS = ("genrob", "genrob-fp32", "sb3")
+LEARNERS = ("genrob", "genrob-fp32", "genrob-b512", "sb3")
 
 
 def evaluate(act, env_id: str, episodes: int) -> float:
@@ -49,7 +51,8 @@ def evaluate(act, env_id: str, episodes: int) -> float:
     return float(np.mean(returns))
 
 
-def run_genrob(env_id: str, steps: int, seed: int, learning_starts: int, bf16: bool, **sac_overrides) -> object:
+def run_genrob(env_id: str, steps: int, seed: int, learning_starts: int, bf16: bool, utd: float = 1.0,
+               **sac_overrides) -> object:
     from genrob.nn.networks import NetConfig
     from genrob.rl.config import EnvConfig, RunConfig, TrainConfig
     from genrob.rl.policy import load_policy
@@ -61,7 +64,7 @@ def run_genrob(env_id: str, steps: int, seed: int, learning_starts: int, bf16: b
             env=EnvConfig(task=env_id, num_envs=1, eval_num_envs=1),
             net=dataclasses.replace(NetConfig(), bf16=bf16),
             sac=SACConfig(**sac_overrides),
-            train=TrainConfig(total_steps=steps, learning_starts=learning_starts, utd=1.0, seed=seed,
+            train=TrainConfig(total_steps=steps, learning_starts=learning_starts, utd=utd, seed=seed,
                               buffer_size=max(steps, 1)),
             run=RunConfig(runs_dir=tmp, eval_every=0, checkpoint_every=0, final_eval_episodes=1, progress=False,
                           tensorboard=False),
@@ -104,6 +107,9 @@ def main() -> None:
                 t0 = time.perf_counter()
                 if learner == "sb3":
                     act = run_sb3(args.env, args.steps, seed, args.learning_starts)
+                elif learner == "genrob-b512":
+                    act = run_genrob(args.env, args.steps, seed, args.learning_starts, bf16=True, utd=0.5,
+                                     batch_size=512)
                 else:
                     act = run_genrob(args.env, args.steps, seed, args.learning_starts, bf16=learner == "genrob")
                 ret = evaluate(act, args.env, args.eval_episodes)
