@@ -88,6 +88,20 @@ def test_fused_mlp_matches_modules_and_gradcheck():
     assert torch.allclose(fused, mlp(x))
 
 
+@pytest.mark.parametrize("bf16", [False, True])
+def test_fused_mlp_without_grad_is_the_same_arithmetic(bf16):
+    from genrob.nn.networks import MLP
+
+    torch.manual_seed(0)
+    mlp = MLP(61, (256, 256), 1, bf16=bf16)
+    x = torch.randn(32, 61)
+    with_graph = mlp(x)
+    assert with_graph.grad_fn is not None
+    with torch.no_grad():
+        without = mlp(x)
+    assert without.grad_fn is None and torch.equal(without, with_graph.detach())
+
+
 def test_replay_buffer_wraps_and_round_trips():
     buf = ReplayBuffer(5, 2, 1, seed=0)
     for i in range(3):

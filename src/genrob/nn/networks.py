@@ -57,7 +57,12 @@ class MLP(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         if self._plain():
             params = [t for m in self.body if isinstance(m, nn.Linear) for t in (m.weight, m.bias)]
-            return FusedMLP.apply(self.bf16, x, *params, self.head.weight, self.head.bias)
+            params += [self.head.weight, self.head.bias]
+            if not torch.is_grad_enabled():
+                # No graph to build (SAC's target: next action and target critic; acting): the same arithmetic
+                # without the autograd node, ~100 us a call less (about a third of a batch-256 forward).
+                return fused_mlp_forward(self.bf16, x, params)[0]
+            return FusedMLP.apply(self.bf16, x, *params)
         # Modular path (adapters injected, LayerNorm): the same arithmetic through ordinary modules.
         with torch.autocast(x.device.type, dtype=torch.bfloat16, enabled=self.bf16):
             h = self.body(x)
@@ -97,6 +102,21 @@ def _linear_relu(x: torch.Tensor, w: torch.Tensor, b: torch.Tensor) -> torch.Ten
     return _linear_relu_plain(x, w, b)
 
 
+def fused_mlp_forward(bf16: bool, x: torch.Tensor, params) -> tuple[torch.Tensor, torch.Tensor, list, list]:
+    """``FusedMLP``'s forward arithmetic: (output, fp32 input of the head, body activations, cast weights)."""
+    n = len(params) // 2 - 1
+    dt = torch.bfloat16 if bf16 else x.dtype
+    h = x.to(dt)
+    acts, weights = [h], []
+    for i in range(n):
+        w = params[2 * i].to(dt)
+        h = _linear_relu(h, w, params[2 * i + 1].to(dt))
+        acts.append(h)
+        weights.append(w)
+    top = h.to(params[-2].dtype)
+    return torch.addmm(params[-1], top, params[-2].t()), top, acts, weights
+
+
 class FusedMLP(torch.autograd.Function):
     """Linear-ReLU stack + fp32 head as one autograd node with a hand-written backward.
 
@@ -110,19 +130,9 @@ class FusedMLP(torch.autograd.Function):
 
     @staticmethod
     def forward(ctx, bf16: bool, x: torch.Tensor, *params: torch.Tensor) -> torch.Tensor:
-        n = len(params) // 2 - 1
-        dt = torch.bfloat16 if bf16 else x.dtype
-        h = x.to(dt)
-        acts, weights = [h], []
-        for i in range(n):
-            w = params[2 * i].to(dt)
-            h = _linear_relu(h, w, params[2 * i + 1].to(dt))
-            acts.append(h)
-            weights.append(w)
-        top = h.to(params[-2].dtype)
-        out = torch.addmm(params[-1], top, params[-2].t())
+        out, top, acts, weights = fused_mlp_forward(bf16, x, params)
         ctx.save_for_backward(top, params[-2], *acts, *weights)
-        ctx.n, ctx.x_dtype = n, x.dtype
+        ctx.n, ctx.x_dtype = len(weights), x.dtype
         return out
 
     @staticmethod
