@@ -36,6 +36,7 @@ import numpy as np
 
 from genrob.geometry import quat_from_yaw
 from genrob.scenes.cabinet import CabinetSpec
+from genrob.scenes.cabinet_jitter import perturb_cabinet
 from genrob.scenes.objects import drawer_objects
 from genrob.sim.scene import CabinetScene, build_cabinet_scene
 from genrob.tasks.cabinet_reward import (
@@ -94,6 +95,7 @@ class OpenDrawerEnv(HandTaskEnv):
         cabinets: list[str] | None = None,
         specs: list[CabinetSpec] | None = None,
         objects: str | None = None,
+        geometry_jitter: float = 0.0,
         **hand_options,
     ):
         """
@@ -103,12 +105,18 @@ class OpenDrawerEnv(HandTaskEnv):
             specs: explicit cabinet specs (e.g. freshly sampled ones) instead of named ids.
             objects: a furniture catalog (``genrob scenes import``) in place of the procedural set; ``split`` and
                 ``cabinets`` then select within it.
+            geometry_jitter: 0 (default) = each episode uses its cabinet as specified. > 0 = each episode builds a
+                fresh cabinet near the chosen one, ``perturb_cabinet(spec, seed from the episode RNG, scale)``
+                (``genrob.scenes.cabinet_jitter``): per-episode geometry randomisation for training envs.
             hand_options: the options every task shares (physics_hz, control_hz, reward_mode, randomize,
                 render_mode, embodiment, ...; see :class:`genrob.tasks.hand_task.HandTaskEnv`).
         """
         super().__init__(**hand_options)
         self._specs = drawer_objects(split, cabinets, specs, objects)
         self.split = split
+        self.geometry_jitter = float(geometry_jitter)
+        if not (np.isfinite(self.geometry_jitter) and self.geometry_jitter >= 0):
+            raise ValueError(f"geometry_jitter must be a finite number >= 0, got {geometry_jitter!r}")
         self._grasp_cache: dict[str, np.ndarray] = {}
         self._handle_half_t = (0.0, 0.0, 0.0)
         self.scene: CabinetScene | None = None
@@ -125,6 +133,13 @@ class OpenDrawerEnv(HandTaskEnv):
 
     def _build_scene(self, spec: CabinetSpec) -> CabinetScene:
         return build_cabinet_scene(spec, self.physics_hz, self._extra_xml, agent=self.embodiment)
+
+    def _episode_scene(self, oid: str, rng: np.random.Generator) -> CabinetScene:
+        """The cached scene, or with ``geometry_jitter`` > 0 a scene of a cabinet near ``oid``'s spec, new every
+        episode (built in ~4 ms, not cached)."""
+        if self.geometry_jitter == 0:
+            return self._scene(oid)
+        return self._build_scene(perturb_cabinet(self._specs[oid], int(rng.integers(2**31)), self.geometry_jitter))
 
     def _pop_task_options(self, options: dict) -> dict:
         return {"drawer": options.pop("drawer", None)}

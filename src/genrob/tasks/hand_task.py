@@ -159,6 +159,11 @@ class HandTaskEnv(gym.Env):
             self._scenes[oid] = self._build_scene(self._specs[oid])
         return self._scenes[oid]
 
+    def _episode_scene(self, oid: str, rng: np.random.Generator):
+        """Hook: the scene this episode runs in, the object's cached one; a task with per-episode geometry
+        randomisation builds a new one here (drawer: ``geometry_jitter``)."""
+        return self._scene(oid)
+
     # ---- episode start ----------------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Start an episode. Options: ``object_id`` (or the task's own name for it, e.g. ``door_id``) and the
@@ -175,7 +180,7 @@ class HandTaskEnv(gym.Env):
             oid = self.object_ids[int(rng.integers(len(self._specs)))]
         elif oid not in self._specs:
             raise ValueError(f"{self.OBJECT_KEY} {oid!r} is not in this env's {self.OBJECT_KIND} {self.object_ids}")
-        sc = self._scene(oid)
+        sc = self._episode_scene(oid, rng)
         self.scene, self.object_id, self._t = sc, oid, 0
         sc.reset()
         start = self._initialize_episode(rng, task_options)
