@@ -95,21 +95,30 @@ def test_demo_end_to_end_tiny(tmp_path, capsys):
 
     assert adapter["base_sha256"] == adapters.base_fingerprint(shipped_base())
     for run in (lora, runs / "OpenDrawer-v0__hsr__direct__s0"):
+        # Fig 8: the kinematically trained policy executed by the physically simulated robot, at 640x480.
         info = json.loads((run / "media" / "info.json").read_text())
-        assert info["files"][0] == "rollout.mp4" and info["size"] == [320, 240]
+        assert info["files"][0] == "rollout.mp4" and info["size"] == [640, 480]
+        assert (info["embodiment"], info["trained_embodiment"]) == ("physical", "kinematic")
+        assert info["matches_evaluation"] is None  # a physical episode is not the kinematic evaluation's
         assert (run / "media" / "rollout.mp4").stat().st_size > 1000 and (run / "media" / "frame_0.png").is_file()
+        import imageio.v2 as imageio
+
+        assert imageio.imread(run / "media" / "frame_0.png").shape == (480, 640, 3)
 
     md = (out / "report.md").read_text()
     assert "Table I" in md and "Direct-Transfer" in md and "LoRA" in md and "Fig 8" in md and "Fig 9" in md
+    assert "trained kinematic, executed by the physical robot" in md
     assert (out / "media" / lora.name / "rollout.mp4").is_file()
     assert (out / "figures" / "fig9_training_curves.png").is_file()
     html = (out / "report.html").read_text()
     assert "<table" in html and "rollout.mp4" in html
 
-    # Again: everything is finished, so nothing reruns and the report is rewritten.
+    # Again: everything is finished, so nothing reruns (media included) and the report is rewritten.
     assert main(["demo", "--budget", "300", "--eval-episodes", "2", "--minutes", "0", "--runs-dir", str(runs),
-                 "--out", str(out), f"--run-args={small}", "--no-media"]) == 0
-    assert "skipping 2 finished run(s)" in capsys.readouterr().out
+                 "--out", str(out), f"--run-args={small}"]) == 0
+    printed = capsys.readouterr().out
+    assert "skipping 2 finished run(s)" in printed and "rendering" not in printed
+    assert "executed by the physical robot" in (out / "report.md").read_text()
 
 
 def test_demo_rejects_bad_options(tmp_path, capsys):
@@ -119,6 +128,8 @@ def test_demo_rejects_bad_options(tmp_path, capsys):
     assert "whole-body robot" in capsys.readouterr().err
     assert main(["demo", "--robot", "r2d2", "--runs-dir", str(tmp_path)]) == 2
     assert "unknown robot 'r2d2'" in capsys.readouterr().err
+    assert main(["demo", "--show", "ghost", "--runs-dir", str(tmp_path)]) == 2
+    assert "--show must be one of physical, kinematic" in capsys.readouterr().err
     assert main(["demo", "--budget", "0", "--runs-dir", str(tmp_path)]) == 2
     assert main(["demo", "--base", str(tmp_path / "nope"), "--runs-dir", str(tmp_path)]) == 2
     assert "does not exist" in capsys.readouterr().err

@@ -6,6 +6,13 @@ It is the built-in experiment grid ``quickstart`` (robots [hsr], methods [direct
 report are those of the paper reproduction, only small. Running it again skips what is finished and rewrites the
 report. ``genrob demo --expert`` is the older learning-free demo (the scripted expert, ``genrob expert-demo``).
 
+Fig 8 shows the robot itself: after the runs, each run's policy is executed once more by the *physically
+simulated* robot (``--show physical``, the default; its own joints, servos and fingers open the drawer, camera
+``robot``), at 640x480, and the report labels those panels "trained kinematic, executed by the physical robot".
+The fine-tuning itself stays on the kinematic follower (the paper's scheme) by default: a physical fine-tune of
+the same budget would not fit the job's 15 minutes (the physical env steps at ~0.3-0.5x the hand env's rate,
+docs/benchmarks.md), though ``--embodiment physical`` runs one.
+
 Time on a 2-core laptop CPU (the job's parts; ``make demo`` adds the install): Direct-Transfer evaluation, LoRA
 fine-tuning (capped in wall-clock by ``--minutes``), LoRA's evaluation, one rendered episode per run, the report.
 """
@@ -20,6 +27,9 @@ from pathlib import Path
 import tyro
 
 GRID = "quickstart"
+SHOWN = ("physical", "kinematic")
+#: Fig 8's size: large enough to see the fingers on the handle.
+MEDIA_SIZE = (640, 480)
 
 
 @dataclass
@@ -46,6 +56,9 @@ class DemoArgs:
     """Report folder: report.md, report.html, figures/, media/."""
     media: bool = True
     """Render one test episode per run (video + frames, Fig 8 of the report)."""
+    show: str = "physical"
+    """How Fig 8's episodes show the robot: 'physical' (the physically simulated robot executes each run's policy
+    with its own body: the robot itself opens the drawer) or 'kinematic' (drawn following the hand by IK)."""
     run_args: str = ""
     """Extra `genrob finetune` arguments for both runs, as one string after '=' (they win over the grid's), e.g.
     --run-args='--env.num-envs 4 --adapter.rank 8'."""
@@ -76,10 +89,12 @@ def build_grid(args: DemoArgs):
         raise ValueError(f"--budget must be a positive number of environment steps, got {args.budget}")
     if args.minutes is not None and args.minutes < 0:
         raise ValueError(f"--minutes must be >= 0, got {args.minutes}")
+    if args.show not in SHOWN:
+        raise ValueError(f"--show must be one of {', '.join(SHOWN)}, got {args.show!r}")
+    # The demo renders its media itself (render_media), after the runs, so the grid's runs render none.
     grid = grids.load_grid(GRID, robots=[args.robot], base=args.base, budget=args.budget,
                            eval_episodes=args.eval_episodes, seeds=[args.seed],
-                           runs_dir=None if args.runs_dir is None else str(args.runs_dir),
-                           media=None if args.media else False)
+                           runs_dir=None if args.runs_dir is None else str(args.runs_dir), media=False)
     extra_args = shlex.split(args.run_args)
     if extra_args and not extra_args[0].startswith("--"):
         raise ValueError(f"--run-args must be finetune options (starting with --), got {args.run_args!r}")
@@ -98,6 +113,27 @@ def build_grid(args: DemoArgs):
             raise ValueError(f"--embodiment must be one of {', '.join(EMBODIMENTS)}, got {args.embodiment!r}")
         grid = with_embodiment(grid, args.embodiment, keep_runs_dir=args.runs_dir is not None)
     return grid
+
+
+def _shown(show: str) -> str:
+    return ("the physically simulated robot itself executes the policy" if show == "physical"
+            else "the robot drawn following the hand")
+
+
+def render_media(run_dirs: list[Path], show: str, say) -> None:
+    """Fig 8: one test episode of each finished run, the robot shown as ``show``, at :data:`MEDIA_SIZE`; a run
+    whose media already show it so is kept (the demo resumes)."""
+    from genrob.experiments import runs as layout
+    from genrob.experiments.media import INFO, media_complete, write_media
+
+    for run_dir in run_dirs:
+        info = layout.read_json(run_dir / layout.MEDIA / INFO) if media_complete(run_dir) else None
+        if info and info.get("embodiment") == show and info.get("size") == list(MEDIA_SIZE):
+            continue
+        say(f"rendering {run_dir.name}: {_shown(show)}")
+        write_media(run_dir, *MEDIA_SIZE, embodiment=show)
+        info = layout.read_json(run_dir / layout.MEDIA / INFO)
+        say(f"  {info['object_id']}: {'opened' if info['success'] else 'not opened'} in {info['length']} steps")
 
 
 def _without_option(argv: list[str], flag: str) -> list[str]:
@@ -148,7 +184,7 @@ def run_demo(args: DemoArgs, command: str = "genrob demo") -> int:
                     + (f" (at most {cap:.0f} min of training)" if cap else ""))
         state = "finished, kept" if is_complete(spec) else "to run"
         say(f"  {i}. {what}; then {spec.eval_episodes} test episodes"
-            + (" and a rollout video" if spec.media else "") + f"  [{state}]")
+            + (f" and a rollout video ({_shown(args.show)})" if args.media else "") + f"  [{state}]")
     say(f"runs in {grid.runs_dir}/, report in {args.out}/ (run again to resume; delete the runs to start over)")
 
     results = run_local(specs, "cli", workers=1, log=say)
@@ -157,6 +193,8 @@ def run_demo(args: DemoArgs, command: str = "genrob demo") -> int:
     if not existing:
         say("nothing ran; no report")
         return 1
+    if args.media:
+        render_media([s.run_dir for s in specs if is_complete(s)], args.show, say)
     say("writing the report")
     html = write_report(existing, args.out, command=command)
 

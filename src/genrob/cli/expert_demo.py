@@ -64,7 +64,7 @@ def main(argv: list[str], prog: str = "genrob expert-demo") -> int:
     elif args.embodiment == "physical":
         from genrob.embodiment import make_physical_env
 
-        env = make_physical_env("genrob/OpenDrawer-v0", args.robot, camera="overview", split="test", **render)
+        env = make_physical_env("genrob/OpenDrawer-v0", args.robot, camera="robot", split="test", **render)
     else:
         from genrob.embodiment import make_follower_env
 

@@ -97,8 +97,18 @@ def pick_media(groups: dict, panels: list[tuple[str, str, str]], budget, out: Pa
             (out / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(src, out / rel)
             copied.append(rel.as_posix())
-        result.append((f"{label} ({label_method(run.method)}, seed {run.seed})", copied))
+        result.append((f"{label} ({label_method(run.method)}, seed {run.seed}{_shown_as(run)})", copied))
     return result
+
+
+def _shown_as(run) -> str:
+    """A label suffix where the media show the robot in another embodiment than the run trained in
+    (``genrob.experiments.media``: a kinematic run's policy executed by the physically simulated robot)."""
+    info = layout.read_json(run.path / layout.MEDIA / "info.json") or {}
+    shown, trained = info.get("embodiment"), info.get("trained_embodiment")
+    if shown and trained and shown != trained:
+        return f", trained {trained}, executed by the {shown} robot"
+    return ""
 
 
 def _evenly(items: list, k: int) -> list:

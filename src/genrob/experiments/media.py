@@ -9,6 +9,12 @@ Which episode: one the final evaluation counted, replayed alone with the same se
 (see ``replay_plan``): a successful one if there was any, else the first. ``media/info.json`` records the seed,
 cabinet, outcome and whether it matched the evaluation's record; it is written last and marks the media complete.
 
+``embodiment="physical"`` renders a run trained on the kinematic follower with the robot physically simulated
+instead (the robot's own body and fingers execute the run's policy; ``genrob demo`` does so by default, so its
+Fig 8 shows the robot itself opening the drawer). ``info.json`` then records ``embodiment: physical`` beside the
+run's own, the report labels the panel so, and the replayed episode's outcome is the physical one (it is not
+compared with the kinematic evaluation's record).
+
 Run as ``python -m genrob.experiments.media --run RUN_DIR`` (the experiment run function does so, in a subprocess).
 """
 
@@ -59,8 +65,11 @@ def replay_plan(config: dict, evaluation: dict | None) -> dict:
 
 
 def write_media(run_dir: Path | str, width: int = WIDTH, height: int = HEIGHT, frames: int = 3,
-                seed: int | None = None) -> list[Path]:
-    """Render one test episode of ``run_dir``'s policy into ``run_dir/media/``; returns the files written."""
+                seed: int | None = None, embodiment: str | None = None) -> list[Path]:
+    """Render one test episode of ``run_dir``'s policy into ``run_dir/media/``; returns the files written.
+
+    ``embodiment``: how the robot is shown (``None``: as the run was trained, else ``kinematic`` or ``physical``).
+    """
     import numpy as np
     import torch
 
@@ -75,11 +84,17 @@ def write_media(run_dir: Path | str, width: int = WIDTH, height: int = HEIGHT, f
     config = layout.read_json(run_dir / layout.CONFIG)
     if config is None:
         raise FileNotFoundError(f"{run_dir} has no {layout.CONFIG}: not a run folder")
+    trained = config.get("embodiment", "kinematic")
+    shown = embodiment or trained
+    if shown not in ("kinematic", "physical"):
+        raise ValueError(f"media: embodiment must be 'kinematic' or 'physical', got {shown!r}")
+    if shown != trained and config.get("robot", "hand") == "hand":
+        raise ValueError(f"media: {run_dir} is a hand run; only a whole-body robot can be shown {shown}")
     policy = load_run_policy(run_dir)
     plan = replay_plan(config, layout.read_json(run_dir / layout.EVAL))
     if seed is not None:
         plan = {"seed": seed, "skip": 0, "success": None, "length": None}
-    env = _render_env(config, policy.extra_obs, width, height)
+    env = _render_env({**config, "embodiment": shown}, policy.extra_obs, width, height)
     torch.set_num_threads(1)
     try:
         act = CallablePolicy(as_action_fn(policy))
@@ -100,26 +115,29 @@ def write_media(run_dir: Path | str, width: int = WIDTH, height: int = HEIGHT, f
         imageio.imwrite(path, ep.frames[i])
         written.append(path)
     # Success is what must agree; lengths after an autoreset may differ by a step in the evaluation's count.
-    matches = None if plan["success"] is None else bool(ep.success) == bool(plan["success"])
+    # A different embodiment is a different episode: nothing to match.
+    matches = None if plan["success"] is None or shown != trained else bool(ep.success) == bool(plan["success"])
     layout.write_json(out / INFO, {
         "seed": plan["seed"], "episode_after_seed": plan["skip"], "object_id": ep.object_id,
         "success": bool(ep.success), "length": ep.length, "reward": round(float(ep.reward), 2),
         "matches_evaluation": matches, "evaluation_length": plan["length"], "robot": config.get("robot"),
         "method": config.get("method"), "size": [width, height], "files": [p.name for p in written],
+        "embodiment": shown, "trained_embodiment": trained,
     })
     return written
 
 
 def _render_env(config: dict, extra: tuple[str, ...], width: int, height: int):
     """The run's env (``genrob.rl.policy_env``: follower, alignment, extra inputs) on the test split, rendering;
-    for a robot the follower draws the robot too."""
+    for a robot the follower draws the robot too; a physical robot is filmed by the ``robot`` camera (robot and
+    drawer fronts; the ``overview`` one sees the drawers edge-on)."""
     from genrob.rl.policy_env import make_policy_env
 
     robot = config.get("robot", "hand")
     embodiment = config.get("embodiment", "kinematic")
     view = dict(camera="front") if robot == "hand" else dict(camera="overview", visualize=True)
     if embodiment == "physical":  # the robot is in the scene itself: nothing to draw on top
-        view = dict(camera="overview")
+        view = dict(camera="robot")
     return make_policy_env(config["env"]["task"], robot,
                            dict(split="test", render_mode="rgb_array", width=width, height=height, **view),
                            config.get("alignment", "none"), extra, config.get("follower_kwargs", "{}"),
@@ -133,8 +151,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--height", type=int, default=HEIGHT)
     parser.add_argument("--frames", type=int, default=3, help="PNG frames besides the video (evenly spaced)")
     parser.add_argument("--seed", type=int, default=None, help="episode seed (default: see the module doc)")
+    parser.add_argument("--embodiment", choices=("kinematic", "physical"), default=None,
+                        help="show the robot this way (default: as the run was trained)")
     args = parser.parse_args(argv)
-    files = write_media(args.run, args.width, args.height, args.frames, args.seed)
+    files = write_media(args.run, args.width, args.height, args.frames, args.seed, args.embodiment)
     info = json.loads((args.run / layout.MEDIA / INFO).read_text())
     print(f"media: {len(files)} files in {args.run / layout.MEDIA} ({info['object_id']}, seed {info['seed']} + "
           f"{info['episode_after_seed']} episodes, success={info['success']}, {info['length']} steps)")

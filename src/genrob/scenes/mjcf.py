@@ -255,6 +255,10 @@ def scene_xml(worldbody: str, actuators: str, timestep: float, extra_worldbody_x
               model_name: str = "genrob_scene", contacts: str = "") -> str:
     """A complete MJCF document: floor, light, cameras and the given bodies and actuators.
 
+    Cameras: ``front`` (the hand at the cabinet), ``overview`` (the room from the side), ``side`` and ``robot``
+    (diagonally from in front: a whole-body robot beside the cabinet's drawer fronts, so a physically simulated
+    robot's rollout shows both the robot and the drawer it pulls out).
+
     Shadows and MSAA are off (``shadowsize=0 offsamples=0``): rendering is ~25x faster headless, which makes
     videos cheap (DESIGN §2).
     """
@@ -277,6 +281,7 @@ def scene_xml(worldbody: str, actuators: str, timestep: float, extra_worldbody_x
     <camera name="front" pos="1.45 0.95 1.15" xyaxes="{look_at((1.45, 0.95, 1.15), (0.05, 0.0, 0.4))}" fovy="45"/>
     <camera name="overview" pos="0.7 2.4 1.6" xyaxes="{look_at((0.7, 2.4, 1.6), (0.5, 0.0, 0.45))}" fovy="55"/>
     <camera name="side" pos="0.5 1.1 0.8" xyaxes="{look_at((0.5, 1.1, 0.8), (0.15, 0.0, 0.4))}" fovy="50"/>
+    <camera name="robot" pos="1.8 1.5 1.35" xyaxes="{look_at((1.8, 1.5, 1.35), (0.4, 0.0, 0.55))}" fovy="55"/>
     {worldbody}
     {extra_worldbody_xml}
   </worldbody>
