@@ -152,3 +152,31 @@ def test_eval_progress_bar_counts_the_episodes_the_evaluation_counts(capsys):
     assert result["episodes"] == 3 and envs._bar is None  # closed itself when the evaluation's count was reached
     envs.close()
     assert "3/3" in capsys.readouterr().err
+
+
+def test_media_labels_a_policy_shown_in_another_embodiment(tmp_path):
+    """Fig 8's label says when a kinematically trained policy is executed by the physical robot, and only then."""
+    from types import SimpleNamespace
+
+    from genrob.experiments import runs as layout
+    from genrob.experiments.figures import _shown_as
+
+    run = SimpleNamespace(path=tmp_path)
+    assert _shown_as(run) == ""  # no media info: nothing to say
+    (tmp_path / "media").mkdir()
+    layout.write_json(tmp_path / "media" / "info.json", {"embodiment": "kinematic", "trained_embodiment": "kinematic"})
+    assert _shown_as(run) == ""
+    layout.write_json(tmp_path / "media" / "info.json", {"embodiment": "physical", "trained_embodiment": "kinematic"})
+    assert _shown_as(run) == ", trained kinematic, executed by the physical robot"
+
+
+def test_media_rejects_an_embodiment_it_cannot_show(tmp_path):
+    from genrob.experiments import runs as layout
+    from genrob.experiments.media import write_media
+
+    layout.write_json(tmp_path / "config.json", {"robot": "hand", "embodiment": "kinematic"})
+    with pytest.raises(ValueError, match="hand run; only a whole-body robot can be shown physical"):
+        write_media(tmp_path, embodiment="physical")
+    layout.write_json(tmp_path / "config.json", {"robot": "hsr"})
+    with pytest.raises(ValueError, match="embodiment must be 'kinematic' or 'physical', got 'ghost'"):
+        write_media(tmp_path, embodiment="ghost")
