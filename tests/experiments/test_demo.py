@@ -74,9 +74,12 @@ def test_run_output_log_keeps_lines_and_the_last_progress_state(tmp_path):
     assert (tmp_path / "runner.log").read_text().splitlines()[1:] == ["a", "3", "b"]
 
 
-def test_demo_end_to_end_tiny(tmp_path, capsys):
+def test_demo_end_to_end_tiny(tmp_path, capsys, monkeypatch):
     """The main job's code path on a few hundred steps: runs, media, report with table, curve and video."""
     from genrob.cli import main
+    from genrob.experiments import media
+
+    monkeypatch.setattr(media, "OTHER_EMBODIMENT_TRIES", 2)  # the default 3 physical episodes, fewer
 
     runs, out = tmp_path / "runs", tmp_path / "report"
     small = ("--env.num-envs 2 --env.vectorization sync --env.eval-num-envs 2 --train.learning-starts 100 "
@@ -100,6 +103,12 @@ def test_demo_end_to_end_tiny(tmp_path, capsys):
         assert info["files"][0] == "rollout.mp4" and info["size"] == [640, 480]
         assert (info["embodiment"], info["trained_embodiment"]) == ("physical", "kinematic")
         assert info["matches_evaluation"] is None  # a physical episode is not the kinematic evaluation's
+        # The evaluation's chosen episode, or, where the physical robot did not open it, the next one.
+        skip = replay_plan(json.loads((run / "config.json").read_text()),
+                           json.loads((run / "eval.json").read_text()))["skip"]
+        assert info["episode_after_seed"] in (skip, skip + 1)
+        if not info["success"]:  # both tries played
+            assert info["episode_after_seed"] == skip + 1
         assert (run / "media" / "rollout.mp4").stat().st_size > 1000 and (run / "media" / "frame_0.png").is_file()
         import imageio.v2 as imageio
 
