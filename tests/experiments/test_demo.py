@@ -74,9 +74,12 @@ def test_run_output_log_keeps_lines_and_the_last_progress_state(tmp_path):
     assert (tmp_path / "runner.log").read_text().splitlines()[1:] == ["a", "3", "b"]
 
 
-def test_demo_end_to_end_tiny(tmp_path, capsys):
+def test_demo_end_to_end_tiny(tmp_path, capsys, monkeypatch):
     """The main job's code path on a few hundred steps: runs, media, report with table, curve and video."""
     from genrob.cli import main
+    from genrob.experiments import media
+
+    monkeypatch.setattr(media, "OTHER_EMBODIMENT_TRIES", 2)  # the default 3 physical episodes, fewer
 
     runs, out = tmp_path / "runs", tmp_path / "report"
     small = ("--env.num-envs 2 --env.vectorization sync --env.eval-num-envs 2 --train.learning-starts 100 "
@@ -95,21 +98,36 @@ def test_demo_end_to_end_tiny(tmp_path, capsys):
 
     assert adapter["base_sha256"] == adapters.base_fingerprint(shipped_base())
     for run in (lora, runs / "OpenDrawer-v0__hsr__direct__s0"):
+        # Fig 8: the kinematically trained policy executed by the physically simulated robot, at 640x480.
         info = json.loads((run / "media" / "info.json").read_text())
-        assert info["files"][0] == "rollout.mp4" and info["size"] == [320, 240]
+        assert info["files"][0] == "rollout.mp4" and info["size"] == [640, 480]
+        assert (info["embodiment"], info["trained_embodiment"]) == ("physical", "kinematic")
+        assert info["matches_evaluation"] is None  # a physical episode is not the kinematic evaluation's
+        # The evaluation's chosen episode, or, where the physical robot did not open it, the next one.
+        skip = replay_plan(json.loads((run / "config.json").read_text()),
+                           json.loads((run / "eval.json").read_text()))["skip"]
+        assert info["episode_after_seed"] in (skip, skip + 1)
+        if not info["success"]:  # both tries played
+            assert info["episode_after_seed"] == skip + 1
         assert (run / "media" / "rollout.mp4").stat().st_size > 1000 and (run / "media" / "frame_0.png").is_file()
+        import imageio.v2 as imageio
+
+        assert imageio.imread(run / "media" / "frame_0.png").shape == (480, 640, 3)
 
     md = (out / "report.md").read_text()
     assert "Table I" in md and "Direct-Transfer" in md and "LoRA" in md and "Fig 8" in md and "Fig 9" in md
+    assert "trained kinematic, executed by the physical robot" in md
     assert (out / "media" / lora.name / "rollout.mp4").is_file()
     assert (out / "figures" / "fig9_training_curves.png").is_file()
     html = (out / "report.html").read_text()
     assert "<table" in html and "rollout.mp4" in html
 
-    # Again: everything is finished, so nothing reruns and the report is rewritten.
+    # Again: everything is finished, so nothing reruns (media included) and the report is rewritten.
     assert main(["demo", "--budget", "300", "--eval-episodes", "2", "--minutes", "0", "--runs-dir", str(runs),
-                 "--out", str(out), f"--run-args={small}", "--no-media"]) == 0
-    assert "skipping 2 finished run(s)" in capsys.readouterr().out
+                 "--out", str(out), f"--run-args={small}"]) == 0
+    printed = capsys.readouterr().out
+    assert "skipping 2 finished run(s)" in printed and "rendering" not in printed
+    assert "executed by the physical robot" in (out / "report.md").read_text()
 
 
 def test_demo_rejects_bad_options(tmp_path, capsys):
@@ -119,6 +137,8 @@ def test_demo_rejects_bad_options(tmp_path, capsys):
     assert "whole-body robot" in capsys.readouterr().err
     assert main(["demo", "--robot", "r2d2", "--runs-dir", str(tmp_path)]) == 2
     assert "unknown robot 'r2d2'" in capsys.readouterr().err
+    assert main(["demo", "--show", "ghost", "--runs-dir", str(tmp_path)]) == 2
+    assert "--show must be one of physical, kinematic" in capsys.readouterr().err
     assert main(["demo", "--budget", "0", "--runs-dir", str(tmp_path)]) == 2
     assert main(["demo", "--base", str(tmp_path / "nope"), "--runs-dir", str(tmp_path)]) == 2
     assert "does not exist" in capsys.readouterr().err
@@ -141,3 +161,31 @@ def test_eval_progress_bar_counts_the_episodes_the_evaluation_counts(capsys):
     assert result["episodes"] == 3 and envs._bar is None  # closed itself when the evaluation's count was reached
     envs.close()
     assert "3/3" in capsys.readouterr().err
+
+
+def test_media_labels_a_policy_shown_in_another_embodiment(tmp_path):
+    """Fig 8's label says when a kinematically trained policy is executed by the physical robot, and only then."""
+    from types import SimpleNamespace
+
+    from genrob.experiments import runs as layout
+    from genrob.experiments.figures import _shown_as
+
+    run = SimpleNamespace(path=tmp_path)
+    assert _shown_as(run) == ""  # no media info: nothing to say
+    (tmp_path / "media").mkdir()
+    layout.write_json(tmp_path / "media" / "info.json", {"embodiment": "kinematic", "trained_embodiment": "kinematic"})
+    assert _shown_as(run) == ""
+    layout.write_json(tmp_path / "media" / "info.json", {"embodiment": "physical", "trained_embodiment": "kinematic"})
+    assert _shown_as(run) == ", trained kinematic, executed by the physical robot"
+
+
+def test_media_rejects_an_embodiment_it_cannot_show(tmp_path):
+    from genrob.experiments import runs as layout
+    from genrob.experiments.media import write_media
+
+    layout.write_json(tmp_path / "config.json", {"robot": "hand", "embodiment": "kinematic"})
+    with pytest.raises(ValueError, match="hand run; only a whole-body robot can be shown physical"):
+        write_media(tmp_path, embodiment="physical")
+    layout.write_json(tmp_path / "config.json", {"robot": "hsr"})
+    with pytest.raises(ValueError, match="embodiment must be 'kinematic' or 'physical', got 'ghost'"):
+        write_media(tmp_path, embodiment="ghost")
