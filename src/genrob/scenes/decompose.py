@@ -91,29 +91,30 @@ class OrientedBox:
 def oriented_box(v: np.ndarray, f: np.ndarray | None = None) -> OrientedBox:
     """The tightest of a few candidate boxes: along the vertices' principal axes, and along each of (up to 64) faces'
     normal and first edge. The face frames make it exact for boxes and panels even where principal axes are not
-    unique (a square panel, a cube)."""
+    unique (a square panel, a cube). All candidate frames are scored in one batch (an import calls this hundreds of
+    times; a Python loop over frames was most of a cached import's time)."""
     mean = v.mean(axis=0)
     _, _, vt = np.linalg.svd(v - mean, full_matrices=False)
-    frames = [vt.T]
+    frames = [vt.T[None]]
     if f is not None and len(f):
-        for a, b, c in f[:: max(1, len(f) // 64)][:64]:
-            n = np.cross(v[b] - v[a], v[c] - v[a])
-            e = v[b] - v[a]
-            if np.linalg.norm(n) < 1e-12 or np.linalg.norm(e) < 1e-12:
-                continue
-            n, e = n / np.linalg.norm(n), e / np.linalg.norm(e)
-            frames.append(np.column_stack([e, np.cross(n, e), n]))
-    best = None
-    for axes in frames:
-        if np.linalg.det(axes) < 0:
-            axes = axes * np.array([1.0, 1.0, -1.0])
-        p = (v - mean) @ axes
-        lo, hi = p.min(axis=0), p.max(axis=0)
-        ext = hi - lo
-        score = float(np.prod(ext) + 1e-6 * (ext[0] * ext[1] + ext[1] * ext[2] + ext[2] * ext[0]))
-        if best is None or score < best[0] - 1e-15:
-            best = (score, OrientedBox(centre=mean + axes @ ((lo + hi) / 2), axes=axes, half=ext / 2))
-    return best[1]
+        a, b, c = f[:: max(1, len(f) // 64)][:64].T
+        n = np.cross(v[b] - v[a], v[c] - v[a])
+        e = v[b] - v[a]
+        nn, ne = np.linalg.norm(n, axis=1), np.linalg.norm(e, axis=1)
+        ok = (nn >= 1e-12) & (ne >= 1e-12)
+        n, e = n[ok] / nn[ok, None], e[ok] / ne[ok, None]
+        frames.append(np.stack([e, np.cross(n, e), n], axis=2))  # (k, 3, 3), columns e, n x e, n
+    axes = np.concatenate(frames)
+    axes = np.where(np.linalg.det(axes)[:, None, None] < 0, axes * np.array([1.0, 1.0, -1.0]), axes)
+    p = (v - mean)[None] @ axes  # (k, n, 3): every vertex in every frame
+    lo, hi = p.min(axis=1), p.max(axis=1)
+    ext = hi - lo
+    score = np.prod(ext, axis=1) + 1e-6 * (ext[:, 0] * ext[:, 1] + ext[:, 1] * ext[:, 2] + ext[:, 2] * ext[:, 0])
+    best = 0  # the first frame that beats every earlier one by more than 1e-15 (as a loop over frames would pick)
+    for k in range(1, len(score)):
+        if score[k] < score[best] - 1e-15:
+            best = k
+    return OrientedBox(centre=mean + axes[best] @ ((lo[best] + hi[best]) / 2), axes=axes[best], half=ext[best] / 2)
 
 
 def classify(v: np.ndarray, f: np.ndarray) -> tuple[str, OrientedBox]:

@@ -47,6 +47,7 @@ from genrob.scenes.decompose import (
     load_mesh,
     oriented_box,
 )
+from genrob.scenes.furniture_visuals import MergeStats, VisualPart, merged_visual
 from genrob.scenes.urdf_model import MOVABLE, FurnitureImportError, Joint, UrdfModel, read_urdf
 
 #: Height PartNet-Mobility objects (normalised, no metric size) are scaled to (m); the probe in DESIGN §2 used it.
@@ -70,7 +71,7 @@ class Box:
 
 @dataclass
 class Visual:
-    file: Path  # a cached OBJ in the part's own (raw) coordinates
+    file: Path  # a cached OBJ: a body's visual parts of one colour, merged (furniture_visuals)
     pos: np.ndarray
     rot: np.ndarray
     scale: np.ndarray
@@ -115,6 +116,7 @@ class ImportedCabinet:
     doors: list[ImportedBody]
     cache: CacheStats = field(default_factory=CacheStats)
     skipped: list[str] = field(default_factory=list)  # targets left out, with the reason
+    visual_cache: MergeStats = field(default_factory=MergeStats)  # merged visual meshes: hits, merges written
 
     @property
     def n_drawers(self) -> int:
@@ -192,7 +194,9 @@ def _up_rotation(up: str) -> np.ndarray:
 def _mtl_colour(obj: Path) -> tuple[float, float, float, float]:
     """The first diffuse colour (Kd) of the OBJ's material library, or a wood brown."""
     try:
-        for line in obj.read_text(errors="ignore").splitlines()[:50]:
+        with open(obj, errors="ignore") as fh:  # the header only: OBJ files run to megabytes
+            head = [fh.readline() for _ in range(50)]
+        for line in head:
             if line.startswith("mtllib"):
                 mtl = obj.parent / line.split(maxsplit=1)[1].strip()
                 for ml in mtl.read_text(errors="ignore").splitlines():
@@ -205,44 +209,30 @@ def _mtl_colour(obj: Path) -> tuple[float, float, float, float]:
 
 
 class _MeshStore:
-    """Loads each mesh file once per import; keeps a vertex/face copy and a MuJoCo-readable OBJ in the cache.
-
-    The cached OBJ is the raw mesh, made 3-D if it was flat (each vertex also copied a hair along the plane's
-    normal): MuJoCo refuses coplanar meshes even as visuals.
-    """
+    """Loads each mesh file once per import and keeps a vertex/face copy in the cache (trimesh's OBJ parsing is
+    slow; ``np.load`` of the copy is not). Returns the file's content hash too: the key of everything derived from
+    it (decompositions, merged visuals)."""
 
     def __init__(self, cache_dir: Path, stats: CacheStats):
         self.dir = Path(cache_dir) / "meshes"
         self.stats = stats
-        self._mem: dict[Path, tuple[np.ndarray, np.ndarray, Path]] = {}
+        self._mem: dict[Path, tuple[np.ndarray, np.ndarray, str]] = {}
 
-    def get(self, path: Path, where: str) -> tuple[np.ndarray, np.ndarray, Path]:
+    def get(self, path: Path, where: str) -> tuple[np.ndarray, np.ndarray, str]:
         if path in self._mem:
             return self._mem[path]
         key = file_hash(path)[:32]
-        npz, obj = self.dir / f"{key}.npz", self.dir / f"{key}.obj"
-        if npz.is_file() and obj.is_file():
+        npz = self.dir / f"{key}.npz"
+        if npz.is_file():
             with np.load(npz) as z:
                 v, f = z["v"], z["f"]
         else:
             v, f = load_mesh(path, where)
             self.dir.mkdir(parents=True, exist_ok=True)
-            vis_v, vis_f = v, f
-            box = oriented_box(v)
-            if box.half.min() < 1e-6 * max(box.half.max(), 1e-9) + 1e-9:
-                normal = box.axes[:, int(np.argmin(box.half))]
-                eps = 1e-3 * max(box.half.max(), 1e-6)
-                vis_v = np.concatenate([v, v + eps * normal])
-                vis_f = np.concatenate([f, f[:, ::-1] + len(v)])
-            lines = [f"v {a:.7g} {b:.7g} {c:.7g}" for a, b, c in vis_v]
-            lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in vis_f]
-            tmp = obj.with_suffix(f".{os.getpid()}.tmp")
-            tmp.write_text("\n".join(lines) + "\n")
-            os.replace(tmp, obj)
             tmpz = npz.with_suffix(f".{os.getpid()}.tmp.npz")
             np.savez(tmpz, v=v, f=f)
             os.replace(tmpz, npz)
-        self._mem[path] = (v, f, obj)
+        self._mem[path] = (v, f, key)
         return self._mem[path]
 
 
@@ -286,6 +276,7 @@ def import_urdf(urdf: Path | str, *, object_id: str | None = None, up: str = "z"
     if scale is not None and height is not None:
         raise ValueError(f"{urdf}: give scale or height, not both")
     stats = CacheStats()
+    vis_stats = MergeStats()
     store = _MeshStore(Path(cache_dir or default_cache_dir()), stats)
     poses = link_poses_at_rest(model)
     r_up = _up_rotation(up)
@@ -332,15 +323,15 @@ def import_urdf(urdf: Path | str, *, object_id: str | None = None, up: str = "z"
                                    f"(vertical hinge)" + (f"; {'; '.join(skipped)}" if skipped else ""))
 
     # Every mesh part with its root-frame pose (raw units), grouped by the body it belongs to.
-    parts: dict[str, list[tuple[str, str, object, np.ndarray, np.ndarray, np.ndarray, Path]]] = {}
+    parts: dict[str, list[tuple[str, str, object, np.ndarray, np.ndarray, np.ndarray, str]]] = {}
     for lname, link in model.links.items():
         own = owner(lname)
         for kind, refs in (("visual", link.visuals), ("collision", link.collisions or link.visuals)):
             for ref in refs:
                 where = f"{urdf}: link {lname!r}"
-                v, f, obj = store.get(ref.file, where)
+                v, f, mesh_key = store.get(ref.file, where)
                 pose = poses[lname] @ ref.origin
-                parts.setdefault(own, []).append((kind, lname, ref, pose, v, f, obj))
+                parts.setdefault(own, []).append((kind, lname, ref, pose, v, f, mesh_key))
 
     def root_vertices(p) -> np.ndarray:
         _, _, ref, pose, v, _, _ = p
@@ -454,15 +445,16 @@ def import_urdf(urdf: Path | str, *, object_id: str | None = None, up: str = "z"
 
     for own, body in bodies.items():
         volume, vol_centres = 0.0, []
+        by_colour: dict[tuple[float, ...], list[VisualPart]] = {}
         for p in parts.get(own, []):
-            kind, lname, ref, pose, v, f, obj = p
+            kind, lname, ref, pose, v, f, mesh_key = p
             prot, ptrans = part_transform(p)
             # body frame: x_b = R_b^T (x_cab - pos_b)
             brot = body.rot.T @ prot
             btrans = body.rot.T @ (ptrans - body.pos)
             if kind == "visual":
-                body.visuals.append(Visual(file=obj, pos=btrans, rot=brot, scale=scale * ref.scale,
-                                           rgba=_mtl_colour(ref.file)))
+                by_colour.setdefault(_mtl_colour(ref.file), []).append(
+                    VisualPart(mesh_key, v, f, brot, btrans, scale * np.asarray(ref.scale, dtype=float)))
                 continue
             vb = scale * (v * ref.scale) @ brot.T + btrans
             shape, box = classify(vb, f)
@@ -491,6 +483,9 @@ def import_urdf(urdf: Path | str, *, object_id: str | None = None, up: str = "z"
                 hv_ = closed_volume(hb, hull_f)
                 volume += hv_
                 vol_centres.append((hv_, hbox.centre))
+        for rgba, vparts in by_colour.items():  # one mesh per body and colour: see furniture_visuals
+            body.visuals.append(Visual(file=merged_visual(vparts, store.dir.parent, vis_stats), pos=np.zeros(3),
+                                       rot=np.eye(3), scale=np.ones(3), rgba=rgba))
         if own:
             body.mass = float(np.clip(WOOD_DENSITY * volume, *MASS_RANGE))
             pts = [bx.centre + bx.rot @ (bx.half * np.array(sg)) for bx in body.boxes
@@ -506,7 +501,7 @@ def import_urdf(urdf: Path | str, *, object_id: str | None = None, up: str = "z"
         raise FurnitureImportError(f"{urdf}: no drawer or door with a handle part; {'; '.join(skipped)}")
     size = tuple(float(v) for v in np.ptp(metric, axis=0)[[1, 2, 0]])
     return ImportedCabinet(id=oid, source=urdf, scale=float(scale), size=size, cabinet=bodies[""], drawers=drawers,
-                           doors=doors, cache=stats, skipped=skipped)
+                           doors=doors, cache=stats, skipped=skipped, visual_cache=vis_stats)
 
 
 # ---- PartNet-Mobility folders ----------------------------------------------------------------------------------
