@@ -132,6 +132,23 @@ def test_convex_decompositions_are_cached_by_the_mesh_bytes(tmp_path):
     assert import_path(urdf, cache_dir=tmp_path / "c").cache.misses == 1
 
 
+def test_part_classifications_are_cached_by_the_placed_geometry(tmp_path, monkeypatch):
+    import genrob.scenes.decompose as dec
+
+    v, f = u_handle_mesh()
+    shape, box = dec.classify_cached(v, f, tmp_path / "c")
+    assert shape == "concave" and len(list((tmp_path / "c" / "classify").iterdir())) == 1
+
+    def no_work(*_a, **_k):
+        raise AssertionError("a cache hit must not classify again")
+
+    monkeypatch.setattr(dec, "classify", no_work)
+    shape2, box2 = dec.classify_cached(v, f, tmp_path / "c")
+    assert shape2 == "concave" and np.array_equal(box2.half, box.half) and np.array_equal(box2.axes, box.axes)
+    with pytest.raises(AssertionError, match="must not classify"):  # moved 1 mm: new geometry, a new entry
+        dec.classify_cached(v + np.array([0.001, 0.0, 0.0]), f, tmp_path / "c")
+
+
 def test_scale_rule_height_and_absurd_scale(tmp_path):
     urdf = simple_drawer_urdf(tmp_path / "o")
     assert import_path(urdf).size[1] == pytest.approx(0.5)

@@ -15,6 +15,9 @@ Two cheap cases skip CoACD, and one of them is a case MuJoCo cannot handle at al
   box primitive, exact for the panels procedural and most real cabinets are made of, and the fastest geom MuJoCo
   collides; parts under :data:`SMALL` (hinges, screws) too.
 
+The classification itself (convexity tests on every face plane) is cached too (:func:`classify_cached`), keyed by
+the placed part's vertex and face bytes: with both caches a cached import only reads and places.
+
 ``trimesh`` and ``coacd`` are imported lazily (extra ``furniture``), with an error that says how to install them.
 """
 
@@ -170,6 +173,32 @@ def _first_vertices(weld: np.ndarray, n: int) -> np.ndarray:
     first = np.full(weld.max() + 1, -1, dtype=np.int64)
     first[weld[::-1]] = np.arange(n)[::-1]
     return first
+
+
+#: Bumped when :func:`classify`'s rules change: part of the key of its cached results.
+CLASSIFY_VERSION = 1
+
+
+def classify_cached(v: np.ndarray, f: np.ndarray, cache_dir: Path | None = None) -> tuple[str, OrientedBox]:
+    """:func:`classify`, its result cached on disk keyed by the vertex and face bytes (and the rule version and
+    thresholds). On a large PartNet object the convexity tests are most of a cached import's time; the key is the
+    part's exact placed geometry, so a new scale or pose is a new entry, never a stale one."""
+    h = hashlib.sha256(f"classify-v{CLASSIFY_VERSION}-{FLAT_EPS}-{SMALL}".encode())
+    h.update(np.ascontiguousarray(v, dtype=float).tobytes())
+    h.update(np.ascontiguousarray(f, dtype=np.int64).tobytes())
+    entry = Path(cache_dir or default_cache_dir()) / "classify" / f"{h.hexdigest()[:32]}.npz"
+    if entry.is_file():
+        try:
+            with np.load(entry) as z:
+                return str(z["shape"]), OrientedBox(centre=z["centre"], axes=z["axes"], half=z["half"])
+        except (OSError, ValueError, KeyError):
+            entry.unlink(missing_ok=True)  # a damaged entry is recomputed, never trusted
+    shape, box = classify(v, f)
+    entry.parent.mkdir(parents=True, exist_ok=True)
+    tmp = entry.with_suffix(f".{os.getpid()}.tmp.npz")
+    np.savez(tmp, shape=np.array(shape), centre=box.centre, axes=box.axes, half=box.half)
+    os.replace(tmp, entry)
+    return shape, box
 
 
 @dataclass

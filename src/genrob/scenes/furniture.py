@@ -21,7 +21,7 @@ The rules, in the order they are applied (all of them documented in docs/tasks.m
 * **Handles**: the parts whose name (PartNet: ``handle-<id>``) or link name matches ``handle`` (a regular
   expression the user may set); the handle pose is the centre of their bounds in the moving link's frame.
 * **Collision**: :mod:`genrob.scenes.decompose` (boxes, thin boxes for flat panels, CoACD hulls, cached); visual
-  meshes are kept for rendering. Furniture geoms never collide with each other (MuJoCo's contype/conaffinity
+  meshes are kept for rendering, merged into one mesh per body and colour (:mod:`genrob.scenes.furniture_visuals`). Furniture geoms never collide with each other (MuJoCo's contype/conaffinity
   bits, as for procedural cabinets), which excludes every parent-child contact: a drawer cannot jam in its frame.
 """
 
@@ -40,7 +40,7 @@ from genrob.scenes.cabinet import PANEL
 from genrob.scenes.decompose import (
     FLAT_THICKNESS,
     CacheStats,
-    classify,
+    classify_cached,
     convex_parts,
     default_cache_dir,
     file_hash,
@@ -457,7 +457,7 @@ def import_urdf(urdf: Path | str, *, object_id: str | None = None, up: str = "z"
                     VisualPart(mesh_key, v, f, brot, btrans, scale * np.asarray(ref.scale, dtype=float)))
                 continue
             vb = scale * (v * ref.scale) @ brot.T + btrans
-            shape, box = classify(vb, f)
+            shape, box = classify_cached(vb, f, store.dir.parent)
             where = f"{urdf}: link {lname!r}"
             if shape in ("flat", "box"):
                 half = np.maximum(box.half, FLAT_THICKNESS / 2) if shape == "flat" else box.half
