@@ -85,7 +85,8 @@ def main() -> None:
             for _ in range(args.rounds):
                 best_i = max(best_i, steps_per_second(imp, args.steps))
                 best_p = max(best_p, steps_per_second(proc, args.steps))
-            print(f"{src.name + ' vs ' + peer:<34} {build:>11.2f} {best_i:>16.0f} {best_p:>18.0f} {best_p / best_i:>6.2f}")
+            print(f"{src.name + ' vs ' + peer:<34} {build:>11.2f} {best_i:>16.0f} {best_p:>18.0f} "
+                  f"{best_p / best_i:>6.2f}")
     finally:
         shutil.rmtree(work, ignore_errors=True)
 

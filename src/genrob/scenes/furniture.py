@@ -21,8 +21,9 @@ The rules, in the order they are applied (all of them documented in docs/tasks.m
 * **Handles**: the parts whose name (PartNet: ``handle-<id>``) or link name matches ``handle`` (a regular
   expression the user may set); the handle pose is the centre of their bounds in the moving link's frame.
 * **Collision**: :mod:`genrob.scenes.decompose` (boxes, thin boxes for flat panels, CoACD hulls, cached); visual
-  meshes are kept for rendering, merged into one mesh per body and colour (:mod:`genrob.scenes.furniture_visuals`). Furniture geoms never collide with each other (MuJoCo's contype/conaffinity
-  bits, as for procedural cabinets), which excludes every parent-child contact: a drawer cannot jam in its frame.
+  meshes are kept for rendering, merged into one mesh per body and colour (:mod:`genrob.scenes.furniture_visuals`).
+  Furniture geoms never collide with each other (MuJoCo's contype/conaffinity bits, as for procedural cabinets),
+  which excludes every parent-child contact: a drawer cannot jam in its frame.
 """
 
 from __future__ import annotations
