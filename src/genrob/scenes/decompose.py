@@ -15,6 +15,9 @@ Two cheap cases skip CoACD, and one of them is a case MuJoCo cannot handle at al
   box primitive, exact for the panels procedural and most real cabinets are made of, and the fastest geom MuJoCo
   collides; parts under :data:`SMALL` (hinges, screws) too.
 
+The classification itself (convexity tests on every face plane) is cached too (:func:`classify_cached`), keyed by
+the placed part's vertex and face bytes: with both caches a cached import only reads and places.
+
 ``trimesh`` and ``coacd`` are imported lazily (extra ``furniture``), with an error that says how to install them.
 """
 
@@ -91,29 +94,30 @@ class OrientedBox:
 def oriented_box(v: np.ndarray, f: np.ndarray | None = None) -> OrientedBox:
     """The tightest of a few candidate boxes: along the vertices' principal axes, and along each of (up to 64) faces'
     normal and first edge. The face frames make it exact for boxes and panels even where principal axes are not
-    unique (a square panel, a cube)."""
+    unique (a square panel, a cube). All candidate frames are scored in one batch (an import calls this hundreds of
+    times; a Python loop over frames was most of a cached import's time)."""
     mean = v.mean(axis=0)
     _, _, vt = np.linalg.svd(v - mean, full_matrices=False)
-    frames = [vt.T]
+    frames = [vt.T[None]]
     if f is not None and len(f):
-        for a, b, c in f[:: max(1, len(f) // 64)][:64]:
-            n = np.cross(v[b] - v[a], v[c] - v[a])
-            e = v[b] - v[a]
-            if np.linalg.norm(n) < 1e-12 or np.linalg.norm(e) < 1e-12:
-                continue
-            n, e = n / np.linalg.norm(n), e / np.linalg.norm(e)
-            frames.append(np.column_stack([e, np.cross(n, e), n]))
-    best = None
-    for axes in frames:
-        if np.linalg.det(axes) < 0:
-            axes = axes * np.array([1.0, 1.0, -1.0])
-        p = (v - mean) @ axes
-        lo, hi = p.min(axis=0), p.max(axis=0)
-        ext = hi - lo
-        score = float(np.prod(ext) + 1e-6 * (ext[0] * ext[1] + ext[1] * ext[2] + ext[2] * ext[0]))
-        if best is None or score < best[0] - 1e-15:
-            best = (score, OrientedBox(centre=mean + axes @ ((lo + hi) / 2), axes=axes, half=ext / 2))
-    return best[1]
+        a, b, c = f[:: max(1, len(f) // 64)][:64].T
+        n = np.cross(v[b] - v[a], v[c] - v[a])
+        e = v[b] - v[a]
+        nn, ne = np.linalg.norm(n, axis=1), np.linalg.norm(e, axis=1)
+        ok = (nn >= 1e-12) & (ne >= 1e-12)
+        n, e = n[ok] / nn[ok, None], e[ok] / ne[ok, None]
+        frames.append(np.stack([e, np.cross(n, e), n], axis=2))  # (k, 3, 3), columns e, n x e, n
+    axes = np.concatenate(frames)
+    axes = np.where(np.linalg.det(axes)[:, None, None] < 0, axes * np.array([1.0, 1.0, -1.0]), axes)
+    p = (v - mean)[None] @ axes  # (k, n, 3): every vertex in every frame
+    lo, hi = p.min(axis=1), p.max(axis=1)
+    ext = hi - lo
+    score = np.prod(ext, axis=1) + 1e-6 * (ext[:, 0] * ext[:, 1] + ext[:, 1] * ext[:, 2] + ext[:, 2] * ext[:, 0])
+    best = 0  # the first frame that beats every earlier one by more than 1e-15 (as a loop over frames would pick)
+    for k in range(1, len(score)):
+        if score[k] < score[best] - 1e-15:
+            best = k
+    return OrientedBox(centre=mean + axes[best] @ ((lo[best] + hi[best]) / 2), axes=axes[best], half=ext[best] / 2)
 
 
 def classify(v: np.ndarray, f: np.ndarray) -> tuple[str, OrientedBox]:
@@ -169,6 +173,32 @@ def _first_vertices(weld: np.ndarray, n: int) -> np.ndarray:
     first = np.full(weld.max() + 1, -1, dtype=np.int64)
     first[weld[::-1]] = np.arange(n)[::-1]
     return first
+
+
+#: Bumped when :func:`classify`'s rules change: part of the key of its cached results.
+CLASSIFY_VERSION = 1
+
+
+def classify_cached(v: np.ndarray, f: np.ndarray, cache_dir: Path | None = None) -> tuple[str, OrientedBox]:
+    """:func:`classify`, its result cached on disk keyed by the vertex and face bytes (and the rule version and
+    thresholds). On a large PartNet object the convexity tests are most of a cached import's time; the key is the
+    part's exact placed geometry, so a new scale or pose is a new entry, never a stale one."""
+    h = hashlib.sha256(f"classify-v{CLASSIFY_VERSION}-{FLAT_EPS}-{SMALL}".encode())
+    h.update(np.ascontiguousarray(v, dtype=float).tobytes())
+    h.update(np.ascontiguousarray(f, dtype=np.int64).tobytes())
+    entry = Path(cache_dir or default_cache_dir()) / "classify" / f"{h.hexdigest()[:32]}.npz"
+    if entry.is_file():
+        try:
+            with np.load(entry) as z:
+                return str(z["shape"]), OrientedBox(centre=z["centre"], axes=z["axes"], half=z["half"])
+        except (OSError, ValueError, KeyError):
+            entry.unlink(missing_ok=True)  # a damaged entry is recomputed, never trusted
+    shape, box = classify(v, f)
+    entry.parent.mkdir(parents=True, exist_ok=True)
+    tmp = entry.with_suffix(f".{os.getpid()}.tmp.npz")
+    np.savez(tmp, shape=np.array(shape), centre=box.centre, axes=box.axes, half=box.half)
+    os.replace(tmp, entry)
+    return shape, box
 
 
 @dataclass
