@@ -31,6 +31,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+import mujoco
 import numpy as np
 
 from genrob.embodiment.follower import PLACEMENT_SALT, FollowerConfig
@@ -262,6 +263,7 @@ class PhysicalRobot:
         for frac, n in zip(self._fractions, self._chunks):
             np.add(base, frac * delta, out=joint_ctrl)
             scene.step(n)
+        _refresh_kinematics(scene)
         self._q_target = prev + delta
         servo_pose = scene.site_pose_at(ids.tcp_site, ids.qpos, self._q_target)
         target_pose = _target_pose if _target_pose is not None else servo_pose
@@ -327,6 +329,19 @@ class PhysicalRobot:
         if previous is not None:  # keep the angles continuous (no jumps of 2 pi in the observation)
             angles = previous[3:] + (angles - previous[3:] + math.pi) % (2 * math.pi) - math.pi
         return np.concatenate([hand_base(scene.site_xpos[scene.agent.tcp_site], rot), angles])
+
+
+def _refresh_kinematics(scene) -> None:
+    """Poses and velocities of every body and site for the state ``mj_step`` left behind.
+
+    ``mj_step`` computes them *before* it integrates, so after stepping they belong to the previous substep's
+    ``qpos`` (here up to ~1.3 mm and 4e-3 rad behind at the TCP), while ``qpos`` / ``qvel``, what a robot's
+    encoders report, are the new ones. Measuring the hand there made the observation disagree with FK of the
+    measured joints (``robot.fk``, which a real robot's runtime uses). Only the kinematic stages are rerun
+    (positions, com quantities, com velocities): contacts, forces and the next step's dynamics are unchanged."""
+    mujoco.mj_kinematics(scene.model, scene.data)
+    mujoco.mj_comPos(scene.model, scene.data)
+    mujoco.mj_comVel(scene.model, scene.data)
 
 
 def _dist(p1: list[float], p2: list[float]) -> float:
