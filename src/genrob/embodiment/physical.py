@@ -301,9 +301,14 @@ class PhysicalRobot:
 
     def ee_state(self, scene) -> tuple[np.ndarray, np.ndarray]:
         """The robot's actual hand in the free hand's layout: hand-base position, hinge angles (continuous over
-        the episode), fingers; their rates from the hand body's velocity."""
+        the episode), fingers; their rates from the hand body's velocity (at its origin, which the free hand's
+        slides move)."""
         ids = scene.agent
-        w_v = scene.body_velocity(ids.hand_body)
+        w_v = scene.body_velocity(ids.hand_body)  # (omega, v) with v at the body's centre of mass (MuJoCo's)
+        # The free hand's slide rates move its base frame, the hand body's origin: v_origin = v_com + w x (o - c).
+        h = ids.hand_body
+        d = scene.data
+        v_base = w_v[3:] + np.cross(w_v[:3], d.xpos[h] - d.xipos[h])
         a = self._coords[3:]
         ca, sa, cb, sb = math.cos(a[0]), math.sin(a[0]), math.cos(a[1]), math.sin(a[1])
         # omega = e_x·ra + Rx(a) e_y·rb + Rx(a) Ry(b) e_z·rc (the hinges in series x, y, z)
@@ -316,7 +321,7 @@ class PhysicalRobot:
         else:  # gimbal lock: the least-squares rates
             rates = np.linalg.lstsq(e, w_v[:3], rcond=None)[0]
         qpos = np.concatenate([self._coords, scene.qpos[ids.finger_qpos]])
-        qvel = np.concatenate([w_v[3:], rates, scene.qvel[ids.finger_qvel]])
+        qvel = np.concatenate([v_base, rates, scene.qvel[ids.finger_qvel]])
         return qpos, qvel
 
     def _tcp_pose(self, scene) -> np.ndarray:
