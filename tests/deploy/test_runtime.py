@@ -50,18 +50,17 @@ def test_blocker_bites():
 
 def test_rebuilt_observation_is_the_tasks_observation(live):
     """Object blocks come from the task's own observation, exactly; the hand's coordinates from FK of the robot's
-    measured joints must give back what the physical env measures at its TCP site (observed <= 4e-3 over these
-    15 steps: genrob's robot model against MuJoCo's compiled chain differ by ~0.6 mm at the TCP). Velocities: the
-    runtime maps the reported joint velocities through the model's Jacobian, the env reads the hand body's
-    velocity; equal at rest (the first step), within 0.1 over these steps (contacts later give spikes of ~0.5)."""
+    measured joints and their rates from the reported joint velocities through the model's Jacobian must give
+    back what the physical env measures at its TCP site and hand body: the same chain in double precision, so
+    equal up to float32 rounding of the observation (before the env refreshed its kinematics after stepping they
+    were one physics substep apart, ~4e-3 in the coordinates and ~0.06 in the rates)."""
     rt, sim = live
     for t in range(15):
         task_obs = sim.obs.copy()
         res = rt.step(sim.read_joints(), sim.read_object(), sim.now())
         assert res.sent, res.reasons
         np.testing.assert_array_equal(res.obs[:37], task_obs[:37])
-        np.testing.assert_allclose(res.obs[37:45], task_obs[37:45], atol=5e-3)
-        np.testing.assert_allclose(res.obs[45:53], task_obs[45:53], atol=1e-6 if t == 0 else 0.1)
+        np.testing.assert_allclose(res.obs[37:53], task_obs[37:53], rtol=0, atol=1e-6)
         sim.send(res.q_target, res.finger_target)
 
 
