@@ -89,25 +89,34 @@ def test_simulated_robot_reports_joint_velocities_or_none(live):
 NO_REFUSALS = dict(max_faults=10**9, ik_pos_bound=1e9, ik_rot_bound=1e9)
 
 
-def _runtime_vs_evaluate(export_dir, robot, episodes):
+def _runtime_vs_evaluate(export_dir, robot, episodes, fp32=False):
+    """Per-episode success of ``genrob evaluate --embodiment physical`` (its bf16 actor; the float32 torch actor
+    with ``fp32``) and of the runtime on the physically simulated robot, same seeds."""
     from genrob.deploy.safety import SafetyConfig
 
-    ref = _evaluate(load_adapted_actor("shipped", None)[0], episodes, robot)["per_episode"]  # bf16: genrob evaluate
+    actor = _torch_fp32() if fp32 else load_adapted_actor("shipped", None)[0]
+    ref = _evaluate(actor, episodes, robot)["per_episode"]
     got = run_sim_episodes(export_dir, episodes, num_envs=5, seed=10_000, safety=SafetyConfig(**NO_REFUSALS))
     got = got["per_episode"]
     assert got["object"] == ref["object"]  # same seeds: the same cabinets in the same order
     assert not any(got["refused_steps"]) and not any(got["stopped"])
-    return ref["success"], got["success"]
+    return ref, got
 
 
 def test_runtime_on_the_physical_robot_matches_evaluate(tmp_path):
-    """5 hsr episodes (the first of each env copy), where the shipped base succeeds in some: measured, evaluate
-    and the runtime 3 of 5 each, 3 episodes agree (86 % agree over 50, docs/deploy.md)."""
+    """5 hsr episodes (the first of each env copy) against the float32 torch actor in evaluate's own loop: the same
+    network, and the runtime rebuilds the env's observation to float32 rounding (test_runtime), so only the loops'
+    last-bit differences (FK vs MuJoCo's chain, IK near infeasible targets) remain, which contact amplifies the way
+    1e-7 of action between the ONNX graph and torch does. Measured: 5 of 5 agree in success and length (the
+    runtime 4 successes); the ONNX graph in evaluate's loop against the same torch actor: 4 of 5."""
     from genrob.deploy.export import export_policy
 
     export_policy("shipped", None, "hsr", tmp_path / "hsr", verify_episodes=1)
-    ref, got = _runtime_vs_evaluate(tmp_path / "hsr", "hsr", 5)
-    assert sum(a == b for a, b in zip(ref, got)) >= 3 and sum(got) >= 2, (ref, got)
+    ref, got = _runtime_vs_evaluate(tmp_path / "hsr", "hsr", 5, fp32=True)
+    agree = [a == b for a, b in zip(ref["success"], got["success"])]
+    assert sum(agree) >= 4 and sum(got["success"]) >= 3, (ref, got)
+    same_length = [a == b for a, b in zip(ref["length"], got["length"])]
+    assert sum(same_length) >= 4, (ref["length"], got["length"])
 
 
 @pytest.mark.slow
@@ -118,5 +127,6 @@ def test_runtime_matches_evaluate_on_50_episodes(tmp_path, robot, min_agree, max
 
     export_policy("shipped", None, robot, tmp_path / "out", verify_episodes=1)
     ref, got = _runtime_vs_evaluate(tmp_path / "out", robot, 50)
+    ref, got = ref["success"], got["success"]
     assert sum(a == b for a, b in zip(ref, got)) >= min_agree, (ref, got)
     assert abs(np.mean(got) - np.mean(ref)) <= max_gap
