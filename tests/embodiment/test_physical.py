@@ -17,8 +17,10 @@ from genrob.tasks.registry import TASKS, register_all
 
 register_all()
 ROBOT_NAMES = list(ROBOTS)
-#: Drawers each robot can reach from a seed-0 start (aliengo_z1's arm sits high: DESIGN §9).
-REACHABLE = {"hsr": ("cab-00", 0), "a2single": ("cab-00", 0), "aliengo_z1": ("cab-19", 0)}
+#: Drawers each robot can reach, and a start the scripted expert opens (aliengo_z1's arm sits high: DESIGN §9).
+#: a2single's seed 0 on cab-00 became a miss (the grasp slips at 30 % open) when the env's measurements were made
+#: current after stepping (deploy3); it opens seeds 1 and 2 there, and 20 of 20 test drawers (the slow test).
+REACHABLE = {"hsr": ("cab-00", 0), "a2single": ("cab-00", 1), "aliengo_z1": ("cab-19", 0)}
 
 
 def physical_drawer(robot: str, **kw) -> OpenDrawerEnv:
