@@ -1,10 +1,11 @@
-"""The exported policy against ``genrob evaluate --embodiment physical`` on the same seeds.
+"""The exported policy against ``genrob evaluate`` on the same seeds.
 
-Two levels: inside evaluate's own loop (the physical robot env) the ONNX graph must reproduce the float32 torch
+Two levels: inside evaluate's own loop on the kinematic follower the ONNX graph must reproduce the float32 torch
 actor's episodes exactly; driven through the runtime on the physically simulated robot (the loop a real robot
-gets) it must see the same objects and starts and agree episode by episode up to what the different loop changes
-(docs/deploy.md: the runtime's own servo law and IK from its last target, velocities by finite differences).
-"""
+gets) it must see the same objects and starts and agree episode by episode with the float32 torch actor in
+``genrob evaluate --embodiment physical``'s loop, up to the last bits contact amplifies (docs/deploy.md: the
+observations are the same to float32 rounding, FK and MuJoCo's chain differ in the last bits, and IK toward
+unreachable targets turns 1e-15 into 1e-12)"""
 
 from __future__ import annotations
 
@@ -120,13 +121,15 @@ def test_runtime_on_the_physical_robot_matches_evaluate(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("robot, min_agree, max_gap", [("a2single", 34, 0.12), ("hsr", 40, 0.1)])
+@pytest.mark.parametrize("robot, min_agree, max_gap", [("a2single", 33, 0.2), ("hsr", 44, 0.08)])
 def test_runtime_matches_evaluate_on_50_episodes(tmp_path, robot, min_agree, max_gap):
-    """Measured (docs/deploy.md): a2single 36 of 50 agree, 26 vs 18 %; hsr 43 of 50, 54 vs 56 %."""
+    """Against the float32 torch actor in evaluate's loop. Measured (docs/deploy.md, 594aa11): hsr 47 of 50 agree,
+    60 vs 62 %; a2single 36 of 50, 38 vs 22 %, where the ONNX graph in the same loop (1e-7 of action from torch)
+    agrees on only 39 and succeeds in 36 %: a2single's contacts amplify last bits that much."""
     from genrob.deploy.export import export_policy
 
     export_policy("shipped", None, robot, tmp_path / "out", verify_episodes=1)
-    ref, got = _runtime_vs_evaluate(tmp_path / "out", robot, 50)
+    ref, got = _runtime_vs_evaluate(tmp_path / "out", robot, 50, fp32=True)
     ref, got = ref["success"], got["success"]
     assert sum(a == b for a, b in zip(ref, got)) >= min_agree, (ref, got)
     assert abs(np.mean(got) - np.mean(ref)) <= max_gap
