@@ -1,10 +1,11 @@
-"""The exported policy against ``genrob evaluate --embodiment physical`` on the same seeds.
+"""The exported policy against ``genrob evaluate`` on the same seeds.
 
-Two levels: inside evaluate's own loop (the physical robot env) the ONNX graph must reproduce the float32 torch
+Two levels: inside evaluate's own loop on the kinematic follower the ONNX graph must reproduce the float32 torch
 actor's episodes exactly; driven through the runtime on the physically simulated robot (the loop a real robot
-gets) it must see the same objects and starts and agree episode by episode up to what the different loop changes
-(docs/deploy.md: the runtime's own servo law and IK from its last target, velocities by finite differences).
-"""
+gets) it must see the same objects and starts and agree episode by episode with the float32 torch actor in
+``genrob evaluate --embodiment physical``'s loop, up to the last bits contact amplifies (docs/deploy.md: the
+observations are the same to float32 rounding, FK and MuJoCo's chain differ in the last bits, and IK toward
+unreachable targets turns 1e-15 into 1e-12)"""
 
 from __future__ import annotations
 
@@ -89,34 +90,46 @@ def test_simulated_robot_reports_joint_velocities_or_none(live):
 NO_REFUSALS = dict(max_faults=10**9, ik_pos_bound=1e9, ik_rot_bound=1e9)
 
 
-def _runtime_vs_evaluate(export_dir, robot, episodes):
+def _runtime_vs_evaluate(export_dir, robot, episodes, fp32=False):
+    """Per-episode success of ``genrob evaluate --embodiment physical`` (its bf16 actor; the float32 torch actor
+    with ``fp32``) and of the runtime on the physically simulated robot, same seeds."""
     from genrob.deploy.safety import SafetyConfig
 
-    ref = _evaluate(load_adapted_actor("shipped", None)[0], episodes, robot)["per_episode"]  # bf16: genrob evaluate
+    actor = _torch_fp32() if fp32 else load_adapted_actor("shipped", None)[0]
+    ref = _evaluate(actor, episodes, robot)["per_episode"]
     got = run_sim_episodes(export_dir, episodes, num_envs=5, seed=10_000, safety=SafetyConfig(**NO_REFUSALS))
     got = got["per_episode"]
     assert got["object"] == ref["object"]  # same seeds: the same cabinets in the same order
     assert not any(got["refused_steps"]) and not any(got["stopped"])
-    return ref["success"], got["success"]
+    return ref, got
 
 
 def test_runtime_on_the_physical_robot_matches_evaluate(tmp_path):
-    """5 hsr episodes (the first of each env copy), where the shipped base succeeds in some: measured, evaluate
-    and the runtime 3 of 5 each, 3 episodes agree (86 % agree over 50, docs/deploy.md)."""
+    """5 hsr episodes (the first of each env copy) against the float32 torch actor in evaluate's own loop: the same
+    network, and the runtime rebuilds the env's observation to float32 rounding (test_runtime), so only the loops'
+    last-bit differences (FK vs MuJoCo's chain, IK near infeasible targets) remain, which contact amplifies the way
+    1e-7 of action between the ONNX graph and torch does. Measured: 5 of 5 agree in success and length (the
+    runtime 4 successes); the ONNX graph in evaluate's loop against the same torch actor: 4 of 5."""
     from genrob.deploy.export import export_policy
 
     export_policy("shipped", None, "hsr", tmp_path / "hsr", verify_episodes=1)
-    ref, got = _runtime_vs_evaluate(tmp_path / "hsr", "hsr", 5)
-    assert sum(a == b for a, b in zip(ref, got)) >= 3 and sum(got) >= 2, (ref, got)
+    ref, got = _runtime_vs_evaluate(tmp_path / "hsr", "hsr", 5, fp32=True)
+    agree = [a == b for a, b in zip(ref["success"], got["success"])]
+    assert sum(agree) >= 4 and sum(got["success"]) >= 3, (ref, got)
+    same_length = [a == b for a, b in zip(ref["length"], got["length"])]
+    assert sum(same_length) >= 4, (ref["length"], got["length"])
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("robot, min_agree, max_gap", [("a2single", 34, 0.12), ("hsr", 40, 0.1)])
+@pytest.mark.parametrize("robot, min_agree, max_gap", [("a2single", 33, 0.2), ("hsr", 44, 0.08)])
 def test_runtime_matches_evaluate_on_50_episodes(tmp_path, robot, min_agree, max_gap):
-    """Measured (docs/deploy.md): a2single 36 of 50 agree, 26 vs 18 %; hsr 43 of 50, 54 vs 56 %."""
+    """Against the float32 torch actor in evaluate's loop. Measured (docs/deploy.md, 594aa11): hsr 47 of 50 agree,
+    60 vs 62 %; a2single 36 of 50, 38 vs 22 %, where the ONNX graph in the same loop (1e-7 of action from torch)
+    agrees on only 39 and succeeds in 36 %: a2single's contacts amplify last bits that much."""
     from genrob.deploy.export import export_policy
 
     export_policy("shipped", None, robot, tmp_path / "out", verify_episodes=1)
-    ref, got = _runtime_vs_evaluate(tmp_path / "out", robot, 50)
+    ref, got = _runtime_vs_evaluate(tmp_path / "out", robot, 50, fp32=True)
+    ref, got = ref["success"], got["success"]
     assert sum(a == b for a, b in zip(ref, got)) >= min_agree, (ref, got)
     assert abs(np.mean(got) - np.mean(ref)) <= max_gap

@@ -31,6 +31,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+import mujoco
 import numpy as np
 
 from genrob.embodiment.follower import PLACEMENT_SALT, FollowerConfig
@@ -262,6 +263,7 @@ class PhysicalRobot:
         for frac, n in zip(self._fractions, self._chunks):
             np.add(base, frac * delta, out=joint_ctrl)
             scene.step(n)
+        _refresh_kinematics(scene)
         self._q_target = prev + delta
         servo_pose = scene.site_pose_at(ids.tcp_site, ids.qpos, self._q_target)
         target_pose = _target_pose if _target_pose is not None else servo_pose
@@ -299,9 +301,14 @@ class PhysicalRobot:
 
     def ee_state(self, scene) -> tuple[np.ndarray, np.ndarray]:
         """The robot's actual hand in the free hand's layout: hand-base position, hinge angles (continuous over
-        the episode), fingers; their rates from the hand body's velocity."""
+        the episode), fingers; their rates from the hand body's velocity (at its origin, which the free hand's
+        slides move)."""
         ids = scene.agent
-        w_v = scene.body_velocity(ids.hand_body)
+        w_v = scene.body_velocity(ids.hand_body)  # (omega, v) with v at the body's centre of mass (MuJoCo's)
+        # The free hand's slide rates move its base frame, the hand body's origin: v_origin = v_com + w x (o - c).
+        h = ids.hand_body
+        d = scene.data
+        v_base = w_v[3:] + np.cross(w_v[:3], d.xpos[h] - d.xipos[h])
         a = self._coords[3:]
         ca, sa, cb, sb = math.cos(a[0]), math.sin(a[0]), math.cos(a[1]), math.sin(a[1])
         # omega = e_x·ra + Rx(a) e_y·rb + Rx(a) Ry(b) e_z·rc (the hinges in series x, y, z)
@@ -314,7 +321,7 @@ class PhysicalRobot:
         else:  # gimbal lock: the least-squares rates
             rates = np.linalg.lstsq(e, w_v[:3], rcond=None)[0]
         qpos = np.concatenate([self._coords, scene.qpos[ids.finger_qpos]])
-        qvel = np.concatenate([w_v[3:], rates, scene.qvel[ids.finger_qvel]])
+        qvel = np.concatenate([v_base, rates, scene.qvel[ids.finger_qvel]])
         return qpos, qvel
 
     def _tcp_pose(self, scene) -> np.ndarray:
@@ -327,6 +334,19 @@ class PhysicalRobot:
         if previous is not None:  # keep the angles continuous (no jumps of 2 pi in the observation)
             angles = previous[3:] + (angles - previous[3:] + math.pi) % (2 * math.pi) - math.pi
         return np.concatenate([hand_base(scene.site_xpos[scene.agent.tcp_site], rot), angles])
+
+
+def _refresh_kinematics(scene) -> None:
+    """Poses and velocities of every body and site for the state ``mj_step`` left behind.
+
+    ``mj_step`` computes them *before* it integrates, so after stepping they belong to the previous substep's
+    ``qpos`` (here up to ~1.3 mm and 4e-3 rad behind at the TCP), while ``qpos`` / ``qvel``, what a robot's
+    encoders report, are the new ones. Measuring the hand there made the observation disagree with FK of the
+    measured joints (``robot.fk``, which a real robot's runtime uses). Only the kinematic stages are rerun
+    (positions, com quantities, com velocities): contacts, forces and the next step's dynamics are unchanged."""
+    mujoco.mj_kinematics(scene.model, scene.data)
+    mujoco.mj_comPos(scene.model, scene.data)
+    mujoco.mj_comVel(scene.model, scene.data)
 
 
 def _dist(p1: list[float], p2: list[float]) -> float:
