@@ -112,25 +112,29 @@ class URDFModel:
         return candidates[0]
 
 
-def _floats(text: str | None, n: int, default: tuple[float, ...] | None, where: str) -> tuple[float, ...]:
+def parse_floats(text: str | None, n: int, default: tuple[float, ...] | None, where: str,
+                 error: type[ValueError] = URDFError) -> tuple[float, ...]:
+    """``n`` finite numbers from a URDF attribute (``default`` when absent; None = required). Errors are
+    ``error`` naming ``where``: robot URDFs raise URDFError, imported furniture its own error."""
     if text is None:
         if default is None:
-            raise URDFError(f"{where}: missing")
+            raise error(f"{where}: missing")
         return default
     try:
         vals = tuple(float(v) for v in text.split())
     except ValueError:
-        raise URDFError(f"{where}: expected {n} numbers, got {text!r}") from None
+        raise error(f"{where}: expected {n} numbers, got {text!r}") from None
     if len(vals) != n or not all(math.isfinite(v) for v in vals):
-        raise URDFError(f"{where}: expected {n} finite numbers, got {text!r}")
+        raise error(f"{where}: expected {n} finite numbers, got {text!r}")
     return vals
 
 
-def _origin(elem: ET.Element | None, where: str) -> np.ndarray:
+def parse_origin(elem: ET.Element | None, where: str, error: type[ValueError] = URDFError) -> np.ndarray:
+    """A URDF ``<origin xyz rpy>`` (rpy about fixed x, y, z) as a (4, 4) transform; identity when absent."""
     if elem is None:
         return np.eye(4)
-    xyz = _floats(elem.get("xyz"), 3, (0.0, 0.0, 0.0), f"{where} <origin xyz>")
-    rpy = _floats(elem.get("rpy"), 3, (0.0, 0.0, 0.0), f"{where} <origin rpy>")
+    xyz = parse_floats(elem.get("xyz"), 3, (0.0, 0.0, 0.0), f"{where} <origin xyz>", error)
+    rpy = parse_floats(elem.get("rpy"), 3, (0.0, 0.0, 0.0), f"{where} <origin rpy>", error)
     return make_transform(xyz, rpy)
 
 
@@ -141,15 +145,15 @@ def _shapes(link: ET.Element, where: str) -> list[Shape]:
         if geom is None or len(geom) == 0:
             continue
         g = geom[0]
-        origin = _origin(col.find("origin"), where)
+        origin = parse_origin(col.find("origin"), where)
         if g.tag == "box":
-            shapes.append(Shape("box", _floats(g.get("size"), 3, None, f"{where} <box size>"), origin))
+            shapes.append(Shape("box", parse_floats(g.get("size"), 3, None, f"{where} <box size>"), origin))
         elif g.tag == "cylinder":
-            r = _floats(g.get("radius"), 1, None, f"{where} <cylinder radius>")
-            length = _floats(g.get("length"), 1, None, f"{where} <cylinder length>")
+            r = parse_floats(g.get("radius"), 1, None, f"{where} <cylinder radius>")
+            length = parse_floats(g.get("length"), 1, None, f"{where} <cylinder length>")
             shapes.append(Shape("cylinder", r + length, origin))
         elif g.tag == "sphere":
-            shapes.append(Shape("sphere", _floats(g.get("radius"), 1, None, f"{where} <sphere radius>"), origin))
+            shapes.append(Shape("sphere", parse_floats(g.get("radius"), 1, None, f"{where} <sphere radius>"), origin))
         # meshes and other tags: no primitive to draw, ignored on purpose
     return shapes
 
@@ -159,7 +163,7 @@ def _inertial(link: ET.Element, where: str) -> Inertial | None:
     if elem is None:
         return None
     m = elem.find("mass")
-    mass = _floats(m.get("value") if m is not None else None, 1, None, f"{where} <inertial><mass value>")[0]
+    mass = parse_floats(m.get("value") if m is not None else None, 1, None, f"{where} <inertial><mass value>")[0]
     if mass < 0:
         raise URDFError(f"{where} <inertial><mass value>: negative mass {mass}")
     i = elem.find("inertia")
@@ -167,10 +171,10 @@ def _inertial(link: ET.Element, where: str) -> Inertial | None:
     if i is None:
         vals = (0.0,) * 6
     else:
-        vals = tuple(_floats(i.get(k, "0"), 1, None, f"{where} <inertia {k}>")[0] for k in keys)
+        vals = tuple(parse_floats(i.get(k, "0"), 1, None, f"{where} <inertia {k}>")[0] for k in keys)
     ixx, ixy, ixz, iyy, iyz, izz = vals
     tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-    return Inertial(mass=mass, origin=_origin(elem.find("origin"), f"{where} <inertial>"), inertia=tensor)
+    return Inertial(mass=mass, origin=parse_origin(elem.find("origin"), f"{where} <inertial>"), inertia=tensor)
 
 
 def parse_urdf(source: str | Path) -> URDFModel:
@@ -235,7 +239,7 @@ def _joint(elem: ET.Element, label: str) -> Joint:
     parent, child = elem.find("parent"), elem.find("child")
     if parent is None or child is None or not parent.get("link") or not child.get("link"):
         raise URDFError(f"{where}: needs <parent link=...> and <child link=...>")
-    axis = np.array(_floats(elem.find("axis").get("xyz") if elem.find("axis") is not None else None, 3,
+    axis = np.array(parse_floats(elem.find("axis").get("xyz") if elem.find("axis") is not None else None, 3,
                             (1.0, 0.0, 0.0), f"{where} <axis xyz>"))
     if jtype in MOVABLE:
         norm = np.linalg.norm(axis)
@@ -247,23 +251,23 @@ def _joint(elem: ET.Element, label: str) -> Joint:
     if jtype in ("revolute", "prismatic"):
         if lim is None or lim.get("lower") is None or lim.get("upper") is None:
             raise URDFError(f"{where}: a {jtype} joint needs <limit lower=... upper=...>")
-        lower = _floats(lim.get("lower"), 1, None, f"{where} <limit lower>")[0]
-        upper = _floats(lim.get("upper"), 1, None, f"{where} <limit upper>")[0]
+        lower = parse_floats(lim.get("lower"), 1, None, f"{where} <limit lower>")[0]
+        upper = parse_floats(lim.get("upper"), 1, None, f"{where} <limit upper>")[0]
         if lower > upper:
             raise URDFError(f"{where}: lower limit {lower} > upper limit {upper}")
     if lim is not None and lim.get("velocity") is not None:
-        velocity = _floats(lim.get("velocity"), 1, None, f"{where} <limit velocity>")[0]
+        velocity = parse_floats(lim.get("velocity"), 1, None, f"{where} <limit velocity>")[0]
         if velocity <= 0:
             raise URDFError(f"{where}: velocity limit must be positive, got {velocity}")
     effort = math.inf
     if lim is not None and lim.get("effort") is not None:
-        effort = _floats(lim.get("effort"), 1, None, f"{where} <limit effort>")[0]
+        effort = parse_floats(lim.get("effort"), 1, None, f"{where} <limit effort>")[0]
         if effort <= 0:
             raise URDFError(f"{where}: effort limit must be positive, got {effort}")
     mimic = elem.find("mimic")
     return Joint(
         name=name, type=jtype, parent=parent.get("link"), child=child.get("link"),
-        origin=_origin(elem.find("origin"), where), axis=axis, lower=lower, upper=upper, velocity=velocity,
+        origin=parse_origin(elem.find("origin"), where), axis=axis, lower=lower, upper=upper, velocity=velocity,
         mimic=mimic.get("joint") if mimic is not None else None, effort=effort,
     )
 

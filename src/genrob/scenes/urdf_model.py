@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from genrob.robots.urdf import parse_floats, parse_origin
+
 MOVABLE = ("prismatic", "revolute", "continuous")
 KNOWN_JOINTS = ("fixed",) + MOVABLE
 
@@ -86,35 +88,12 @@ class UrdfModel:
         return poses
 
 
-def transform(xyz=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0)) -> np.ndarray:
-    """URDF origin (xyz, roll-pitch-yaw about fixed x, y, z) as a (4, 4) matrix."""
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    m = np.eye(4)
-    m[:3, :3] = np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                          [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                          [-sp, cp * sr, cp * cr]])
-    m[:3, 3] = xyz
-    return m
-
-
 def _floats(text: str | None, n: int, default: tuple, where: str) -> tuple:
-    if text is None:
-        return default
-    try:
-        vals = tuple(float(v) for v in text.split())
-    except ValueError as err:
-        raise FurnitureImportError(f"{where}: not numbers: {text!r}") from err
-    if len(vals) != n or not all(math.isfinite(v) for v in vals):
-        raise FurnitureImportError(f"{where}: expected {n} finite numbers, got {text!r}")
-    return vals
+    return parse_floats(text, n, default, where, FurnitureImportError)
 
 
 def _origin(el: ET.Element | None, where: str) -> np.ndarray:
-    if el is None:
-        return np.eye(4)
-    return transform(_floats(el.get("xyz"), 3, (0.0, 0.0, 0.0), where),
-                     _floats(el.get("rpy"), 3, (0.0, 0.0, 0.0), where))
+    return parse_origin(el, where, FurnitureImportError)
 
 
 def _meshes(link_el: ET.Element, tag: str, urdf: Path, link: str) -> list[MeshRef]:
