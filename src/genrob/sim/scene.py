@@ -200,10 +200,6 @@ class TaskScene:
         return mid
 
 
-#: Kept for code written before the embodiment seam.
-HandScene = TaskScene
-
-
 def compile_scene(object_xml: str, name: str, physics_hz: float, extra_worldbody_xml: str = "", agent=None,
                   top_xml: str = ""):
     """(model, data, xml, agent ids) of ``agent`` (default: the free hand) beside ``object_xml`` at
