@@ -18,6 +18,8 @@ class EpisodeResult:
     object_id: str | None  # the cabinet, door or chair of the episode
     stages: list[int] = field(default_factory=list)
     frames: list[np.ndarray] = field(default_factory=list)
+    terminated: bool = False  # ended by the task (success), not by the step limit
+    final_info: dict = field(default_factory=dict)  # the last step's info (tracking error, open fraction, ...)
 
 
 def run_episode(env, policy, seed: int | None = None, options: dict | None = None, render: bool = False,
@@ -44,4 +46,4 @@ def run_episode(env, policy, seed: int | None = None, options: dict | None = Non
             progress.update(1)
         done = terminated or truncated
     return EpisodeResult(success=success, length=t, reward=total, object_id=info.get("object_id"),
-                         stages=stages, frames=frames)
+                         stages=stages, frames=frames, terminated=bool(terminated), final_info=info)

@@ -12,6 +12,7 @@ import pytest
 from genrob.embodiment.physical import PhysicalRobot
 from genrob.policies import ScriptedPolicy
 from genrob.robots.registry import ROBOTS
+from genrob.rollout import run_episode
 from genrob.tasks.drawer import OBS_DIM, OpenDrawerEnv
 from genrob.tasks.registry import TASKS, register_all
 
@@ -92,14 +93,9 @@ def test_a_pose_commanded_through_the_cabinet_is_blocked_by_contact(robot):
 def test_scripted_expert_opens_a_drawer_physically(robot):
     cid, seed = REACHABLE[robot]
     env = physical_drawer(robot, cabinets=[cid])
-    pol = ScriptedPolicy()
-    obs, info = env.reset(seed=seed)
-    pol.reset()
-    done = False
-    while not done:
-        obs, reward, terminated, truncated, info = env.step(pol(env, obs))
-        done = terminated or truncated
-    assert info["success"] and info["task_success"] and terminated
+    ep = run_episode(env, ScriptedPolicy(), seed=seed)
+    info = ep.final_info
+    assert info["success"] and info["task_success"] and ep.terminated
     assert info["open_fraction"] >= 0.9
     assert info["tracking_error"] < 0.02
 
@@ -113,14 +109,8 @@ def test_scripted_expert_on_every_test_cabinet_physically(robot, capsys):
     wins = 0
     for cid in cabinet_ids("test"):
         for seed in (0, 1):
-            pol = ScriptedPolicy()
-            obs, info = env.reset(seed=seed, options={"cabinet_id": cid})
-            pol.reset()
-            done = False
-            while not done:
-                obs, _, terminated, truncated, info = env.step(pol(env, obs))
-                done = terminated or truncated
-            wins += bool(info["success"])
+            ep = run_episode(env, ScriptedPolicy(), seed=seed, options={"cabinet_id": cid})
+            wins += bool(ep.final_info["success"])
     with capsys.disabled():
         print(f"\n{robot}: the scripted expert executed physically opened {wins}/20 test drawers (seeds 0, 1)")
     # measured at commit e2afb95: hsr 20, a2single 19, aliengo_z1 2 (its arm cannot reach the low drawers)
@@ -229,14 +219,8 @@ def test_physical_robot_is_an_embodiment():
 @pytest.mark.parametrize("task", ["genrob/OpenDoor-v0", "genrob/PushChair-v0"])
 def test_scripted_expert_opens_a_door_and_pushes_a_chair_physically(task):
     env = gym.make(task, embodiment="physical", robot="a2single", split="test")
-    pol = ScriptedPolicy()
-    obs, info = env.reset(seed=0)
-    pol.reset()
-    done = False
-    while not done:
-        obs, _, terminated, truncated, info = env.step(pol(env, obs))
-        done = terminated or truncated
-    assert info["success"] and terminated and info["success_strict"]
+    ep = run_episode(env, ScriptedPolicy(), seed=0)
+    assert ep.final_info["success"] and ep.terminated and ep.final_info["success_strict"]
 
 
 def test_a_robot_that_cannot_be_placed_raises_placement_error():

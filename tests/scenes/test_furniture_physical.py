@@ -10,6 +10,7 @@ import pytest
 
 from genrob.embodiment.physical import PhysicalRobot
 from genrob.policies import ScriptedPolicy
+from genrob.rollout import run_episode
 from genrob.scenes.catalog import get_cabinet
 from genrob.scenes.export import export_object
 from genrob.scenes.furniture_catalog import build_catalog
@@ -25,14 +26,7 @@ def _cache(tmp_path, monkeypatch):
 
 
 def _expert_episode(env, seed: int) -> dict:
-    pol = ScriptedPolicy()
-    obs, info = env.reset(seed=seed)
-    pol.reset()
-    done = False
-    while not done:
-        obs, _, terminated, truncated, info = env.step(pol(env, obs))
-        done = terminated or truncated
-    return info
+    return run_episode(env, ScriptedPolicy(), seed=seed).final_info
 
 
 def test_an_imported_cabinet_builds_steps_and_opens_physically_like_its_original(tmp_path):
