@@ -31,7 +31,6 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-import mujoco
 import numpy as np
 
 from genrob.embodiment.follower import PLACEMENT_SALT, FollowerConfig
@@ -263,7 +262,9 @@ class PhysicalRobot:
         for frac, n in zip(self._fractions, self._chunks):
             np.add(base, frac * delta, out=joint_ctrl)
             scene.step(n)
-        _refresh_kinematics(scene)
+        # Measure where the robot is now: after mj_step, site poses are a substep behind qpos (up to ~1.3 mm at
+        # the TCP), which made the observation disagree with FK of the measured joints (robot.fk, docs/deploy.md).
+        scene.refresh_kinematics()
         self._q_target = prev + delta
         servo_pose = scene.site_pose_at(ids.tcp_site, ids.qpos, self._q_target)
         target_pose = _target_pose if _target_pose is not None else servo_pose
@@ -311,14 +312,14 @@ class PhysicalRobot:
         v_base = w_v[3:] + np.cross(w_v[:3], d.xpos[h] - d.xipos[h])
         a = self._coords[3:]
         ca, sa, cb, sb = math.cos(a[0]), math.sin(a[0]), math.cos(a[1]), math.sin(a[1])
-        # omega = e_x·ra + Rx(a) e_y·rb + Rx(a) Ry(b) e_z·rc (the hinges in series x, y, z)
-        e = np.array([[1.0, 0.0, sb], [0.0, ca, -sa * cb], [0.0, sa, ca * cb]]) if abs(cb) <= 1e-6 else None
-        if abs(cb) > 1e-6:  # e's inverse in closed form (det = cos b)
+        # omega = E (ra, rb, rc) with E = [e_x, Rx(a) e_y, Rx(a) Ry(b) e_z] (the hinges in series x, y, z)
+        if abs(cb) > 1e-6:  # E's inverse in closed form (det = cos b)
             wx, wy, wz = w_v[0], w_v[1], w_v[2]
             rb = ca * wy + sa * wz
             rc = (ca * wz - sa * wy) / cb
             rates = np.array([wx - sb * rc, rb, rc])
         else:  # gimbal lock: the least-squares rates
+            e = np.array([[1.0, 0.0, sb], [0.0, ca, -sa * cb], [0.0, sa, ca * cb]])
             rates = np.linalg.lstsq(e, w_v[:3], rcond=None)[0]
         qpos = np.concatenate([self._coords, scene.qpos[ids.finger_qpos]])
         qvel = np.concatenate([v_base, rates, scene.qvel[ids.finger_qvel]])
@@ -334,19 +335,6 @@ class PhysicalRobot:
         if previous is not None:  # keep the angles continuous (no jumps of 2 pi in the observation)
             angles = previous[3:] + (angles - previous[3:] + math.pi) % (2 * math.pi) - math.pi
         return np.concatenate([hand_base(scene.site_xpos[scene.agent.tcp_site], rot), angles])
-
-
-def _refresh_kinematics(scene) -> None:
-    """Poses and velocities of every body and site for the state ``mj_step`` left behind.
-
-    ``mj_step`` computes them *before* it integrates, so after stepping they belong to the previous substep's
-    ``qpos`` (here up to ~1.3 mm and 4e-3 rad behind at the TCP), while ``qpos`` / ``qvel``, what a robot's
-    encoders report, are the new ones. Measuring the hand there made the observation disagree with FK of the
-    measured joints (``robot.fk``, which a real robot's runtime uses). Only the kinematic stages are rerun
-    (positions, com quantities, com velocities): contacts, forces and the next step's dynamics are unchanged."""
-    mujoco.mj_kinematics(scene.model, scene.data)
-    mujoco.mj_comPos(scene.model, scene.data)
-    mujoco.mj_comVel(scene.model, scene.data)
 
 
 def _dist(p1: list[float], p2: list[float]) -> float:

@@ -122,6 +122,17 @@ class TaskScene:
     def step(self, n_substeps: int) -> None:
         mujoco.mj_step(self.model, self.data, nstep=n_substeps)
 
+    def refresh_kinematics(self) -> None:
+        """Poses and velocities of every body and site for the state ``mj_step`` left behind.
+
+        ``mj_step`` computes them *before* it integrates, so after stepping they belong to the previous substep's
+        ``qpos``, while ``qpos`` / ``qvel`` (what a robot's encoders report) are the new ones. Only the kinematic
+        stages are rerun (positions, com quantities, com velocities): contacts, forces and the next step's
+        dynamics are unchanged."""
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_comPos(self.model, self.data)
+        mujoco.mj_comVel(self.model, self.data)
+
     def site_quat(self, site: int) -> np.ndarray:
         """World orientation of a site as a quaternion (w, x, y, z)."""
         q = np.empty(4)
@@ -147,7 +158,8 @@ class TaskScene:
 
     # ---- measurements that need mujoco --------------------------------------------------------------------
     def body_velocity(self, body: int) -> np.ndarray:
-        """(6,) world-frame (angular, linear) velocity of a body's origin."""
+        """(6,) world-frame (angular, linear) velocity of a body, the linear part at its centre of mass (MuJoCo's
+        ``mj_objectVelocity``)."""
         out = np.empty(6)
         mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_BODY, body, out, 0)
         return out
