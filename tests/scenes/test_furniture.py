@@ -225,3 +225,12 @@ def test_the_user_names_the_handle_where_no_semantics_exist(tmp_path):
     np.testing.assert_allclose(obj.handle_centre(0), (0.03, 0.0, 0.4), atol=1e-9)
     np.testing.assert_allclose(obj.handle_half_extents(0), (0.006, 0.06, 0.006), atol=1e-9)
     assert obj.handle_kind(0) == "bar"
+
+
+def test_a_joint_limit_that_is_not_a_number_is_an_error_naming_file_and_joint(tmp_path):
+    urdf = simple_drawer_urdf(tmp_path / "o")
+    text = urdf.read_text()
+    assert 'lower="0' in text
+    urdf.write_text(text.replace('lower="0', 'lower="zero0', 1))
+    with pytest.raises(FurnitureImportError, match=r"drawer.urdf: joint '.*' <limit lower>: expected 1 numbers"):
+        import_path(urdf)

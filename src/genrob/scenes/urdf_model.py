@@ -153,7 +153,8 @@ def read_urdf(path: Path | str) -> UrdfModel:
         elif jtype in MOVABLE:
             if lim is None:
                 raise FurnitureImportError(f"{where}: a {jtype} joint needs <limit lower= upper=>")
-            lower, upper = float(lim.get("lower", 0.0)), float(lim.get("upper", 0.0))
+            lower = _floats(lim.get("lower"), 1, (0.0,), f"{where} <limit lower>")[0]
+            upper = _floats(lim.get("upper"), 1, (0.0,), f"{where} <limit upper>")[0]
             if not (math.isfinite(lower) and math.isfinite(upper)) or upper - lower <= 1e-6:
                 raise FurnitureImportError(f"{where}: joint range [{lower}, {upper}] is empty")
         joints.append(Joint(name=name, type=jtype, parent=parent.get("link"), child=child.get("link"),
