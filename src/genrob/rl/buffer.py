@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-FIELDS = ("obs", "act", "rew", "next_obs", "term")
+FIELDS = ("obs", "act", "rew", "next_obs", "term", "steps")
+#: ``steps``: how many env steps ahead ``next_obs`` is (1 for plain transitions; n-step returns, genrob.rl.nstep).
 
 
 class ReplayBuffer:
@@ -19,6 +20,7 @@ class ReplayBuffer:
             "rew": torch.zeros(self.capacity),
             "next_obs": torch.zeros(self.capacity, obs_dim),
             "term": torch.zeros(self.capacity),
+            "steps": torch.ones(self.capacity),
         }
         self.pos = 0
         self.size = 0
@@ -27,11 +29,15 @@ class ReplayBuffer:
     def __len__(self) -> int:
         return self.size
 
-    def add(self, obs: np.ndarray, act: np.ndarray, rew: np.ndarray, next_obs: np.ndarray, term: np.ndarray) -> None:
-        """Append a batch of transitions (one per vector env); ``term`` is true termination, not time-out."""
+    def add(self, obs: np.ndarray, act: np.ndarray, rew: np.ndarray, next_obs: np.ndarray, term: np.ndarray,
+            steps: np.ndarray | None = None) -> None:
+        """Append a batch of transitions (one per vector env); ``term`` is true termination, not time-out;
+        ``steps`` (default 1) how far ahead ``next_obs`` is and ``rew`` sums (n-step returns)."""
         n = len(obs)
         idx = (self.pos + torch.arange(n)) % self.capacity
-        for key, value in zip(FIELDS, (obs, act, rew, next_obs, term)):
+        if steps is None:
+            steps = np.ones(n, dtype=np.float32)
+        for key, value in zip(FIELDS, (obs, act, rew, next_obs, term, steps)):
             self.data[key][idx] = torch.as_tensor(np.asarray(value, dtype=np.float32)).reshape(n, *self.data[key].shape[1:])
         self.pos = (self.pos + n) % self.capacity
         self.size = min(self.size + n, self.capacity)
@@ -58,6 +64,9 @@ class ReplayBuffer:
                 f"this run expects capacity {self.capacity}, obs {self.obs_dim}, act {self.act_dim}"
             )
         for key in FIELDS:
+            if key == "steps" and key not in state:  # a checkpoint from before n-step returns: all one-step
+                self.data[key][:size] = 1.0
+                continue
             self.data[key][:size] = state[key]
         self.pos, self.size = (pos, size) if capacity == self.capacity else (size % self.capacity, size)
         self.generator.set_state(state["generator"])

@@ -53,6 +53,9 @@ class TrainConfig:
     range, then clipped to the box). The policy's own noise acts before tanh and vanishes where tanh saturates:
     the shipped base's approach action is saturated (|tanh mu| > 0.95) on 99 % of approach steps, so its samples
     never show the critic a slower approach. 0 = plain SAC."""
+    n_step: int = 1
+    """n-step returns: each stored transition sums the next n rewards and bootstraps n steps ahead (fewer at an
+    episode's end); 1 = plain one-step SAC (``genrob.rl.nstep``)."""
     utd: float = 0.5
     """Update-to-data ratio: gradient updates per environment step."""
     buffer_size: int = 1_000_000

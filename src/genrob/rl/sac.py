@@ -116,12 +116,14 @@ class SACAgent(nn.Module):
     def alpha(self) -> torch.Tensor:
         return self.log_alpha.detach().exp()
 
-    def critic_loss(self, obs, act, rew, next_obs, term) -> torch.Tensor:
-        """Mean over both critics of the squared error to the soft clipped double-Q target."""
+    def critic_loss(self, obs, act, rew, next_obs, term, steps=None) -> torch.Tensor:
+        """Mean over both critics of the squared error to the soft clipped double-Q target. ``steps``: how many
+        env steps ahead ``next_obs`` is (n-step returns bootstrap with gamma^steps; None = 1)."""
         with torch.no_grad():
             next_act, next_logp = self.actor.sample(next_obs)
             q_next = self.critic_target(next_obs, next_act).min(0).values - self.alpha * next_logp
-            target = rew + self.cfg.gamma * (1.0 - term) * q_next
+            discount = self.cfg.gamma if steps is None else torch.pow(self.cfg.gamma, steps)
+            target = rew + discount * (1.0 - term) * q_next
         q = self.critic(obs, act)
         return F.mse_loss(q, target.expand_as(q)) * 2  # sum over the two critics, as in the SAC paper
 
@@ -144,11 +146,12 @@ class SACAgent(nn.Module):
         return self.cfg.anchor_weight * max(0.0, 1.0 - self.n_updates / self.cfg.anchor_decay)
 
     def update(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
-        """One SAC gradient step on ``batch`` (keys obs, act, rew, next_obs, term). Returns detached metrics."""
+        """One SAC gradient step on ``batch`` (keys obs, act, rew, next_obs, term, optionally steps). Returns
+        detached metrics."""
         obs, act = batch["obs"], batch["act"]
         metrics: dict[str, torch.Tensor] = {}
         if self.critic_opt is not None:
-            qf_loss = self.critic_loss(obs, act, batch["rew"], batch["next_obs"], batch["term"])
+            qf_loss = self.critic_loss(obs, act, batch["rew"], batch["next_obs"], batch["term"], batch.get("steps"))
             self.critic_opt.zero_grad(set_to_none=True)
             qf_loss.backward()
             self.critic_opt.step()

@@ -24,6 +24,7 @@ import torch
 from genrob.io import json_safe
 from genrob.rl import checkpoint as ckpt
 from genrob.rl.buffer import ReplayBuffer
+from genrob.rl.nstep import NStepAccumulator
 from genrob.rl.config import RunConfig, TrainConfig
 from genrob.rl.evaluate import evaluate_policy
 from genrob.rl.logger import MetricsLogger
@@ -68,6 +69,7 @@ class Trainer:
         low, high = envs.single_action_space.low, envs.single_action_space.high
         self.buffer = ReplayBuffer(tc.buffer_size, obs_dim, act_dim, seed=tc.seed)  # zero pages: lazily resident
         self.step, self.update_credit, self.episodes, self.elapsed = 0, 0.0, 0, 0.0
+        nstep = NStepAccumulator(self.num_envs, tc.n_step, agent.cfg.gamma) if tc.n_step != 1 else None
 
         resume_from = self._prepare_run_dir()
         if resume_from is not None:
@@ -117,7 +119,10 @@ class Trainer:
                 window.add_episode(ep_ret[i], ep_len[i], bool(final["success"][i]) if "success" in final else None)
                 ep_ret[i], ep_len[i] = 0.0, 0
                 self.episodes += 1
-            self.buffer.add(obs, act, rew, real_next, term)
+            if nstep is None:
+                self.buffer.add(obs, act, rew, real_next, term)
+            elif (ready := nstep.push(obs, act, rew, real_next, term, done)) is not None:
+                self.buffer.add(*ready)
             obs = next_obs
             self.step += self.num_envs
             if bar is not None:
@@ -144,6 +149,8 @@ class Trainer:
                 out_of_time = True
                 break
             if next_ckpt is not None and self.step >= next_ckpt and self.step < tc.total_steps:
+                if nstep is not None and (pending := nstep.flush()) is not None:
+                    self.buffer.add(*pending)  # the re-seed below cuts every episode here
                 self._save()
                 obs = self._reseed(envs)
                 ep_ret[:], ep_len[:] = 0.0, 0
