@@ -171,3 +171,55 @@ def test_anchor_weight_decays_linearly_to_zero():
         agent.update(_batch())
     assert agent.anchor_weight_now() == 0.0
     assert _agent(anchor_weight=2.0).anchor_weight_now() == 2.0  # no decay: constant
+
+
+def _ln_params(mlp):
+    params = [t for m in mlp.body if isinstance(m, (torch.nn.Linear, torch.nn.LayerNorm)) for t in (m.weight, m.bias)]
+    return params + [mlp.head.weight, mlp.head.bias]
+
+
+def test_fused_layer_norm_mlp_gradcheck_and_matches_the_modules_in_float64():
+    from genrob.nn.networks import MLP, FusedLayerNormMLP
+
+    torch.manual_seed(0)
+    mlp = MLP(5, (8, 8), 3, layer_norm=True).double()
+    for m in mlp.body:  # non-trivial scale and shift, so their gradients are checked too
+        if isinstance(m, torch.nn.LayerNorm):
+            m.weight.data.uniform_(0.5, 1.5), m.bias.data.uniform_(-0.3, 0.3)
+    assert mlp._plain_ln() and not mlp._plain()
+    x = torch.randn(6, 5, dtype=torch.float64, requires_grad=True)
+    assert torch.autograd.gradcheck(lambda x, *p: FusedLayerNormMLP.apply(False, 1e-5, x, *p), (x, *_ln_params(mlp)))
+    fused = mlp(x)
+    mlp._plain_ln = lambda: False
+    assert torch.allclose(fused, mlp(x), rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("bf16", [False, True])
+def test_fused_layer_norm_mlp_is_the_modular_arithmetic_under_autocast(bf16):
+    """Outputs and every gradient bit-equal to the modules' (same kernels, same casts): training with the fused
+    node is the same computation, only faster."""
+    from genrob.nn.networks import MLP
+
+    torch.manual_seed(0)
+    mlp = MLP(61, (256, 256), 1, layer_norm=True, bf16=bf16)
+    x = torch.randn(64, 61, requires_grad=True)
+    fused = mlp(x)
+    fused.pow(2).sum().backward()
+    grads = [p.grad.clone() for p in mlp.parameters()] + [x.grad.clone()]
+    with torch.no_grad():
+        assert torch.equal(mlp(x), fused.detach())  # the no-grad path is the same arithmetic
+    mlp.zero_grad(), x.grad.zero_()
+    mlp._plain_ln = lambda: False
+    modular = mlp(x)
+    assert torch.equal(modular, fused)
+    modular.pow(2).sum().backward()
+    for got, want in zip(grads, [p.grad for p in mlp.parameters()] + [x.grad]):
+        assert torch.equal(got, want)
+
+
+def test_an_adapted_layer_norm_mlp_takes_the_modular_path():
+    from genrob.nn.networks import MLP
+
+    mlp = MLP(5, (8,), 1, layer_norm=True)
+    mlp.body[0] = torch.nn.Sequential(mlp.body[0])  # what an adapter wrapper looks like to the check
+    assert not mlp._plain_ln()
