@@ -116,15 +116,10 @@ def bench_genrob(seconds, **overrides):
     from genrob.nn.networks import Actor, NetConfig, TwinCritic
     from genrob.rl.sac import SACAgent, SACConfig
 
-    modular = overrides.pop("modular_layer_norm", False)
     net = NetConfig(hidden=(HID, HID), bf16=overrides.pop("bf16", True),
                     critic_layer_norm=overrides.pop("critic_layer_norm", False))
     cfg = SACConfig(**overrides)
-    critic = TwinCritic(OBS, ACT, net)
-    if modular:  # the path every LayerNorm critic took before FusedLayerNormMLP: ordinary modules under autocast
-        for q in critic.qs:
-            q._plain_ln = lambda: False
-    agent = SACAgent(Actor(OBS, ACT, net), critic, cfg)
+    agent = SACAgent(Actor(OBS, ACT, net), TwinCritic(OBS, ACT, net), cfg)
     return time_updates(agent.update, random_batches(0, batch=cfg.batch_size), seconds)
 
 
@@ -170,7 +165,7 @@ def main():
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--levers", action="store_true", help="also time genrob with each lever switched off")
     ap.add_argument("--layer-norm-rows", action="store_true",
-                    help="also time the LayerNorm critic (the pre-training recipe's): modules vs the fused node")
+                    help="also time the LayerNorm critic (the pre-training recipe's: --net.critic-layer-norm)")
     ap.add_argument("--work-rows", action="store_true",
                     help="also time settings that do other work per update (larger batch, delayed actor)")
     args = ap.parse_args()
@@ -191,9 +186,7 @@ def main():
                      bench_genrob(args.seconds, fused_adam=False, actor_update_interval=2)))
     rows.append(("less work: genrob, bf16, fused Adam, actor/2", bench_genrob(args.seconds, actor_update_interval=2)))
     if args.layer_norm_rows:
-        rows.append(("LayerNorm critic, modules (before)",
-                     bench_genrob(args.seconds, critic_layer_norm=True, modular_layer_norm=True)))
-        rows.append(("LayerNorm critic, FusedLayerNormMLP", bench_genrob(args.seconds, critic_layer_norm=True)))
+        rows.append(("genrob, LayerNorm critic, actor every update", bench_genrob(args.seconds, critic_layer_norm=True)))
     (ref, ref_cpu), (sb3, sb3_cpu) = rows[0][1], rows[1][1]
     print(f"{'':<52} {'wall-clock':>31}   {'per CPU-second':>31}")
     for name, (ups, cpu) in rows:

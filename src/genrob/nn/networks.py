@@ -63,14 +63,7 @@ class MLP(nn.Module):
                 # without the autograd node: 218 vs 299 us for a 61-256-256-1 critic at batch 256 (best of 10 rounds).
                 return fused_mlp_forward(self.bf16, x, params)[0]
             return FusedMLP.apply(self.bf16, x, *params)
-        if self._plain_ln():
-            params = [t for m in self.body if isinstance(m, (nn.Linear, nn.LayerNorm)) for t in (m.weight, m.bias)]
-            params += [self.head.weight, self.head.bias]
-            eps = next(m.eps for m in self.body if isinstance(m, nn.LayerNorm))
-            if not torch.is_grad_enabled():
-                return fused_ln_mlp_forward(self.bf16, eps, x, params)[0]
-            return FusedLayerNormMLP.apply(self.bf16, eps, x, *params)
-        # Modular path (adapters injected): the same arithmetic through ordinary modules.
+        # Modular path (adapters injected, LayerNorm): the same arithmetic through ordinary modules.
         with torch.autocast(x.device.type, dtype=torch.bfloat16, enabled=self.bf16):
             h = self.body(x)
         with torch.autocast(x.device.type, enabled=False):
@@ -79,13 +72,6 @@ class MLP(nn.Module):
     def _plain(self) -> bool:
         """True while every layer is a stock Linear/ReLU, i.e. no adapter has replaced one."""
         return type(self.head) is nn.Linear and all(type(m) in (nn.Linear, nn.ReLU) for m in self.body)
-
-    def _plain_ln(self) -> bool:
-        """True for a stock Linear-LayerNorm-ReLU body (the critics' ``critic_layer_norm``) with no adapter in it."""
-        kinds = [type(m) for m in self.body]
-        return (type(self.head) is nn.Linear and len(kinds) % 3 == 0 and len(kinds) > 0
-                and all(kinds[i : i + 3] == [nn.Linear, nn.LayerNorm, nn.ReLU] for i in range(0, len(kinds), 3))
-                and all(m.elementwise_affine and m.bias is not None for m in self.body if isinstance(m, nn.LayerNorm)))
 
 
 def _linear_relu_mkldnn(x: torch.Tensor, w: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
@@ -177,81 +163,6 @@ class FusedMLP(torch.autograd.Function):
             if needs[1]:
                 gx = g.to(ctx.x_dtype)
         return (None, gx, *grads)
-
-
-def fused_ln_mlp_forward(bf16: bool, eps: float, x: torch.Tensor, params) -> tuple:
-    """``FusedLayerNormMLP``'s forward arithmetic, the one the modules do under CPU bf16 autocast: bf16 ``addmm``,
-    LayerNorm on the bf16 output with fp32 scale and shift (bf16 out), ReLU, fp32 head. Returns (output, fp32 input
-    of the head, [layer inputs], [pre-norm outputs], [means], [rstds], [post-ReLU outputs], cast weights)."""
-    n = (len(params) - 2) // 4
-    dt = torch.bfloat16 if bf16 else x.dtype
-    h = x.to(dt)
-    ins, pre, means, rstds, outs, weights = [], [], [], [], [], []
-    for i in range(n):
-        w, b, gamma, beta = params[4 * i : 4 * i + 4]
-        wc = w.to(dt)
-        z = torch.addmm(b.to(dt), h, wc.t())
-        y, mean, rstd = torch.ops.aten.native_layer_norm(z, [z.shape[-1]], gamma, beta, eps)
-        ins.append(h)
-        h = y.relu_()
-        pre.append(z), means.append(mean), rstds.append(rstd), outs.append(h), weights.append(wc)
-    top = h.to(params[-2].dtype)
-    return torch.addmm(params[-1], top, params[-2].t()), top, ins, pre, means, rstds, outs, weights
-
-
-class FusedLayerNormMLP(torch.autograd.Function):
-    """``FusedMLP`` for a Linear-LayerNorm-ReLU body: one autograd node, weights cast once per call.
-
-    Why: the LayerNorm critic of the pre-training recipe (docs/results.md §1) otherwise runs the modular path,
-    where autocast re-casts every weight on every call and each op is its own autograd node. The LayerNorm backward
-    is ATen's own ``native_layer_norm_backward`` (the kernel autograd would call), so only the bookkeeping is ours.
-
-    ``params`` = W0, b0, gamma0, beta0, W1, b1, gamma1, beta1, ..., W_head, b_head.
-    """
-
-    @staticmethod
-    def forward(ctx, bf16: bool, eps: float, x: torch.Tensor, *params: torch.Tensor) -> torch.Tensor:
-        out, top, ins, pre, means, rstds, outs, weights = fused_ln_mlp_forward(bf16, eps, x, params)
-        n = len(weights)
-        norms = [t for i in range(n) for t in params[4 * i + 2 : 4 * i + 4]]
-        ctx.save_for_backward(top, params[-2], *ins, *pre, *means, *rstds, *outs, *weights, *norms)
-        ctx.n, ctx.x_dtype = n, x.dtype
-        return out
-
-    @staticmethod
-    def backward(ctx, grad: torch.Tensor):
-        n = ctx.n
-        top, w_head, *rest = ctx.saved_tensors
-        ins, pre, means, rstds, outs, weights = (rest[k * n : (k + 1) * n] for k in range(6))
-        norms = rest[6 * n :]
-        needs = ctx.needs_input_grad  # (bf16, eps, x, W0, b0, g0, beta0, ..., W_head, b_head)
-        grads: list[torch.Tensor | None] = [None] * (4 * n + 2)
-        grad = grad.contiguous()
-        if needs[-2]:
-            grads[-2] = grad.t() @ top
-        if needs[-1]:
-            grads[-1] = grad.sum(0)
-        layer_needs = [any(needs[3 + 4 * i : 7 + 4 * i]) for i in range(n)]
-        lowest = 0 if needs[2] else next((i for i in range(n) if layer_needs[i]), n)
-        gx = None
-        if lowest < n:
-            g = (grad @ w_head).to(outs[-1].dtype)
-            for i in reversed(range(lowest, n)):
-                g = torch.ops.aten.threshold_backward(g, outs[i], 0)
-                gamma, beta = norms[2 * i], norms[2 * i + 1]
-                gz, ggamma, gbeta = torch.ops.aten.native_layer_norm_backward(
-                    g, pre[i], [pre[i].shape[-1]], means[i], rstds[i], gamma, beta,
-                    [True, bool(needs[5 + 4 * i]), bool(needs[6 + 4 * i])])
-                if needs[3 + 4 * i]:
-                    grads[4 * i] = (gz.t() @ ins[i]).float()
-                if needs[4 + 4 * i]:
-                    grads[4 * i + 1] = gz.sum(0).float()
-                grads[4 * i + 2], grads[4 * i + 3] = ggamma, gbeta
-                if i > 0 or needs[2]:
-                    g = gz @ weights[i]
-            if needs[2]:
-                gx = g.to(ctx.x_dtype)
-        return (None, None, gx, *grads)
 
 
 class Actor(nn.Module):
