@@ -24,6 +24,7 @@ def main() -> None:
     ap.add_argument("runs", nargs="+", help="LABEL=RUN_DIR (repeat a label for more seeds of one recipe)")
     ap.add_argument("--level", type=float, default=0.68, help="held-out success level to time (fraction)")
     ap.add_argument("--plot", type=Path, help="write a PNG: success vs env steps and vs wall-clock")
+    ap.add_argument("--max-step", type=int, help="only evaluations up to this env step (e.g. a shipped checkpoint)")
     args = ap.parse_args()
     recipes: dict[str, list[Path]] = defaultdict(list)
     for item in args.runs:
@@ -31,7 +32,9 @@ def main() -> None:
         if not sep:
             ap.error(f"{item!r}: expected LABEL=RUN_DIR")
         recipes[label].append(Path(folder))
-    curves = {label: [(d.name, read_eval_curve(d)) for d in dirs] for label, dirs in recipes.items()}
+    limit = args.max_step if args.max_step is not None else float("inf")
+    curves = {label: [(d.name, [p for p in read_eval_curve(d) if p.step <= limit]) for d in dirs]
+              for label, dirs in recipes.items()}
 
     for label, seeds in curves.items():
         steps = sorted({p.step for _, points in seeds for p in points})

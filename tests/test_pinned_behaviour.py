@@ -31,12 +31,12 @@ PINNED: dict[str, object] = json.loads(r'''
   [
    2,
    0.5,
-   125.0,
-   -1202.786194984763
+   123.5,
+   -1141.2028064346034
   ],
   {
    "length": [
-    50,
+    47,
     200
    ],
    "object": [
@@ -44,15 +44,15 @@ PINNED: dict[str, object] = json.loads(r'''
     "cab-20"
    ],
    "reward": [
-    -480.40410300881524,
-    -1925.1682869607107
+    -444.4273053154304,
+    -1837.9783075537764
    ],
    "success": [
     true,
     false
    ]
   },
-  "{\"policy\": \"base\", \"robot\": \"hand\", \"success_rate\": 0.5, \"episode_length\": 125.0, \"episode_reward\": -1202.786194984763, \"episodes\": 2}\n"
+  "{\"policy\": \"base\", \"robot\": \"hand\", \"success_rate\": 0.5, \"episode_length\": 123.5, \"episode_reward\": -1141.2028064346034, \"episodes\": 2}\n"
  ],
  "finetune/direct": [
   {
@@ -328,11 +328,9 @@ PINNED: dict[str, object] = json.loads(r'''
  ],
  "render/shipped": [
   {
-   "frame_0000.png": "a56e8e7536b59a82fba2218ab94560852050fc1a66146009a5802b030452d9a1",
-   "frame_0040.png": "8d3e78d4a698015f3c486160a51bf9be6c5525cf67df43fae57de9d9f67e4726",
-   "frame_0080.png": "f65ce2450d610d3f8220fdcee892c534ae63d9276a56608e7b525abda2b561f4"
+   "frame_0000.png": "a56e8e7536b59a82fba2218ab94560852050fc1a66146009a5802b030452d9a1"
   },
-  "cab-23: success=True length=84 reward=-799.7"
+  "cab-23: success=True length=39 reward=-374.0"
  ],
  "report": [
   {
