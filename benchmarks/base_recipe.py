@@ -47,15 +47,16 @@ def main() -> None:
             print(f"| {name} | " + " | ".join(cells) + " |")
 
     pct = f"{100 * args.level:.0f} %"
-    print(f"\n| recipe | seeds | steps to {pct} (each) | minutes to {pct} (each) | best held-out (each) |")
+    print(f"\n| recipe | seeds | steps to {pct} (each) | minutes to {pct} (each) | last held-out (each) |")
     print("|---|---|---|---|---|")
     for label, seeds in curves.items():
         hits = [first_reaching(points, args.level) for _, points in seeds]
         steps = ", ".join(f"{h.step // 1000}k" if h else "not reached" for h in hits)
         mins = ", ".join(f"{h.elapsed_s / 60:.1f}" if h and h.elapsed_s is not None else "—" for h in hits)
-        best = [max((p.success for p in points), default=0.0) for _, points in seeds]
-        mean = f" (mean {100 * statistics.fmean(best):.0f} %)" if len(best) > 1 else ""
-        print(f"| {label} | {len(seeds)} | {steps} | {mins} | {', '.join(f'{100 * b:.0f} %' for b in best)}{mean} |")
+        # The last evaluation, not the best: the best of many test-set evaluations is an optimistic pick.
+        last = [points[-1].success if points else 0.0 for _, points in seeds]
+        mean = f" (mean {100 * statistics.fmean(last):.0f} %)" if len(last) > 1 else ""
+        print(f"| {label} | {len(seeds)} | {steps} | {mins} | {', '.join(f'{100 * b:.0f} %' for b in last)}{mean} |")
 
     if args.plot:
         _plot(curves, args.level, args.plot)
