@@ -45,6 +45,18 @@ class AgentMjcf:
     contacts: str = ""
 
 
+def _finger_xml(side: str, sign: int, prefix: str) -> str:
+    """One slide finger of the hand; the two are mirror images in y (``sign`` +1 left, -1 right)."""
+    y = "" if sign > 0 else "-"
+    return f"""{prefix}  <body name="{side}_finger" pos="0 0 {FINGER_BASE}" gravcomp="1">
+{prefix}    <joint name="finger_{side}" type="slide" axis="0 {y}1 0" range="0 {FINGER_MAX}" armature="0.08"/>
+{prefix}    <inertial pos="0 {y}0.01 0.03" mass="0.015" diaginertia="2e-6 2e-6 1e-6"/>
+{prefix}    <geom name="{side}_finger_geom" type="box" size="0.01 0.006 0.0275" pos="0 {y}0.006 0.0275"
+{prefix}          rgba="0.25 0.25 0.27 1" {HANDCOL}/>
+{prefix}    <site name="{side}_tip" pos="0 0 {TCP_OFFSET - FINGER_BASE}" size="0.003" group="3"/>
+{prefix}  </body>"""
+
+
 def hand_body_xml(placement: str = f'xyaxes="{HAND_MOUNT_XYAXES}"', prefix: str = "") -> str:
     """The Panda-sized hand (palm, flange, two slide fingers, the TCP and fingertip sites) as one body ``hand``.
 
@@ -58,20 +70,8 @@ def hand_body_xml(placement: str = f'xyaxes="{HAND_MOUNT_XYAXES}"', prefix: str 
 {prefix}  <geom name="flange" type="cylinder" size="0.04 0.006" pos="0 0 0.002" rgba="0.3 0.3 0.32 1" {HANDCOL}/>
 {prefix}  <site name="tcp" pos="0 0 {TCP_OFFSET}" size="0.004" rgba="1 0 0 0.6" group="3"/>
 {prefix}  <site name="grip_mid" pos="0 0 {FINGER_BASE + 0.01}" size="0.004" group="3"/>
-{prefix}  <body name="left_finger" pos="0 0 {FINGER_BASE}" gravcomp="1">
-{prefix}    <joint name="finger_left" type="slide" axis="0 1 0" range="0 {FINGER_MAX}" armature="0.08"/>
-{prefix}    <inertial pos="0 0.01 0.03" mass="0.015" diaginertia="2e-6 2e-6 1e-6"/>
-{prefix}    <geom name="left_finger_geom" type="box" size="0.01 0.006 0.0275" pos="0 0.006 0.0275"
-{prefix}          rgba="0.25 0.25 0.27 1" {HANDCOL}/>
-{prefix}    <site name="left_tip" pos="0 0 {TCP_OFFSET - FINGER_BASE}" size="0.003" group="3"/>
-{prefix}  </body>
-{prefix}  <body name="right_finger" pos="0 0 {FINGER_BASE}" gravcomp="1">
-{prefix}    <joint name="finger_right" type="slide" axis="0 -1 0" range="0 {FINGER_MAX}" armature="0.08"/>
-{prefix}    <inertial pos="0 -0.01 0.03" mass="0.015" diaginertia="2e-6 2e-6 1e-6"/>
-{prefix}    <geom name="right_finger_geom" type="box" size="0.01 0.006 0.0275" pos="0 -0.006 0.0275"
-{prefix}          rgba="0.25 0.25 0.27 1" {HANDCOL}/>
-{prefix}    <site name="right_tip" pos="0 0 {TCP_OFFSET - FINGER_BASE}" size="0.003" group="3"/>
-{prefix}  </body>
+{_finger_xml("left", 1, prefix)}
+{_finger_xml("right", -1, prefix)}
 {prefix}</body>"""
 
 
