@@ -71,11 +71,9 @@ def _cell(p) -> str:
 
 
 def _plot(curves: dict, level: float, path: Path) -> None:
-    import matplotlib
+    from genrob.experiments.plots import _pyplot, _save  # the report's Agg set-up and PNG writer
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = _pyplot()
     fig, (by_steps, by_time) = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for (label, seeds), colour in zip(curves.items(), colours * 4):
@@ -91,9 +89,7 @@ def _plot(curves: dict, level: float, path: Path) -> None:
     by_steps.set_ylabel("held-out success (%)")
     by_steps.legend(fontsize=8)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(fig, path)
 
 
 if __name__ == "__main__":

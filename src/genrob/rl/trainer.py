@@ -24,10 +24,10 @@ import torch
 from genrob.io import json_safe
 from genrob.rl import checkpoint as ckpt
 from genrob.rl.buffer import ReplayBuffer
-from genrob.rl.nstep import NStepAccumulator
 from genrob.rl.config import RunConfig, TrainConfig
 from genrob.rl.evaluate import evaluate_policy
 from genrob.rl.logger import MetricsLogger
+from genrob.rl.nstep import NStepAccumulator
 from genrob.rl.sac import SACAgent
 
 
