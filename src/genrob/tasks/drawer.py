@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from genrob.geometry import quat_from_yaw
-from genrob.scenes.cabinet import CabinetSpec
+from genrob.scenes.cabinet import CabinetSpec, sample_cabinet
 from genrob.scenes.cabinet_jitter import perturb_cabinet
 from genrob.scenes.objects import drawer_objects
 from genrob.sim.scene import CabinetScene, build_cabinet_scene
@@ -96,6 +96,7 @@ class OpenDrawerEnv(HandTaskEnv):
         specs: list[CabinetSpec] | None = None,
         objects: str | None = None,
         geometry_jitter: float = 0.0,
+        cabinet_seeds: list[int] | None = None,
         **hand_options,
     ):
         """
@@ -108,10 +109,17 @@ class OpenDrawerEnv(HandTaskEnv):
             geometry_jitter: 0 (default) = each episode uses its cabinet as specified. > 0 = each episode builds a
                 fresh cabinet near the chosen one, ``perturb_cabinet(spec, seed from the episode RNG, scale)``
                 (``genrob.scenes.cabinet_jitter``): per-episode geometry randomisation for training envs.
+            cabinet_seeds: cabinets freshly drawn from genrob's distribution, ``sample_cabinet(seed)`` for each seed
+                (ids ``seed-<seed>``), in place of ``split``; JSON-friendly, so ``genrob evaluate --env-kwargs
+                '{"cabinet_seeds": [5000, 5001]}'`` tests a policy on cabinets no split contains.
             hand_options: the options every task shares (physics_hz, control_hz, reward_mode, randomize,
                 render_mode, embodiment, ...; see :class:`genrob.tasks.hand_task.HandTaskEnv`).
         """
         super().__init__(**hand_options)
+        if cabinet_seeds is not None:
+            if specs is not None or cabinets is not None or objects is not None:
+                raise ValueError("cabinet_seeds replaces cabinets / specs / objects: give only one of them")
+            specs = [sample_cabinet(s) for s in cabinet_seeds]
         self._specs = drawer_objects(split, cabinets, specs, objects)
         self.split = split
         self.geometry_jitter = float(geometry_jitter)
