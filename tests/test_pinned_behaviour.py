@@ -30,29 +30,29 @@ PINNED: dict[str, object] = json.loads(r'''
  "evaluate/shipped": [
   [
    2,
-   0.5,
-   123.5,
-   -1141.2028064346034
+   1.0,
+   40.0,
+   -380.14980786283
   ],
   {
    "length": [
-    47,
-    200
+    40,
+    40
    ],
    "object": [
     "cab-16",
     "cab-20"
    ],
    "reward": [
-    -444.4273053154304,
-    -1837.9783075537764
+    -378.1152811263485,
+    -382.18433459931146
    ],
    "success": [
     true,
-    false
+    true
    ]
   },
-  "{\"policy\": \"base\", \"robot\": \"hand\", \"success_rate\": 0.5, \"episode_length\": 123.5, \"episode_reward\": -1141.2028064346034, \"episodes\": 2}\n"
+  "{\"policy\": \"base\", \"robot\": \"hand\", \"success_rate\": 1.0, \"episode_length\": 40.0, \"episode_reward\": -380.14980786283, \"episodes\": 2}\n"
  ],
  "finetune/direct": [
   {
@@ -328,9 +328,10 @@ PINNED: dict[str, object] = json.loads(r'''
  ],
  "render/shipped": [
   {
-   "frame_0000.png": "a56e8e7536b59a82fba2218ab94560852050fc1a66146009a5802b030452d9a1"
+   "frame_0000.png": "a56e8e7536b59a82fba2218ab94560852050fc1a66146009a5802b030452d9a1",
+   "frame_0040.png": "3f75bb4fa76f56eabb0a40d83e0d4fecd6cd00fc21aa02f596c1190236421f0b"
   },
-  "cab-23: success=True length=39 reward=-374.0"
+  "cab-23: success=True length=40 reward=-372.8"
  ],
  "report": [
   {

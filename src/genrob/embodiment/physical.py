@@ -309,12 +309,15 @@ class PhysicalRobot:
         # The free hand's slide rates move its base frame, the hand body's origin: v_origin = v_com + w x (o - c).
         h = ids.hand_body
         d = scene.data
-        v_base = w_v[3:] + np.cross(w_v[:3], d.xpos[h] - d.xipos[h])
+        # The cross product written out on floats: np.cross on 3-vectors costs ~50 us (axis juggling), 8 % of a
+        # control step; the same products and differences in the same order, so the result is bit-identical.
+        wx, wy, wz, vx, vy, vz = w_v.tolist()
+        ox, oy, oz = (d.xpos[h] - d.xipos[h]).tolist()
+        v_base = np.array([vx + (wy * oz - wz * oy), vy + (wz * ox - wx * oz), vz + (wx * oy - wy * ox)])
         a = self._coords[3:]
         ca, sa, cb, sb = math.cos(a[0]), math.sin(a[0]), math.cos(a[1]), math.sin(a[1])
         # omega = E (ra, rb, rc) with E = [e_x, Rx(a) e_y, Rx(a) Ry(b) e_z] (the hinges in series x, y, z)
         if abs(cb) > 1e-6:  # E's inverse in closed form (det = cos b)
-            wx, wy, wz = w_v[0], w_v[1], w_v[2]
             rb = ca * wy + sa * wz
             rc = (ca * wz - sa * wy) / cb
             rates = np.array([wx - sb * rc, rb, rc])
