@@ -129,9 +129,10 @@ class PhysicalRobot:
                     _WARNED.add(w)
                     log.warning("%s", w)
             home_overlaps = touching_pairs(built.worldbody, built.actuators, built.contact_xml(),
-                                           built.joint_names, self.robot.home, PREFIX)
+                                           built.joint_names, self.robot.home, PREFIX, top_xml=built.assets)
             self._built = built
-            self._agent_mjcf = AgentMjcf(built.worldbody, built.actuators, built.contact_xml(home_overlaps))
+            self._agent_mjcf = AgentMjcf(built.worldbody, built.actuators, built.contact_xml(home_overlaps),
+                                         assets=built.assets)
         return self._agent_mjcf
 
     def bind(self, model) -> RobotIds:

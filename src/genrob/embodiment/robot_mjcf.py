@@ -7,6 +7,10 @@ What is built, and the defaults where a URDF is silent (each default logs one wa
   standing trunk), nested in chain order, each at the joint's frame. Every URDF link fixed to that joint puts its
   geoms and inertia into the body; links off the chain (a torso, a head, legs) are welded to their nearest chain
   link at their zero pose (:func:`off_chain_links`). The TCP site sits exactly where ``robot.fk`` puts the TCP.
+- **Visual meshes**: a link's URDF ``<visual>`` meshes (STL / OBJ; :class:`genrob.robots.urdf.VisualMesh`) are drawn
+  as mesh geoms that neither collide nor weigh anything (``contype=0 conaffinity=0``, density 0, group
+  :data:`VISUAL_GROUP`); that link's collision primitives then move to group :data:`HIDDEN_GROUP`, which renderers
+  do not draw by default. A link without visual meshes is drawn with its primitives. Physics is unchanged by them.
 - **Collision geometry**: the URDF's ``<collision>`` primitives (box, sphere; cylinders as capsules of the same
   length when at least four radii long, else as cylinders); a body whose links have none gets a capsule of radius
   :data:`FITTED_RADIUS` along its segment to the next joint (no capsule when that segment is under 2 cm).
@@ -59,6 +63,9 @@ ARMATURE = {"revolute": 0.05, "prismatic": 0.5}
 DEFAULT_EFFORT = {"revolute": 100.0, "prismatic": 1000.0, "base": 300.0}
 #: Bodies this many joints apart or closer never collide with each other.
 SELF_CONTACT_WINDOW = 2
+#: Geom group of the visual meshes (drawn by default) and of collision primitives a visual mesh replaces on screen
+#: (MuJoCo's renderers draw groups 0-2 by default; ``scene_option.geomgroup[3] = 1`` shows the primitives again).
+VISUAL_GROUP, HIDDEN_GROUP = 2, 3
 ROBOT_COL = f'contype="4" conaffinity="5" condim="3" density="{DEFAULT_DENSITY:g}" rgba="0.55 0.6 0.68 1"'
 
 
@@ -74,6 +81,7 @@ class RobotMjcf:
     base_bodies: list[str]  # bodies of the virtual base joints (not colliding with the floor)
     excludes: list[tuple[str, str]] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
+    assets: str = ""  # top-level <asset> section of the visual meshes ("" when there are none)
 
     def contact_xml(self, extra: list[tuple[str, str]] = ()) -> str:
         rows = [f'<exclude body1="{a}" body2="{b}"/>' for a, b in [*self.excludes, *extra]]
@@ -92,17 +100,28 @@ def joint_name(robot_joint: str) -> str:
     return PREFIX + robot_joint
 
 
-def _geom_xml(name: str, shape, t: np.ndarray) -> str:
-    """One URDF primitive at ``t`` (body frame @ shape origin)."""
+def _geom_xml(name: str, shape, t: np.ndarray, hidden: bool = False) -> str:
+    """One URDF primitive at ``t`` (body frame @ shape origin); ``hidden``: in :data:`HIDDEN_GROUP` (a visual mesh
+    draws the link)."""
+    col = ROBOT_COL + (f' group="{HIDDEN_GROUP}"' if hidden else "")
     if shape.kind == "box":
         size = _f(0.5 * np.asarray(shape.size))
-        return f'<geom name="{name}" type="box" size="{size}" {_frame(t)} {ROBOT_COL}/>'
+        return f'<geom name="{name}" type="box" size="{size}" {_frame(t)} {col}/>'
     if shape.kind == "sphere":
-        return f'<geom name="{name}" type="sphere" size="{_f(shape.size[0])}" {_frame(t)} {ROBOT_COL}/>'
+        return f'<geom name="{name}" type="sphere" size="{_f(shape.size[0])}" {_frame(t)} {col}/>'
     r, length = shape.size
     if length >= 4 * r:  # long: a capsule of the same overall length (faster, smoother contacts than a cylinder)
-        return f'<geom name="{name}" type="capsule" size="{_f([r, length / 2 - r])}" {_frame(t)} {ROBOT_COL}/>'
-    return f'<geom name="{name}" type="cylinder" size="{_f([r, length / 2])}" {_frame(t)} {ROBOT_COL}/>'
+        return f'<geom name="{name}" type="capsule" size="{_f([r, length / 2 - r])}" {_frame(t)} {col}/>'
+    return f'<geom name="{name}" type="cylinder" size="{_f([r, length / 2])}" {_frame(t)} {col}/>'
+
+
+def _visual_xml(name: str, mesh, t: np.ndarray) -> tuple[str, str]:
+    """(asset, geom) of one visual mesh at ``t`` (body frame @ visual origin): drawn, never colliding, massless."""
+    rgba = _f(mesh.rgba) if mesh.rgba is not None else "0.7 0.7 0.72 1"
+    asset = f'<mesh name="{name}" file="{mesh.path.resolve()}" scale="{_f(mesh.scale)}"/>'
+    geom = (f'<geom name="{name}" type="mesh" mesh="{name}" {_frame(t)} contype="0" conaffinity="0" density="0" '
+            f'group="{VISUAL_GROUP}" rgba="{rgba}"/>')
+    return asset, geom
 
 
 def _combined_inertial(parts: list[tuple[float, np.ndarray, np.ndarray]]) -> str:
@@ -182,12 +201,18 @@ def robot_mjcf(robot: Robot) -> RobotMjcf:
 
     hand_offset = robot.kin.tip @ make_transform((0.0, 0.0, -TCP_OFFSET))
     opened: list[str] = []
+    assets: list[str] = []
     for i, j in enumerate(joints):
         is_base = i < robot.n_base
-        parts, geoms = [], []
+        parts, geoms, visuals = [], [], []
         for lk in links_after.get(i, []):
+            meshes = model.visuals.get(lk.name, [])
             for k, shape in enumerate(model.links.get(lk.name, [])):
-                geoms.append(_geom_xml(f"{PREFIX}{lk.name}_{k}", shape, lk.offset @ shape.origin))
+                geoms.append(_geom_xml(f"{PREFIX}{lk.name}_{k}", shape, lk.offset @ shape.origin, bool(meshes)))
+            for k, mesh in enumerate(meshes):
+                asset, geom = _visual_xml(f"{PREFIX}{lk.name}_visual{k}", mesh, lk.offset @ mesh.origin)
+                assets.append(asset)
+                visuals.append(geom)
             inert = model.inertials.get(lk.name)
             if inert is not None and inert.mass > 0:
                 t = lk.offset @ inert.origin
@@ -214,7 +239,7 @@ def robot_mjcf(robot: Robot) -> RobotMjcf:
         arm = ARMATURE["prismatic" if j.type == "prismatic" else "revolute"] * (4.0 if is_base else 1.0)
         body = (f'<body name="{body_names[i]}" {_frame(j.origin)} gravcomp="1">'
                 f'<joint name="{joint_name(j.name)}" type="{jtype}" axis="{_f(j.axis)}" {rng} armature="{arm}"/>'
-                f'{inertial}{"".join(geoms)}')
+                f'{inertial}{"".join(geoms)}{"".join(visuals)}')
         if i == n - 1:
             body += hand_body_xml(placement=_frame(hand_offset))
         opened.append(body)
@@ -249,7 +274,11 @@ def robot_mjcf(robot: Robot) -> RobotMjcf:
                 for a in range(n) for b in range(a + 2, min(n, a + 1 + SELF_CONTACT_WINDOW))]
     base_bodies = body_names[: robot.n_base]
     excludes += [("world", b) for b in base_bodies]
+    if model.visual_notes:
+        warnings.append(f"{robot.source}: {len(model.visual_notes)} visual mesh(es) skipped: "
+                        + "; ".join(model.visual_notes))
     return RobotMjcf(worldbody=worldbody, actuators="\n      ".join(actuators),
                      joint_names=[joint_name(jn) for jn in robot.joint_names], actuator_names=act_names,
-                     body_names=body_names, base_bodies=base_bodies, excludes=excludes, warnings=warnings)
+                     body_names=body_names, base_bodies=base_bodies, excludes=excludes, warnings=warnings,
+                     assets=f"<asset>{''.join(assets)}</asset>" if assets else "")
 

@@ -2,8 +2,9 @@
 
 Why not a URDF library: genrob needs only the kinematic tree, limits and primitive geometry, and it must give a
 precise error for every way a user's file can be wrong (the issue asks for that), which is easier to guarantee in
-a reader we own than through a dependency's exceptions. Meshes, inertias, transmissions and Gazebo tags are
-ignored.
+a reader we own than through a dependency's exceptions. Collision meshes, transmissions and Gazebo tags are
+ignored; ``<inertial>`` is read for the physical robots, and ``<visual>`` meshes (STL / OBJ, the formats MuJoCo
+loads) for drawing them.
 """
 
 from __future__ import annotations
@@ -46,6 +47,21 @@ class Inertial:
 
 
 @dataclass
+class VisualMesh:
+    """A link's ``<visual>`` mesh, for drawing only: the file (resolved to a path), its per-axis scale, its frame in
+    the link and the colour of its ``<material>`` (None when the URDF gives none)."""
+
+    path: Path
+    scale: tuple[float, float, float]
+    origin: np.ndarray  # 4x4 in the link frame
+    rgba: tuple[float, float, float, float] | None = None
+
+
+#: Mesh formats MuJoCo reads; a visual in another format (COLLADA, ...) is skipped with a note in ``visual_notes``.
+MESH_FORMATS = (".stl", ".obj")
+
+
+@dataclass
 class Joint:
     name: str
     type: str
@@ -67,6 +83,8 @@ class URDFModel:
     links: dict[str, list[Shape]] = field(default_factory=dict)
     joints: dict[str, Joint] = field(default_factory=dict)
     inertials: dict[str, Inertial] = field(default_factory=dict)  # links that have an <inertial>
+    visuals: dict[str, list[VisualMesh]] = field(default_factory=dict)  # links with usable <visual> meshes
+    visual_notes: list[str] = field(default_factory=list)  # <visual> meshes skipped, and why
 
     @property
     def parent_joint(self) -> dict[str, Joint]:
@@ -158,6 +176,53 @@ def _shapes(link: ET.Element, where: str) -> list[Shape]:
     return shapes
 
 
+def _rgba(material: ET.Element | None, where: str) -> tuple[float, float, float, float] | None:
+    colour = material.find("color") if material is not None else None
+    if colour is None:
+        return None
+    return tuple(parse_floats(colour.get("rgba"), 4, None, f"{where} <color rgba>"))
+
+
+def resolve_mesh_path(filename: str, base: Path) -> Path | None:
+    """The file a URDF mesh ``filename`` names: relative to the URDF's folder, absolute, ``file://``, or
+    ``package://PKG/rest`` found as a folder PKG in the URDF's folder or above it (no ROS needed). None if absent."""
+    if filename.startswith("file://"):
+        filename = filename[len("file://"):]
+    if filename.startswith("package://"):
+        pkg, _, rest = filename[len("package://"):].partition("/")
+        for d in (base, *base.parents):
+            for cand in (d / pkg / rest, d / rest if d.name == pkg else None):
+                if cand is not None and cand.is_file():
+                    return cand
+        return None
+    path = Path(filename)
+    path = path if path.is_absolute() else base / path
+    return path if path.is_file() else None
+
+
+def _visuals(link: ET.Element, where: str, base: Path, materials: dict, notes: list[str]) -> list[VisualMesh]:
+    out = []
+    for vis in link.findall("visual"):
+        mesh = vis.find("geometry/mesh")
+        if mesh is None:  # primitive visuals: the collision primitives already draw the link
+            continue
+        filename = mesh.get("filename", "")
+        path = resolve_mesh_path(filename, base)
+        if path is None:
+            notes.append(f"{where}: visual mesh {filename!r} not found; drawn with its collision primitives")
+            continue
+        if path.suffix.lower() not in MESH_FORMATS:
+            notes.append(f"{where}: visual mesh {filename!r} is {path.suffix or 'of unknown format'}, not one of "
+                         f"{', '.join(MESH_FORMATS)}; drawn with its collision primitives")
+            continue
+        scale = tuple(parse_floats(mesh.get("scale"), 3, (1.0, 1.0, 1.0), f"{where} <mesh scale>"))
+        mat = vis.find("material")
+        rgba = _rgba(mat, where) if mat is not None and mat.find("color") is not None else \
+            materials.get(mat.get("name")) if mat is not None else None
+        out.append(VisualMesh(path, scale, parse_origin(vis.find("origin"), where), rgba))
+    return out
+
+
 def _inertial(link: ET.Element, where: str) -> Inertial | None:
     elem = link.find("inertial")
     if elem is None:
@@ -180,6 +245,7 @@ def _inertial(link: ET.Element, where: str) -> Inertial | None:
 def parse_urdf(source: str | Path) -> URDFModel:
     """Parse a URDF file path or an XML string. Raises :class:`URDFError` naming the problem."""
     text, label = _read(source)
+    base = Path(label).parent if label != "<urdf string>" else Path.cwd()
     try:
         root = ET.fromstring(text)
     except ET.ParseError as err:
@@ -187,6 +253,7 @@ def parse_urdf(source: str | Path) -> URDFModel:
     if root.tag != "robot":
         raise URDFError(f"{label}: top element is <{root.tag}>, expected <robot>")
     model = URDFModel(name=root.get("name", "robot"), source=label)
+    materials = {m.get("name"): _rgba(m, f"{label}: <material {m.get('name')!r}>") for m in root.findall("material")}
     for link in root.findall("link"):
         name = link.get("name")
         if not name:
@@ -197,6 +264,9 @@ def parse_urdf(source: str | Path) -> URDFModel:
         inertial = _inertial(link, f"{label}: link {name!r}")
         if inertial is not None:
             model.inertials[name] = inertial
+        visuals = _visuals(link, f"{label}: link {name!r}", base, materials, model.visual_notes)
+        if visuals:
+            model.visuals[name] = visuals
     if not model.links:
         raise URDFError(f"{label}: no <link> elements")
     seen_children: dict[str, str] = {}

@@ -43,6 +43,7 @@ class AgentMjcf:
     worldbody: str
     actuators: str
     contacts: str = ""
+    assets: str = ""  # top-level sections the agent's geoms need (a robot's visual mesh assets)
 
 
 def _finger_xml(side: str, sign: int, prefix: str) -> str:

@@ -38,10 +38,11 @@ def tune_position_servos(model: mujoco.MjModel, joints: list[str], actuators: li
 
 
 def touching_pairs(worldbody: str, actuators: str, contacts: str, joints: list[str], q: np.ndarray,
-                   prefix: str) -> list[tuple[str, str]]:
+                   prefix: str, top_xml: str = "") -> list[tuple[str, str]]:
     """Pairs of bodies (names starting with ``prefix``) in contact when the robot alone stands at ``q``: the
-    overlapping primitives that self-collision must ignore."""
-    model = mujoco.MjModel.from_xml_string(scene_xml(worldbody, actuators, 0.002, contacts=contacts))
+    overlapping primitives that self-collision must ignore. ``top_xml``: the robot's asset section, if any."""
+    model = mujoco.MjModel.from_xml_string(scene_xml(worldbody, actuators, 0.002, contacts=contacts,
+                                                     top_xml=top_xml))
     data = mujoco.MjData(model)
     for name, value in zip(joints, q):
         data.qpos[model.joint(name).qposadr[0]] = value

@@ -222,7 +222,7 @@ def compile_scene(object_xml: str, name: str, physics_hz: float, extra_worldbody
     frag: AgentMjcf = hand_mjcf() if agent is None else agent.mjcf()
     xml = scene_xml(frag.worldbody + "\n    " + object_xml, frag.actuators, timestep=1.0 / physics_hz,
                     extra_worldbody_xml=extra_worldbody_xml, model_name=name, contacts=frag.contacts,
-                    top_xml=top_xml)
+                    top_xml=frag.assets + top_xml)
     try:
         model = mujoco.MjModel.from_xml_string(xml)
     except ValueError as err:  # MuJoCo's compile errors are ValueErrors; say which object failed.

@@ -36,6 +36,8 @@
   Root link frame: on the floor under the body's yaw axis, z up, raised by the lift.
 -->
 <robot name="a2single">
+  <!-- Visual meshes (drawing only; collision and mass stay the primitives and inertials below): Franka's FER visual meshes, link frames as franka_description's franka_arm.xacro (no visual origin), decimated to binary STL by scripts/vendor_robot_meshes.py; Apache-2.0, meshes/panda/LICENSE. -->
+  <material name="panda_white"><color rgba="0.92 0.92 0.92 1"/></material>
   <!-- [MS] adjustable_body: mass 10, inertia (0.04, 0.04, 0.02) at its origin; collision box 0.3 x 0.2 x 1.6 m
        centred 0.8 m below the link (the column under the body, moving with the lift). -->
   <link name="base_link">
@@ -78,6 +80,7 @@
 
   <!-- inertial: [MS] right_panda_link1 (= [MJ] link1); collision: bounding box of [ERD] link1.stl -->
   <link name="panda_link1">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/panda/link1.stl"/></geometry><material name="panda_white"/></visual>
     <inertial><origin xyz="0.003875 0.002081 -0.04762"/><mass value="4.970684"/>
       <inertia ixx="0.70337" ixy="-0.000139" ixz="0.006772" iyy="0.70661" iyz="0.019169" izz="0.009117"/></inertial>
     <collision><origin xyz="0.0001 -0.0371 -0.0685"/><geometry><box size="0.1101 0.1846 0.247"/></geometry></collision>
@@ -92,6 +95,7 @@
 
   <!-- inertial: [MS] right_panda_link2 (= [MJ] link2); collision: bounding box of [ERD] link2.stl -->
   <link name="panda_link2">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/panda/link2.stl"/></geometry><material name="panda_white"/></visual>
     <inertial><origin xyz="-0.003141 -0.02872 0.003495"/><mass value="0.646926"/>
       <inertia ixx="0.007962" ixy="-0.003925" ixz="0.010254" iyy="0.02811" iyz="0.000704" izz="0.025995"/></inertial>
     <collision><origin xyz="-0.0001 -0.0694 0.0372"/><geometry><box size="0.1101 0.2492 0.1846"/></geometry></collision>
@@ -106,6 +110,7 @@
 
   <!-- inertial: [MS] right_panda_link3 (= [MJ] link3); collision: bounding box of [ERD] link3.stl -->
   <link name="panda_link3">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/panda/link3.stl"/></geometry><material name="panda_white"/></visual>
     <inertial><origin xyz="0.027518 0.039252 -0.066502"/><mass value="3.228604"/>
       <inertia ixx="0.037242" ixy="-0.004761" ixz="-0.011396" iyy="0.036155" iyz="-0.012805" izz="0.01083"/></inertial>
     <collision><origin xyz="0.0415 0.0281 -0.0329"/><geometry><box size="0.1922 0.1661 0.1762"/></geometry></collision>
@@ -120,6 +125,7 @@
 
   <!-- inertial: [MS] right_panda_link4 (= [MJ] link4); collision: bounding box of [ERD] link4.stl -->
   <link name="panda_link4">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/panda/link4.stl"/></geometry><material name="panda_white"/></visual>
     <inertial><origin xyz="-0.05317 0.104419 0.027454"/><mass value="3.587895"/>
       <inertia ixx="0.025853" ixy="0.007796" ixz="-0.001332" iyy="0.019552" iyz="0.008641" izz="0.028323"/></inertial>
     <collision><origin xyz="-0.0412 0.0344 0.0279"/><geometry><box size="0.1927 0.1792 0.1663"/></geometry></collision>
@@ -134,6 +140,7 @@
 
   <!-- inertial: [MS] right_panda_link5 (= [MJ] link5); collision: bounding box of [ERD] link5.stl -->
   <link name="panda_link5">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/panda/link5.stl"/></geometry><material name="panda_white"/></visual>
     <inertial><origin xyz="-0.011953 0.041065 -0.038437"/><mass value="1.225946"/>
       <inertia ixx="0.035549" ixy="-0.002117" ixz="-0.004037" iyy="0.029474" iyz="0.000229" izz="0.008627"/></inertial>
     <collision><origin xyz="0 0.0374 -0.1062"/><geometry><box size="0.1101 0.185 0.3167"/></geometry></collision>
@@ -148,6 +155,7 @@
 
   <!-- inertial: [MS] right_panda_link6 (= [MJ] link6); collision: bounding box of [ERD] link6.stl -->
   <link name="panda_link6">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/panda/link6.stl"/></geometry><material name="panda_white"/></visual>
     <inertial><origin xyz="0.060149 -0.014117 -0.010517"/><mass value="1.666555"/>
       <inertia ixx="0.001964" ixy="0.000109" ixz="-0.001158" iyy="0.004354" iyz="0.000341" izz="0.005433"/></inertial>
     <collision><origin xyz="0.0421 0.0151 0.0062"/><geometry><box size="0.1802 0.1331 0.1003"/></geometry></collision>
@@ -162,6 +170,7 @@
 
   <!-- inertial: [MS] right_panda_link7 (= [MJ] link7); collision: bounding box of [ERD] link7.stl -->
   <link name="panda_link7">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/panda/link7.stl"/></geometry><material name="panda_white"/></visual>
     <inertial><origin xyz="0.010517 -0.004252 0.061597"/><mass value="0.735522"/>
       <inertia ixx="0.012516" ixy="-0.000428" ixz="-0.001196" iyy="0.010027" iyz="-0.000741" izz="0.004815"/></inertial>
     <collision><origin xyz="0.0186 0.0186 0.0794"/><geometry><box size="0.1253 0.1252 0.0548"/></geometry></collision>

@@ -29,9 +29,13 @@
   Root link frame: on the floor under the trunk centre, z up, x forward.
 -->
 <robot name="aliengo_z1">
+  <!-- Visual meshes (drawing only): Unitree's aliengo_description and z1_description visual meshes with aliengo.urdf's / z1.urdf's visual origins, decimated to binary STL by scripts/vendor_robot_meshes.py (z1 link01: its collision STL, the visual one is not in the snapshot read); BSD-3-Clause, meshes/aliengo/LICENSE, meshes/z1/LICENSE. -->
+  <material name="aliengo_grey"><color rgba="0.32 0.33 0.35 1"/></material>
+  <material name="z1_black"><color rgba="0.16 0.16 0.17 1"/></material>
   <link name="base_footprint"/>
   <!-- [AC] trunk: box 0.647 x 0.15 x 0.112, mass 11.644, centre of mass and inertia as [AC] -->
   <link name="trunk">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/aliengo/trunk.stl"/></geometry><material name="aliengo_grey"/></visual>
     <inertial><origin xyz="0.008811 0.003839 0.000273"/><mass value="11.644"/>
       <inertia ixx="0.051944892" ixy="0.001703617" ixz="0.000235941" iyy="0.24693924" iyz="0.000119783" izz="0.270948307"/></inertial>
     <collision><origin xyz="0 0 0"/><geometry><box size="0.647 0.15 0.112"/></geometry></collision>
@@ -43,6 +47,7 @@
 
   <!-- FR leg, rigid at [UC]'s stand pose; [AC] masses, inertias (mirror signs as leg.xacro), primitives -->
   <link name="FR_hip">
+    <visual><origin xyz="0 0 0" rpy="3.141592653589793 0 0"/><geometry><mesh filename="meshes/aliengo/hip.stl"/></geometry><material name="aliengo_grey"/></visual>
     <inertial><origin xyz="-0.022191 -0.015144 -0.000015"/><mass value="1.993"/>
       <inertia ixx="0.002446735" ixy="0.00059805" ixz="1.945e-06" iyy="0.003925876" iyz="-1.284e-06" izz="0.004148145"/></inertial>
     <collision><origin xyz="0 -0.083 0" rpy="1.5707963267948966 0 0"/><geometry><cylinder radius="0.046" length="0.0418"/></geometry></collision>
@@ -52,6 +57,7 @@
     <parent link="trunk"/><child link="FR_hip"/>
   </joint>
   <link name="FR_thigh">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/aliengo/thigh_mirror.stl"/></geometry><material name="aliengo_grey"/></visual>
     <inertial><origin xyz="-0.005607 0.003877 -0.048199"/><mass value="0.639"/>
       <inertia ixx="0.004173855" ixy="-1.0284e-05" ixz="-0.000318874" iyy="0.004343802" iyz="-0.000109233" izz="0.000340136"/></inertial>
     <collision><origin xyz="0 0 -0.125" rpy="0 1.5707963267948966 0"/><geometry><box size="0.25 0.0374 0.043"/></geometry></collision>
@@ -61,6 +67,7 @@
     <parent link="FR_hip"/><child link="FR_thigh"/>
   </joint>
   <link name="FR_calf">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/aliengo/calf.stl"/></geometry><material name="aliengo_grey"/></visual>
     <inertial><origin xyz="0.002781 0.000063 -0.142518"/><mass value="0.207"/>
       <inertia ixx="0.002129279" ixy="0.000000039" ixz="0.000005757" iyy="0.002141463" iyz="-0.000000516" izz="0.000037583"/></inertial>
     <collision><origin xyz="0 0 -0.125" rpy="0 1.5707963267948966 0"/><geometry><box size="0.25 0.0208 0.016"/></geometry></collision>
@@ -81,6 +88,7 @@
 
   <!-- FL leg, rigid at [UC]'s stand pose; [AC] masses, inertias (mirror signs as leg.xacro), primitives -->
   <link name="FL_hip">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/aliengo/hip.stl"/></geometry><material name="aliengo_grey"/></visual>
     <inertial><origin xyz="-0.022191 0.015144 -0.000015"/><mass value="1.993"/>
       <inertia ixx="0.002446735" ixy="-0.00059805" ixz="1.945e-06" iyy="0.003925876" iyz="1.284e-06" izz="0.004148145"/></inertial>
     <collision><origin xyz="0 0.083 0" rpy="1.5707963267948966 0 0"/><geometry><cylinder radius="0.046" length="0.0418"/></geometry></collision>
@@ -90,6 +98,7 @@
     <parent link="trunk"/><child link="FL_hip"/>
   </joint>
   <link name="FL_thigh">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/aliengo/thigh.stl"/></geometry><material name="aliengo_grey"/></visual>
     <inertial><origin xyz="-0.005607 -0.003877 -0.048199"/><mass value="0.639"/>
       <inertia ixx="0.004173855" ixy="1.0284e-05" ixz="-0.000318874" iyy="0.004343802" iyz="0.000109233" izz="0.000340136"/></inertial>
     <collision><origin xyz="0 0 -0.125" rpy="0 1.5707963267948966 0"/><geometry><box size="0.25 0.0374 0.043"/></geometry></collision>
@@ -99,6 +108,7 @@
     <parent link="FL_hip"/><child link="FL_thigh"/>
   </joint>
   <link name="FL_calf">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/aliengo/calf.stl"/></geometry><material name="aliengo_grey"/></visual>
     <inertial><origin xyz="0.002781 0.000063 -0.142518"/><mass value="0.207"/>
       <inertia ixx="0.002129279" ixy="0.000000039" ixz="0.000005757" iyy="0.002141463" iyz="-0.000000516" izz="0.000037583"/></inertial>
     <collision><origin xyz="0 0 -0.125" rpy="0 1.5707963267948966 0"/><geometry><box size="0.25 0.0208 0.016"/></geometry></collision>
@@ -119,6 +129,7 @@
 
   <!-- RR leg, rigid at [UC]'s stand pose; [AC] masses, inertias (mirror signs as leg.xacro), primitives -->
   <link name="RR_hip">
+    <visual><origin xyz="0 0 0" rpy="3.141592653589793 3.141592653589793 0"/><geometry><mesh filename="meshes/aliengo/hip.stl"/></geometry><material name="aliengo_grey"/></visual>
     <inertial><origin xyz="0.022191 -0.015144 -0.000015"/><mass value="1.993"/>
       <inertia ixx="0.002446735" ixy="-0.00059805" ixz="-1.945e-06" iyy="0.003925876" iyz="-1.284e-06" izz="0.004148145"/></inertial>
     <collision><origin xyz="0 -0.083 0" rpy="1.5707963267948966 0 0"/><geometry><cylinder radius="0.046" length="0.0418"/></geometry></collision>
@@ -128,6 +139,7 @@
     <parent link="trunk"/><child link="RR_hip"/>
   </joint>
   <link name="RR_thigh">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/aliengo/thigh_mirror.stl"/></geometry><material name="aliengo_grey"/></visual>
     <inertial><origin xyz="-0.005607 0.003877 -0.048199"/><mass value="0.639"/>
       <inertia ixx="0.004173855" ixy="-1.0284e-05" ixz="-0.000318874" iyy="0.004343802" iyz="-0.000109233" izz="0.000340136"/></inertial>
     <collision><origin xyz="0 0 -0.125" rpy="0 1.5707963267948966 0"/><geometry><box size="0.25 0.0374 0.043"/></geometry></collision>
@@ -137,6 +149,7 @@
     <parent link="RR_hip"/><child link="RR_thigh"/>
   </joint>
   <link name="RR_calf">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/aliengo/calf.stl"/></geometry><material name="aliengo_grey"/></visual>
     <inertial><origin xyz="0.002781 0.000063 -0.142518"/><mass value="0.207"/>
       <inertia ixx="0.002129279" ixy="0.000000039" ixz="0.000005757" iyy="0.002141463" iyz="-0.000000516" izz="0.000037583"/></inertial>
     <collision><origin xyz="0 0 -0.125" rpy="0 1.5707963267948966 0"/><geometry><box size="0.25 0.0208 0.016"/></geometry></collision>
@@ -157,6 +170,7 @@
 
   <!-- RL leg, rigid at [UC]'s stand pose; [AC] masses, inertias (mirror signs as leg.xacro), primitives -->
   <link name="RL_hip">
+    <visual><origin xyz="0 0 0" rpy="0 3.141592653589793 0"/><geometry><mesh filename="meshes/aliengo/hip.stl"/></geometry><material name="aliengo_grey"/></visual>
     <inertial><origin xyz="0.022191 0.015144 -0.000015"/><mass value="1.993"/>
       <inertia ixx="0.002446735" ixy="0.00059805" ixz="-1.945e-06" iyy="0.003925876" iyz="1.284e-06" izz="0.004148145"/></inertial>
     <collision><origin xyz="0 0.083 0" rpy="1.5707963267948966 0 0"/><geometry><cylinder radius="0.046" length="0.0418"/></geometry></collision>
@@ -166,6 +180,7 @@
     <parent link="trunk"/><child link="RL_hip"/>
   </joint>
   <link name="RL_thigh">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/aliengo/thigh.stl"/></geometry><material name="aliengo_grey"/></visual>
     <inertial><origin xyz="-0.005607 -0.003877 -0.048199"/><mass value="0.639"/>
       <inertia ixx="0.004173855" ixy="1.0284e-05" ixz="-0.000318874" iyy="0.004343802" iyz="0.000109233" izz="0.000340136"/></inertial>
     <collision><origin xyz="0 0 -0.125" rpy="0 1.5707963267948966 0"/><geometry><box size="0.25 0.0374 0.043"/></geometry></collision>
@@ -175,6 +190,7 @@
     <parent link="RL_hip"/><child link="RL_thigh"/>
   </joint>
   <link name="RL_calf">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/aliengo/calf.stl"/></geometry><material name="aliengo_grey"/></visual>
     <inertial><origin xyz="0.002781 0.000063 -0.142518"/><mass value="0.207"/>
       <inertia ixx="0.002129279" ixy="0.000000039" ixz="0.000005757" iyy="0.002141463" iyz="-0.000000516" izz="0.000037583"/></inertial>
     <collision><origin xyz="0 0 -0.125" rpy="0 1.5707963267948966 0"/><geometry><box size="0.25 0.0208 0.016"/></geometry></collision>
@@ -195,6 +211,7 @@
 
   <!-- [ZC] link00 inertial; collision: motor_diameter x motor_height at motor_height/2 -->
   <link name="link00">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/z1/link00.stl"/></geometry><material name="z1_black"/></visual>
     <inertial><origin xyz="-0.00334984 -0.00013615 0.02495843"/><mass value="0.47247481"/>
       <inertia ixx="0.00037937" ixy="-0.00000035" ixz="-0.00001037" iyy="0.00041521" iyz="-0.00000099" izz="0.00053066"/></inertial>
     <collision><origin xyz="0 0 0.0255" rpy="0 0 0"/><geometry><cylinder radius="0.0325" length="0.051"/></geometry></collision>
@@ -206,6 +223,7 @@
 
   <!-- [ZC] link01 inertial; collision: motor_diameter x 2 motor_height -->
   <link name="link01">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/z1/link01.stl"/></geometry><material name="z1_black"/></visual>
     <inertial><origin xyz="0.00000247 -0.00025198 0.02317169"/><mass value="0.67332551"/>
       <inertia ixx="0.00128328" ixy="-0.00000006" ixz="-0.00000040" iyy="0.00071931" iyz="0.00000050" izz="0.00083936"/></inertial>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.0325" length="0.102"/></geometry></collision>
@@ -220,6 +238,7 @@
 
   <!-- [ZC] link02 inertial; collision: motor at joint2; arm1 at -0.045 - arm1_height/2; motor at joint3 -->
   <link name="link02">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/z1/link02.stl"/></geometry><material name="z1_black"/></visual>
     <inertial><origin xyz="-0.11012601 0.00240029 0.00158266"/><mass value="1.19132258"/>
       <inertia ixx="0.00102138" ixy="0.00062358" ixz="0.00000513" iyy="0.02429457" iyz="-0.00000210" izz="0.02466114"/></inertial>
     <collision><origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/><geometry><cylinder radius="0.0325" length="0.102"/></geometry></collision>
@@ -236,6 +255,7 @@
 
   <!-- [ZC] link03 inertial; collision: arm2 (length arm2_height - 0.01) at 0.065 + arm2_height/2; motor at 0.065 + 0.185 - 0.059/2 -->
   <link name="link03">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/z1/link03.stl"/></geometry><material name="z1_black"/></visual>
     <inertial><origin xyz="0.10609208 -0.00541815 0.03476383"/><mass value="0.83940874"/>
       <inertia ixx="0.00108061" ixy="-0.00008669" ixz="-0.00208102" iyy="0.00954238" iyz="-0.00001332" izz="0.00886621"/></inertial>
     <collision><origin xyz="0.128 0 0.055" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.02" length="0.116"/></geometry></collision>
@@ -251,6 +271,7 @@
 
   <!-- [ZC] link04 inertial; collision: motor_height + 2 x 0.008 -->
   <link name="link04">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/z1/link04.stl"/></geometry><material name="z1_black"/></visual>
     <inertial><origin xyz="0.04366681 0.00364738 -0.00170192"/><mass value="0.56404563"/>
       <inertia ixx="0.00031576" ixy="0.00008130" ixz="0.00004091" iyy="0.00092996" iyz="-0.00000596" izz="0.00097912"/></inertial>
     <collision><origin xyz="0.072 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.0325" length="0.067"/></geometry></collision>
@@ -265,6 +286,7 @@
 
   <!-- [ZC] link05 inertial; collision: no primitive in [AZ]: bounding box of z1_Link05.STL -->
   <link name="link05">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/z1/link05.stl"/></geometry><material name="z1_black"/></visual>
     <inertial><origin xyz="0.03121533 0.0 0.00646316"/><mass value="0.38938492"/>
       <inertia ixx="0.00017605" ixy="0.00000040" ixz="0.00005689" iyy="0.00055896" iyz="-0.00000013" izz="0.00053860"/></inertial>
     <collision><origin xyz="0.0092 0 0.0025" rpy="0 0 0"/><geometry><box size="0.0794 0.065 0.07"/></geometry></collision>
@@ -279,6 +301,7 @@
 
   <!-- [ZC] link06 inertial; collision: motor at motor_height/2 -->
   <link name="link06">
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="meshes/z1/link06.stl"/></geometry><material name="z1_black"/></visual>
     <inertial><origin xyz="0.02415690 -0.00017355 -0.00143876"/><mass value="0.28875807"/>
       <inertia ixx="0.00018328" ixy="0.00000122" ixz="0.00000054" iyy="0.00014750" iyz="0.00000008" izz="0.00014680"/></inertial>
     <collision><origin xyz="0.0255 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.0325" length="0.051"/></geometry></collision>
