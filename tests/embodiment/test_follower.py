@@ -245,6 +245,22 @@ def test_video_bodies_follow_the_robot():
     update_mocap(env.unwrapped, env.robot, env.robot_q)
     scene = env.unwrapped.scene
     frames = env.robot.kin.link_frames(env.robot_q[None])
-    for link in drawn_links(env.robot):
+    for link in set(drawn_links(env.robot)) & set(frames):
         mid = scene.mocap_id(body_name(link))
         np.testing.assert_allclose(scene.data.mocap_pos[mid], frames[link][0, :3, 3], atol=1e-12)
+
+
+def test_video_bodies_draw_the_links_off_the_chain_where_they_stand():
+    from genrob.embodiment.visual import drawn_links, link_poses
+
+    env = make_follower_env("genrob/OpenDrawer-v0", "aliengo_z1", FollowerConfig(unreachable_start="nearest"),
+                            visualize=True, cabinets=["cab-00"])
+    robot = env.robot
+    assert {"FR_calf", "RL_hip", "trunk", "link03"} <= set(drawn_links(robot))  # legs (off the chain) and arm
+    poses = link_poses(robot, robot.home)
+    # The stand pose puts each foot sphere (r 0.0265) on the floor (aliengo_z1.urdf header): its centre at 0.0265
+    for leg in ("FR", "FL", "RR", "RL"):
+        assert poses[f"{leg}_foot"][2, 3] == pytest.approx(0.0265, abs=1e-9)
+    # mirrored legs: front right and front left feet differ only in the sign of y
+    np.testing.assert_allclose(poses["FR_foot"][:3, 3] * [1, -1, 1], poses["FL_foot"][:3, 3], atol=1e-3)
+    assert poses["FR_foot"][0, 3] > poses["RR_foot"][0, 3]  # front ahead of rear

@@ -241,11 +241,12 @@ class CabinetScene(TaskScene):
 
 
 def build_cabinet_scene(spec: CabinetSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "",
-                        agent=None) -> CabinetScene:
+                        agent=None, extra_top_xml: str = "") -> CabinetScene:
     """Compile the agent (default: the free hand) + cabinet scene for ``spec`` (procedural, or an imported
     cabinet: genrob.scenes.objects) at the given physics rate."""
     name, body_xml, top_xml = drawer_object_xml(spec)
-    model, data, xml, ids = compile_scene(body_xml, name, physics_hz, extra_worldbody_xml, agent, top_xml)
+    model, data, xml, ids = compile_scene(body_xml, name, physics_hz, extra_worldbody_xml, agent,
+                                          top_xml + extra_top_xml)
     drawers = []
     for i in range(spec.n_drawers):
         j = model.joint(f"drawer{i}_slide")

@@ -124,7 +124,8 @@ class PushChairEnv(HandTaskEnv):
         return self.object_id
 
     def _build_scene(self, spec: ChairSpec) -> ChairScene:
-        sc = build_chair_scene(spec, self.physics_hz, self._extra_xml, agent=self.embodiment)
+        sc = build_chair_scene(spec, self.physics_hz, self._extra_xml, agent=self.embodiment,
+                               extra_top_xml=self._extra_assets)
         self._base_friction[f"seed-{spec.seed}"] = sc.geom_slide_friction(sc.chair_geoms)
         return sc
 

@@ -124,7 +124,8 @@ class OpenDoorEnv(HandTaskEnv):
         return self.object_id
 
     def _build_scene(self, spec: DoorSpec) -> DoorScene:
-        return build_door_scene(spec, self.physics_hz, self._extra_xml, agent=self.embodiment)
+        return build_door_scene(spec, self.physics_hz, self._extra_xml, agent=self.embodiment,
+                                extra_top_xml=self._extra_assets)
 
     def _initialize_episode(self, rng, task_options: dict) -> AgentStart:
         sc = self.scene

@@ -140,7 +140,8 @@ class OpenDrawerEnv(HandTaskEnv):
         return self.object_id
 
     def _build_scene(self, spec: CabinetSpec) -> CabinetScene:
-        return build_cabinet_scene(spec, self.physics_hz, self._extra_xml, agent=self.embodiment)
+        return build_cabinet_scene(spec, self.physics_hz, self._extra_xml, agent=self.embodiment,
+                                   extra_top_xml=self._extra_assets)
 
     def _episode_scene(self, oid: str, rng: np.random.Generator) -> CabinetScene:
         """The cached scene, or with ``geometry_jitter`` > 0 a scene of a cabinet near ``oid``'s spec, new every

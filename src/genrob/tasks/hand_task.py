@@ -91,6 +91,7 @@ class HandTaskEnv(gym.Env):
         height: int = 240,
         camera: str = "front",
         extra_worldbody_xml: str = "",
+        extra_asset_xml: str = "",
         embodiment: Any = "hand",
         robot: Any = None,
         robot_config: Any = None,
@@ -106,6 +107,7 @@ class HandTaskEnv(gym.Env):
             clip_actions: clip actions outside [-1, 1] instead of rejecting them.
             render_mode: None or 'rgb_array'; width, height, camera: the rendered view.
             extra_worldbody_xml: MJCF fragments added to the world (visual-only bodies for videos).
+            extra_asset_xml: top-level MJCF sections those fragments need (``<asset>`` of their meshes).
             embodiment: what acts in the scene: 'hand' (the free hand, default), 'physical' (a physically
                 simulated ``robot``) or an :class:`genrob.embodiment.base.Embodiment` instance (one per env).
             robot: with 'physical': a robot name, a ``Robot`` or a robot spec file (``genrob.robots.spec``).
@@ -131,6 +133,7 @@ class HandTaskEnv(gym.Env):
         self.render_mode = render_mode
         self.width, self.height, self.camera = width, height, camera
         self._extra_xml = extra_worldbody_xml
+        self._extra_assets = extra_asset_xml
         self._renderers: dict[str, Any] = {}
         self.embodiment = _make_embodiment(embodiment, robot, robot_config)
         self.embodiment.configure(self.dt, self.n_substeps)
