@@ -155,3 +155,19 @@ def test_torn_metrics_line_and_unnamed_folders(tmp_path, make_run):
     r = by_name[odd.name]
     assert (r.task, r.robot, r.method, r.seed) == (D, "hsr", "full", 3)
     assert len(warnings) == 1 and "mystery" in warnings[0]
+
+
+def test_physical_runs_get_their_own_rows_not_extra_seeds(tmp_path, make_run):
+    # the same run names in two folders, one grid per embodiment (as `genrob experiment --embodiment physical`)
+    kin, phys = tmp_path / "kinematic", tmp_path / "physical"
+    for s, (k, p) in enumerate([(0.1, 0.8), (0.3, 0.6)]):
+        for robot in ("hsr", "a2single"):
+            make_run(kin, f"{D}__{robot}__direct__s{s}", k, config={"embodiment": "kinematic", "commit": "abc"})
+            make_run(phys, f"{D}__{robot}__direct__s{s}", p, config={"embodiment": "physical", "commit": "abc"})
+    t1 = [b for s in build(load_runs([kin, phys])[0], tmp_path / "out", "x") for b in s.blocks
+          if isinstance(b, doc.Table) and b.id == "table1"][0]
+    assert row(t1, "HSR", "Direct-Transfer")["Success ↑"] == "20.0 ± 14.1 %"
+    assert row(t1, "HSR (physical)", "Direct-Transfer")["Success ↑"] == "70.0 ± 14.1 %"
+    assert row(t1, "HSR (physical)", "Direct-Transfer")["Seed ids"] == "0, 1"
+    labels = [r[0] for r in t1.rows if r[0]]  # each robot's physical rows follow its own
+    assert labels == ["Hand", "A2Single", "A2Single (physical)", "HSR", "HSR (physical)"]

@@ -8,6 +8,7 @@ folders (``genrob.experiments.runs``). Method labels come from the adapter regis
 from __future__ import annotations
 
 from genrob.experiments.grid import PRETRAIN_METHOD
+from genrob.experiments.runs import PHYSICAL_SUFFIX as PHYSICAL
 
 DRAWER = "OpenDrawer-v0"
 ROBOT_ORDER = ("hand", "a2single", "aliengo_z1", "hsr")
@@ -54,10 +55,14 @@ TASK_MEDIA_PREFERENCE = ("gated_resadapter", "lora", "full", "direct_align", "re
 
 
 def robot_key(robot: str) -> tuple:
-    return (ROBOT_ORDER.index(robot) if robot in ROBOT_ORDER else len(ROBOT_ORDER), robot)
+    """Sort key: :data:`ROBOT_ORDER`, each robot's physical rows (``<robot>-physical``) right after its own."""
+    base = robot.removesuffix(PHYSICAL)
+    return (ROBOT_ORDER.index(base) if base in ROBOT_ORDER else len(ROBOT_ORDER), base, robot != base)
 
 
 def label_robot(robot: str) -> str:
+    if robot.endswith(PHYSICAL):
+        return f"{label_robot(robot.removesuffix(PHYSICAL))} (physical)"
     return ROBOT_LABEL.get(robot, robot)
 
 

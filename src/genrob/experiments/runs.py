@@ -46,6 +46,11 @@ class RunName:
         return format_run_name(self.task, self.robot, self.method, self.seed, self.budget)
 
 
+#: Appended to a run's robot when its config says ``embodiment: physical`` (the robot physically simulated):
+#: tables, figures and seeds then keep the two modes apart, even for run folders of the same name.
+PHYSICAL_SUFFIX = "-physical"
+
+
 def short_task(task: str) -> str:
     """``genrob/OpenDrawer-v0`` -> ``OpenDrawer-v0`` (the run-folder prefix, as the trainer writes it)."""
     return task.split("/")[-1]
@@ -230,6 +235,8 @@ def load_run(path: Path) -> Run | None:
     media_dir = path / MEDIA
     media = (sorted(p for p in media_dir.rglob("*") if doc.is_image(p.name) or doc.is_video(p.name))
              if media_dir.is_dir() else [])
+    if config.get("embodiment") == "physical" and not robot.endswith(PHYSICAL_SUFFIX):
+        robot += PHYSICAL_SUFFIX  # its own rows: a physical run is not one more seed of the kinematic one
     return Run(path=path, task=task, robot=robot, method=method, seed=int(seed), budget=budget, config=config,
                evaluation=read_json(path / EVAL), cross=read_json(path / EVAL_CROSS),
                metrics=read_metrics(path / METRICS), spec=spec, done=(path / DONE).exists(),
