@@ -19,7 +19,10 @@ def test_show_writes_a_picture(capsys, tmp_path):
     assert main(["robots", "show", "hsr", "--out", str(out_png)]) == 0
     text = capsys.readouterr().out
     assert "8 DoF" in text and "reach" in text and "arm_flex_joint" in text
+    assert "visual meshes: 0 on 0 link(s)" in text  # HSR's meshes may not be redistributed
     assert out_png.stat().st_size > 1000
+    assert main(["robots", "show", "aliengo_z1", "--out", str(out_png)]) == 0
+    assert "visual meshes: 20 on 20 link(s)" in capsys.readouterr().out
 
 
 def test_check_a_user_urdf(capsys, tmp_path):
@@ -27,6 +30,12 @@ def test_check_a_user_urdf(capsys, tmp_path):
     path.write_text(ARM.format(extra=""))
     assert main(["robots", "check", str(path), "--base", "xy_yaw"]) == 0
     assert "OK: genrob can use this robot." in capsys.readouterr().out
+    # a visual mesh genrob cannot draw is named, and the check still passes
+    path.write_text(ARM.format(extra="").replace('<link name="l1"/>', '<link name="l1"><visual><geometry>'
+                                                 '<mesh filename="meshes/l1.dae"/></geometry></visual></link>', 1))
+    assert main(["robots", "check", str(path), "--base", "xy_yaw"]) == 0
+    text = capsys.readouterr().out
+    assert "skipped 1:" in text and "'meshes/l1.dae' not found" in text and "OK: genrob" in text
 
 
 def test_errors_are_one_line(capsys, tmp_path):

@@ -75,6 +75,12 @@ def _report(robot: Robot, out: Path | None) -> None:
     print(f"  reach (base at origin): TCP within {r['horizontal_max']:.2f} m of the base axis, "
           f"height {r['z_min']:.2f} .. {r['z_max']:.2f} m")
     print(f"  IK self-test (small nearby targets, dls): {self_test(robot):.0%} solved")
+    model = robot.urdf_model
+    n_meshes = sum(len(v) for v in model.visuals.values())
+    print(f"  visual meshes: {n_meshes} on {len(model.visuals)} link(s) (renders draw the rest with collision "
+          f"primitives)" + (f"; skipped {len(model.visual_notes)}:" if model.visual_notes else ""))
+    for note in model.visual_notes:
+        print(f"    {note}")
     if out is not None:
         print(f"  picture: {picture(robot, out)}")
 
