@@ -22,7 +22,7 @@ import gymnasium as gym
 import numpy as np
 
 from genrob.embodiment.placement import PlacementError, place_base
-from genrob.embodiment.visual import robot_assets, robot_mjcf, update_mocap
+from genrob.embodiment.visual import robot_drawing, update_mocap
 from genrob.robots.ik import solve_nearby
 from genrob.robots.robot import Robot
 
@@ -347,8 +347,9 @@ def make_follower_env(task: str, robot: str | Robot, config: FollowerConfig | No
     register_all()
     robot = _resolve_robot(robot)
     if visualize:
-        env_kwargs["extra_worldbody_xml"] = env_kwargs.get("extra_worldbody_xml", "") + robot_mjcf(robot)
-        env_kwargs["extra_asset_xml"] = env_kwargs.get("extra_asset_xml", "") + robot_assets(robot)
+        bodies, assets = robot_drawing(robot)
+        env_kwargs["extra_worldbody_xml"] = env_kwargs.get("extra_worldbody_xml", "") + bodies
+        env_kwargs["extra_asset_xml"] = env_kwargs.get("extra_asset_xml", "") + assets
     return RobotFollower(gym.make(resolve_task(task), **env_kwargs), robot, config, visualize=visualize)
 
 

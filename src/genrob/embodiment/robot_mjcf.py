@@ -115,12 +115,15 @@ def _geom_xml(name: str, shape, t: np.ndarray, hidden: bool = False) -> str:
     return f'<geom name="{name}" type="cylinder" size="{_f([r, length / 2])}" {_frame(t)} {col}/>'
 
 
-def _visual_xml(name: str, mesh, t: np.ndarray) -> tuple[str, str]:
-    """(asset, geom) of one visual mesh at ``t`` (body frame @ visual origin): drawn, never colliding, massless."""
-    rgba = _f(mesh.rgba) if mesh.rgba is not None else "0.7 0.7 0.72 1"
+def visual_mesh_xml(name: str, mesh, t: np.ndarray, group: int = VISUAL_GROUP,
+                    rgba: str = "0.7 0.7 0.72 1") -> tuple[str, str]:
+    """(asset, geom) of one visual mesh at ``t`` (body frame @ visual origin): drawn, never colliding, massless.
+    ``rgba``: the colour where the URDF's material gives none. The physical robot and the follower's video robot
+    (:mod:`genrob.embodiment.visual`) both draw their meshes with it."""
+    colour = _f(mesh.rgba) if mesh.rgba is not None else rgba
     asset = f'<mesh name="{name}" file="{mesh.path.resolve()}" scale="{_f(mesh.scale)}"/>'
     geom = (f'<geom name="{name}" type="mesh" mesh="{name}" {_frame(t)} contype="0" conaffinity="0" density="0" '
-            f'group="{VISUAL_GROUP}" rgba="{rgba}"/>')
+            f'group="{group}" rgba="{colour}"/>')
     return asset, geom
 
 
@@ -210,7 +213,7 @@ def robot_mjcf(robot: Robot) -> RobotMjcf:
             for k, shape in enumerate(model.links.get(lk.name, [])):
                 geoms.append(_geom_xml(f"{PREFIX}{lk.name}_{k}", shape, lk.offset @ shape.origin, bool(meshes)))
             for k, mesh in enumerate(meshes):
-                asset, geom = _visual_xml(f"{PREFIX}{lk.name}_visual{k}", mesh, lk.offset @ mesh.origin)
+                asset, geom = visual_mesh_xml(f"{PREFIX}{lk.name}_visual{k}", mesh, lk.offset @ mesh.origin)
                 assets.append(asset)
                 visuals.append(geom)
             inert = model.inertials.get(lk.name)

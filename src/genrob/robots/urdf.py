@@ -216,9 +216,8 @@ def _visuals(link: ET.Element, where: str, base: Path, materials: dict, notes: l
                          f"{', '.join(MESH_FORMATS)}; drawn with its collision primitives")
             continue
         scale = tuple(parse_floats(mesh.get("scale"), 3, (1.0, 1.0, 1.0), f"{where} <mesh scale>"))
-        mat = vis.find("material")
-        rgba = _rgba(mat, where) if mat is not None and mat.find("color") is not None else \
-            materials.get(mat.get("name")) if mat is not None else None
+        mat = vis.find("material")  # an inline <color>, else the named top-level material's
+        rgba = (_rgba(mat, where) or materials.get(mat.get("name"))) if mat is not None else None
         out.append(VisualMesh(path, scale, parse_origin(vis.find("origin"), where), rgba))
     return out
 
