@@ -171,3 +171,16 @@ def test_physical_runs_get_their_own_rows_not_extra_seeds(tmp_path, make_run):
     assert row(t1, "HSR (physical)", "Direct-Transfer")["Seed ids"] == "0, 1"
     labels = [r[0] for r in t1.rows if r[0]]  # each robot's physical rows follow its own
     assert labels == ["Hand", "A2Single", "A2Single (physical)", "HSR", "HSR (physical)"]
+
+
+def test_claims_without_paper_numbers_are_not_judged(tmp_path, make_run):
+    # the paper ran no physical robot: its claims are checked on them, but there is nothing to agree with
+    kin, phys = tmp_path / "kinematic", tmp_path / "physical"
+    for folder, mode in ((kin, "kinematic"), (phys, "physical")):
+        make_run(folder, f"{D}__hsr__direct__s0", 0.9, config={"embodiment": mode, "commit": "abc"})
+        make_run(folder, f"{D}__hsr__full__s0", 0.2, config={"embodiment": mode, "commit": "abc"})
+    claims = [b for s in build(load_runs([kin, phys])[0], tmp_path / "out", "x") for b in s.blocks
+              if isinstance(b, doc.Table) and b.id == "claims"][0]
+    rows = {(r[0], r[1]): r[2:] for r in claims.rows}
+    assert rows[("HSR", "Direct-Transfer > Full-Finetune")] == ["90.0 vs 20.0 %", "yes", "26 vs 23 %", "agrees"]
+    assert rows[("HSR (physical)", "Direct-Transfer > Full-Finetune")] == ["90.0 vs 20.0 %", "yes", "—", "not in the paper"]

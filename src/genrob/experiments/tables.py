@@ -225,7 +225,8 @@ def claims_table(groups: dict, robots: list[str], budget) -> doc.Table | None:
             paper = f"{pa[0]} vs {pb[0]} %" if pa and pb else "—"
             holds_paper = (pa[0] > pb[0]) if pa and pb else None
             ours = ma > mb
-            verdict = "agrees" if holds_paper is None or ours == holds_paper else "**disagrees**"
+            # No paper numbers (a physical robot, a robot the paper did not run): nothing to agree with.
+            verdict = "not in the paper" if holds_paper is None else "agrees" if ours == holds_paper else "**disagrees**"
             rows.append([label_robot(robot), f"{label_method(a)} > {label_method(b)}", f"{ma:.1f} vs {mb:.1f} %",
                          "yes" if ours else "no", paper, verdict])
     if not rows:
