@@ -1,14 +1,20 @@
 """Pinned behaviour: numbers and bytes recorded on the code before the issue-16 refactor, checked after it.
 
 A refactor must not change what the package computes. These checks run the real entry points on tiny budgets and
-compare against values recorded once (``PINNED``): a fixed-seed pre-training run and fine-tuning runs of every
-adapter family (weights sha256 and final evaluation), a short evaluation of the shipped drawer policy through
-``genrob evaluate``, one rendered episode's frames through ``genrob render`` and a report built from fixture runs.
+compare against values recorded once: a fixed-seed pre-training run and fine-tuning runs of every adapter family
+(weights sha256 and final evaluation), a short evaluation of the shipped drawer policy through ``genrob evaluate``,
+one rendered episode's frames through ``genrob render`` and a report built from fixture runs.
 
-To re-record after a change that alters behaviour ON PURPOSE, run
-``GENROB_PIN_RECORD=pins.json pytest tests/test_pinned_behaviour.py`` and paste the file's entries into
-``PINNED`` (say why in the commit). Pins are machine-specific only where floating point is: they were recorded
-on CPU with one torch thread (tests/conftest.py).
+Pins live in ``tests/pins/``: ``portable.json`` for the values that came out the same on every machine recorded so
+far (the render and the report), and one file per kind of CPU for the rest, named by ``machine_kind()``. Floating
+point is what makes them machine-specific: with one torch thread (tests/conftest.py) a run is bit-reproducible on
+one CPU, but oneDNN and MKL pick other kernels on another (AMX on the Intel machines, AVX-512 BF16 on the AMD ones),
+and the last bits move (the shipped policy's 2-episode reward: -380.1498 vs -380.1417). On a CPU with no file the
+machine-specific checks skip and say how to record them; the portable ones still run.
+
+To re-record after a change that alters behaviour ON PURPOSE, or on a new kind of CPU, run
+``GENROB_PIN_RECORD=1 pytest tests/test_pinned_behaviour.py``: it rewrites this machine's file (say why in the
+commit; a behaviour change must be re-recorded on every kind of CPU whose file it changes, or that file removed).
 """
 
 from __future__ import annotations
@@ -16,6 +22,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import platform
 import re
 from pathlib import Path
 
@@ -25,348 +32,50 @@ import pytest
 from experiments.conftest import png_bytes, write_run
 from rl.helpers import tiny_config
 
-PINNED: dict[str, object] = json.loads(r'''
-{
- "evaluate/shipped": [
-  [
-   2,
-   1.0,
-   40.0,
-   -380.14980786283
-  ],
-  {
-   "length": [
-    40,
-    40
-   ],
-   "object": [
-    "cab-16",
-    "cab-20"
-   ],
-   "reward": [
-    -378.1152811263485,
-    -382.18433459931146
-   ],
-   "success": [
-    true,
-    true
-   ]
-  },
-  "{\"policy\": \"base\", \"robot\": \"hand\", \"success_rate\": 1.0, \"episode_length\": 40.0, \"episode_reward\": -380.14980786283, \"episodes\": 2}\n"
- ],
- "finetune/direct": [
-  {
-   "adapter_config.json": "7d1716b6923c37900cfea82d7f6c64a7a43c0b754356dcf5700abd6fa20f7e20",
-   "adapter_model.safetensors": "60d95b10b6e140a9626a7058d5038528f2ff80148dc4569b881db56052046509"
-  },
-  [
-   4,
-   0.25,
-   8.0,
-   -1.133758292417042
-  ],
-  {
-   "adapter_name": "Tiny-v0__hand",
-   "alignment": "none",
-   "base_sha256": "996a0095659053c0c243fb1f56ef7097295802944a704892c5fd56e29eaee9b4",
-   "embodiment": "kinematic",
-   "extra_obs": [],
-   "format": "genrob-adapter/1",
-   "method": "direct",
-   "obs_dim": 2,
-   "parameters": {
-    "total": 3782,
-    "trainable": 0
-   },
-   "robot": "hand",
-   "task": "genrob-test/Tiny-v0",
-   "train_base": false
-  }
- ],
- "finetune/dora": [
-  {
-   "adapter_config.json": "4a4711918570a9eb89f375ca42a958d438e21145af24c4befa99e164b5cadbce",
-   "adapter_model.safetensors": "661f3e51c645b66dd5d625f4ad2bbfd8a76dc665f566200788d93c28f73c2380"
-  },
-  [
-   4,
-   0.25,
-   8.0,
-   -1.0958296795142815
-  ],
-  {
-   "adapter_name": "Tiny-v0__hand",
-   "alignment": "none",
-   "base_sha256": "996a0095659053c0c243fb1f56ef7097295802944a704892c5fd56e29eaee9b4",
-   "embodiment": "kinematic",
-   "extra_obs": [],
-   "format": "genrob-adapter/1",
-   "method": "dora",
-   "obs_dim": 2,
-   "parameters": {
-    "total": 4780,
-    "trainable": 998
-   },
-   "robot": "hand",
-   "task": "genrob-test/Tiny-v0",
-   "train_base": false
-  }
- ],
- "finetune/full": [
-  {
-   "adapter_config.json": "6046767186c7b53124daf16d3429672efa98cb6935dd6373ec1c21c5054fdfab",
-   "adapter_model.safetensors": "fb94fcc21dc9ed5d40661bfd17e520e8a885b92ce86c235e7854e2d7c4476a03"
-  },
-  [
-   4,
-   0.25,
-   8.0,
-   -0.9732149256742559
-  ],
-  {
-   "adapter_name": "Tiny-v0__hand",
-   "alignment": "none",
-   "base_sha256": "996a0095659053c0c243fb1f56ef7097295802944a704892c5fd56e29eaee9b4",
-   "embodiment": "kinematic",
-   "extra_obs": [],
-   "format": "genrob-adapter/1",
-   "method": "full",
-   "obs_dim": 2,
-   "parameters": {
-    "total": 3782,
-    "trainable": 3782
-   },
-   "robot": "hand",
-   "task": "genrob-test/Tiny-v0",
-   "train_base": false
-  }
- ],
- "finetune/gated_resadapter": [
-  {
-   "adapter_config.json": "3de3bfd16cf665661493c727398092a541b7d3dd947d161207121078c908ce11",
-   "adapter_model.safetensors": "4f07565fe839121975cebf78776f5cf2454fcf81579881b5264019d42a45cd24"
-  },
-  [
-   4,
-   0.25,
-   8.0,
-   -1.134536604047753
-  ],
-  {
-   "adapter_name": "Tiny-v0__hand",
-   "alignment": "none",
-   "base_sha256": "996a0095659053c0c243fb1f56ef7097295802944a704892c5fd56e29eaee9b4",
-   "embodiment": "kinematic",
-   "extra_obs": [
-    "success"
-   ],
-   "format": "genrob-adapter/1",
-   "method": "gated_resadapter",
-   "obs_dim": 3,
-   "parameters": {
-    "total": 5645,
-    "trainable": 1863
-   },
-   "robot": "hand",
-   "task": "genrob-test/Tiny-v0",
-   "train_base": false
-  }
- ],
- "finetune/ia3": [
-  {
-   "adapter_config.json": "0c8119729c2fe584ffa132bde8d32cfe20f36607915e456f59f6703acdccc300",
-   "adapter_model.safetensors": "3fa9d5c5a6cbcd79be2b0b81c501778ea0bbc35188d0ca6cc065703763244e4a"
-  },
-  [
-   4,
-   0.25,
-   8.0,
-   -1.1245430166600272
-  ],
-  {
-   "adapter_name": "Tiny-v0__hand",
-   "alignment": "none",
-   "base_sha256": "996a0095659053c0c243fb1f56ef7097295802944a704892c5fd56e29eaee9b4",
-   "embodiment": "kinematic",
-   "extra_obs": [],
-   "format": "genrob-adapter/1",
-   "method": "ia3",
-   "obs_dim": 2,
-   "parameters": {
-    "total": 3984,
-    "trainable": 202
-   },
-   "robot": "hand",
-   "task": "genrob-test/Tiny-v0",
-   "train_base": false
-  }
- ],
- "finetune/loha": [
-  {
-   "adapter_config.json": "604256be5c9ab8577b9545a47ac2dfbbc934edb5f10f4e57399700378fbf7b21",
-   "adapter_model.safetensors": "23228796b445fa140d6b0de702b477c96949c5a11798d6da400b9abe538c079d"
-  },
-  [
-   4,
-   0.25,
-   8.0,
-   -1.1315965241519734
-  ],
-  {
-   "adapter_name": "Tiny-v0__hand",
-   "alignment": "none",
-   "base_sha256": "996a0095659053c0c243fb1f56ef7097295802944a704892c5fd56e29eaee9b4",
-   "embodiment": "kinematic",
-   "extra_obs": [],
-   "format": "genrob-adapter/1",
-   "method": "loha",
-   "obs_dim": 2,
-   "parameters": {
-    "total": 5382,
-    "trainable": 1600
-   },
-   "robot": "hand",
-   "task": "genrob-test/Tiny-v0",
-   "train_base": false
-  }
- ],
- "finetune/lokr": [
-  {
-   "adapter_config.json": "77e636e44f06c23413ecd8753075af37c20edb1de971949c9a6506c9a927b67c",
-   "adapter_model.safetensors": "6f7963c3e2283bf1c6b9b718e206d9f211c69d3c4dd2e07c271c1db4e593177d"
-  },
-  [
-   4,
-   0.25,
-   8.0,
-   -1.1288522025570273
-  ],
-  {
-   "adapter_name": "Tiny-v0__hand",
-   "alignment": "none",
-   "base_sha256": "996a0095659053c0c243fb1f56ef7097295802944a704892c5fd56e29eaee9b4",
-   "embodiment": "kinematic",
-   "extra_obs": [],
-   "format": "genrob-adapter/1",
-   "method": "lokr",
-   "obs_dim": 2,
-   "parameters": {
-    "total": 4078,
-    "trainable": 296
-   },
-   "robot": "hand",
-   "task": "genrob-test/Tiny-v0",
-   "train_base": false
-  }
- ],
- "finetune/lora": [
-  {
-   "adapter_config.json": "542b8d322db9fc7f23a663e976195cb94b477c6294c0f148b5434bc18fbd7a6c",
-   "adapter_model.safetensors": "489a7dc295cee15e3e090be3a3ee83c7f1e2358de86b46f965bedd1813ab025a"
-  },
-  [
-   4,
-   0.25,
-   8.0,
-   -1.1189426962519065
-  ],
-  {
-   "adapter_name": "Tiny-v0__hand",
-   "alignment": "none",
-   "base_sha256": "996a0095659053c0c243fb1f56ef7097295802944a704892c5fd56e29eaee9b4",
-   "embodiment": "kinematic",
-   "extra_obs": [],
-   "format": "genrob-adapter/1",
-   "method": "lora",
-   "obs_dim": 2,
-   "parameters": {
-    "total": 4582,
-    "trainable": 800
-   },
-   "robot": "hand",
-   "task": "genrob-test/Tiny-v0",
-   "train_base": false
-  }
- ],
- "finetune/resadapter": [
-  {
-   "adapter_config.json": "6a4014b53eaa7b4922c4867317b30ee507ea3107973693e2346ce04133b5d505",
-   "adapter_model.safetensors": "866ec20eb64201a734714177c6978fe13d0a16c3d5817cb8920c327790fe1abe"
-  },
-  [
-   4,
-   0.25,
-   8.0,
-   -1.13531632500235
-  ],
-  {
-   "adapter_name": "Tiny-v0__hand",
-   "alignment": "none",
-   "base_sha256": "996a0095659053c0c243fb1f56ef7097295802944a704892c5fd56e29eaee9b4",
-   "embodiment": "kinematic",
-   "extra_obs": [],
-   "format": "genrob-adapter/1",
-   "method": "resadapter",
-   "obs_dim": 2,
-   "parameters": {
-    "total": 5609,
-    "trainable": 1827
-   },
-   "robot": "hand",
-   "task": "genrob-test/Tiny-v0",
-   "train_base": false
-  }
- ],
- "pretrain": [
-  "996a0095659053c0c243fb1f56ef7097295802944a704892c5fd56e29eaee9b4",
-  [
-   8,
-   0.125,
-   8.0,
-   -1.262711203075014
-  ]
- ],
- "render/shipped": [
-  {
-   "frame_0000.png": "a56e8e7536b59a82fba2218ab94560852050fc1a66146009a5802b030452d9a1",
-   "frame_0040.png": "3f75bb4fa76f56eabb0a40d83e0d4fecd6cd00fc21aa02f596c1190236421f0b"
-  },
-  "cab-23: success=True length=40 reward=-372.8"
- ],
- "report": [
-  {
-   "report.html": "3f4c07dcb4e4714c17f3cf274811d46b031bcc929328461a7c051f0b216df2c2",
-   "report.md": "8220bcf9c0b40a69b5bd674cbc22578a39a3342e1568accbdc229bb012660baa"
-  },
-  {
-   "figures/fig10_methods.png": "1ca90b957ae58824f76eb9b2c64d38f2916a236c52b995e1634275c8c3805cfc",
-   "figures/fig10_methods_b5000.png": "48f3ec99435d2c47744a78a27e1daf53a266242ab5c5a8c57a7d10d723480a96",
-   "figures/fig11_cross_lora.png": "221c372af7e6deac53cdb90c2398d5b5af890fac9122e27cab1d608483698c9b",
-   "figures/fig12_cross_task.png": "504cad91b6d7550d2b31875c2caa18ecec77e5b943b66310b5d3daf548529dd1",
-   "figures/fig12_cross_task_b5000.png": "428dafd25406a300469599c4401fb125ba00e3df898af5aa19f0fa9326f12ae7",
-   "figures/fig9_training_curves.png": "c6f34dd6a88866d282bbf9ada73f4fedc51b62d2bb3014bf8f711eb73d003fa0",
-   "figures/fig9_training_curves_b5000.png": "6884662291fc43cd291deaa4277e8e26757c62f970d7218fe600599f5674afab",
-   "media/OpenDoor-v0__hand__gated_resadapter__s0/frame_0.png": "97ecc157748310fc223bcd9228dc45643d5ad5897339012fc88eb1d689fdf75a",
-   "media/OpenDrawer-v0__a2single__lora__s0/frame_0.png": "4e751cd3be710fb95ed37ada9de8452c751f244308fe4c5087ad2a51523af159"
-  }
- ]
-}
-''')
+PINS = Path(__file__).parent / "pins"
 
-_RECORD = os.environ.get("GENROB_PIN_RECORD")
+_RECORD = bool(os.environ.get("GENROB_PIN_RECORD"))
+
+
+def machine_kind() -> str:
+    """The CPU's vendor and its best bf16 matrix ISA (what decides which kernels oneDNN and MKL run)."""
+    flags, vendor = set(), platform.processor() or "unknown"
+    cpuinfo = Path("/proc/cpuinfo")
+    if cpuinfo.exists():
+        for line in cpuinfo.read_text().splitlines():
+            key, _, value = line.partition(":")
+            if key.strip() == "vendor_id":
+                vendor = value.strip()
+            elif key.strip() == "flags":
+                flags = set(value.split())
+                break
+    isa = next((f for f in ("amx_bf16", "avx512_bf16", "avx512f", "avx2") if f in flags), "other")
+    return f"{vendor}-{isa}"
+
+
+def _load(name: str) -> dict:
+    path = PINS / f"{name}.json"
+    return json.loads(path.read_text()) if path.exists() else {}
 
 
 def check(key: str, value) -> None:
-    """Compare ``value`` with the pinned one (or record it when GENROB_PIN_RECORD names a file)."""
+    """Compare ``value`` with the pinned one (or record it in this machine's file under GENROB_PIN_RECORD)."""
     value = json.loads(json.dumps(value))  # the form it is pinned in (tuples -> lists)
+    portable, own_path = _load("portable"), PINS / f"{machine_kind()}.json"
     if _RECORD:
-        path = Path(_RECORD)
-        pins = json.loads(path.read_text()) if path.exists() else {}
-        pins[key] = value
-        path.write_text(json.dumps(pins, indent=1, sort_keys=True))
+        if portable.get(key) != value:
+            own = _load(machine_kind())
+            own[key] = value
+            own_path.write_text(json.dumps(own, indent=1, sort_keys=True) + "\n")
         return
-    assert key in PINNED, f"nothing pinned for {key!r}"
-    assert value == PINNED[key], key
+    if key in portable:
+        assert value == portable[key], key
+        return
+    if not own_path.exists():
+        pytest.skip(f"no pins recorded for this kind of CPU ({machine_kind()}); record them with GENROB_PIN_RECORD=1")
+    own = _load(machine_kind())
+    assert key in own, f"nothing pinned for {key!r} in {own_path.name}"
+    assert value == own[key], key
 
 
 def sha(path: Path) -> str:

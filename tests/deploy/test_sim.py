@@ -116,7 +116,10 @@ def test_runtime_on_the_physical_robot_matches_evaluate(tmp_path):
     last-bit differences (FK vs MuJoCo's chain, IK near infeasible targets) remain, which contact amplifies the way
     1e-7 of action between the ONNX graph and torch does. Measured with the previous base: 5 of 5 agree in success
     and length (the runtime 4 successes); the ONNX graph in evaluate's loop against the same torch actor: 4 of 5.
-    With the LayerNorm base (ab934bc+): successes agree, lengths 3 of 5 equal, the others 102 vs 108 and 95 vs 90."""
+    With the LayerNorm base (ab934bc+): successes agree, lengths 3 of 5 equal, the others 102 vs 108 and 95 vs 90.
+    With the shipped seed-1 base on an AMD EPYC (AVX-512 BF16, no AMX): 4 of 5 agree (the runtime also opens the
+    first, in 68 steps, where evaluate's loop times out at 200), lengths 3 of 5 equal, the fourth 58 vs 62. Lengths
+    are compared where both succeed: a failed episode's length is the time limit, not a measure of the loop."""
     from genrob.deploy.export import export_policy
 
     export_policy("shipped", None, "hsr", tmp_path / "hsr", verify_episodes=1)
@@ -125,7 +128,8 @@ def test_runtime_on_the_physical_robot_matches_evaluate(tmp_path):
     assert sum(agree) >= 4 and sum(got["success"]) >= 3, (ref, got)
     same_length = [a == b for a, b in zip(ref["length"], got["length"])]
     assert sum(same_length) >= 3, (ref["length"], got["length"])
-    assert all(abs(a - b) <= 0.1 * max(a, b) for a, b in zip(ref["length"], got["length"])), (ref, got)
+    both = [(a, b) for a, b, sa, sb in zip(ref["length"], got["length"], ref["success"], got["success"]) if sa and sb]
+    assert len(both) >= 3 and all(abs(a - b) <= 0.1 * max(a, b) for a, b in both), (ref, got)
 
 
 @pytest.mark.slow
