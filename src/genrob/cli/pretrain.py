@@ -2,21 +2,13 @@
 
 from __future__ import annotations
 
-import json
-
 import tyro
+
+from genrob.cli.run_summary import print_run_result
 
 
 def main(argv: list[str], prog: str = "genrob pretrain") -> int:
     from genrob.rl.pretrain import PretrainConfig, pretrain
 
     cfg = tyro.cli(PretrainConfig, args=argv, prog=prog)
-    run_dir, result = pretrain(cfg)
-    if result is None:
-        print(f"stopped early; resume with the same command. run: {run_dir}")
-        return 0
-    from genrob.io import json_safe
-
-    print(json.dumps(json_safe({k: result[k] for k in ("success_rate", "episode_length", "episode_reward", "episodes")})))
-    print(f"run: {run_dir}\nbase policy: {run_dir / 'policy'}")
-    return 0
+    return print_run_result(*pretrain(cfg), "base policy")

@@ -16,7 +16,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from genrob.experiments.grid import RunSpec
-from genrob.experiments.runner import Progress, RunResult, execute, plan, run_fn_ref, waves
+from genrob.experiments.runner import Progress, RunResult, execute, plan_and_skip, run_fn_ref, waves
 
 
 def _import_ray():
@@ -40,10 +40,7 @@ def run_ray(specs: list[RunSpec], run_fn: str | Callable = "cli", address: str |
     ``auto``); None connects to the Ray instance this process already started (``ray.init()``) or starts one."""
     ray = _import_ray()
     ref = run_fn_ref(run_fn)
-    todo, finished = plan(specs)
-    results = [RunResult(s.name, "skipped") for s in finished]
-    if finished:
-        log(f"skipping {len(finished)} finished run(s)")
+    todo, results = plan_and_skip(specs, log)
     if not todo:
         return results
     if not ray.is_initialized():

@@ -103,6 +103,14 @@ def plan(specs: Iterable[RunSpec]) -> tuple[list[RunSpec], list[RunSpec]]:
     return todo, finished
 
 
+def plan_and_skip(specs: Iterable[RunSpec], log: Callable[[str], None]) -> tuple[list[RunSpec], list[RunResult]]:
+    """``plan``, with a "skipped" result for each finished spec (logged): what every runner starts with."""
+    todo, finished = plan(specs)
+    if finished:
+        log(f"skipping {len(finished)} finished run(s)")
+    return todo, [RunResult(s.name, "skipped") for s in finished]
+
+
 def waves(specs: list[RunSpec]) -> list[list[RunSpec]]:
     """Pre-training runs (method ``sac``) first: fine-tuning runs may start from their policy."""
     first = [s for s in specs if s.method == "sac"]
@@ -187,10 +195,7 @@ def run_local(specs: list[RunSpec], run_fn: str | RunFn = "cli", workers: int | 
               cores_per_run: int = 1, log: Callable[[str], None] = print) -> list[RunResult]:
     """Run every unfinished spec on a pool of ``workers`` processes (``workers=1``: in this process)."""
     ref = run_fn_ref(run_fn)
-    todo, finished = plan(specs)
-    results = [RunResult(s.name, "skipped") for s in finished]
-    if finished:
-        log(f"skipping {len(finished)} finished run(s)")
+    todo, results = plan_and_skip(specs, log)
     if not todo:
         return results
     n = workers or default_workers(cores_per_run)
