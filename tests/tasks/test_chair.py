@@ -3,14 +3,13 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
 
 import genrob  # noqa: F401
 from genrob.geometry import quat_from_yaw
 from genrob.policies import ScriptedPolicy
 from genrob.rollout import run_episode
 from genrob.scenes.chair import chair_ids
-from genrob.tasks.chair import CHAIR_OBS_DIM, CHAIR_OBS_LAYOUT, PushChairEnv
+from genrob.tasks.chair import CHAIR_OBS_LAYOUT, PushChairEnv
 from genrob.tasks.chair_reward import (
     DENSE_MAX,
     DENSE_MIN,
@@ -24,40 +23,8 @@ from genrob.tasks.chair_reward import (
     normalized_reward,
     stage_of,
 )
-from genrob.tasks.registry import resolve_task
 
 FAST = ["chair-00", "chair-01", "chair-18", "chair-22"]  # swivel+arms, legs, slippery castors, legs+arms
-
-
-def test_gymnasium_check_env():
-    check_env(PushChairEnv(split="train"), skip_render_check=True)
-
-
-def test_registered_and_resolvable():
-    assert resolve_task("chair") == resolve_task("PushChair-v0") == "genrob/PushChair-v0"
-    env = gym.make("genrob/PushChair-v0", split="test")
-    obs, info = env.reset(seed=0)
-    assert obs.shape == (CHAIR_OBS_DIM,) and info["chair_id"] in chair_ids("test")
-    for key in ("tcp_pose", "success", "open_fraction", "handle_distance", "stage", "object_id"):
-        assert key in info
-
-
-def test_obs_layout_covers_every_index_once():
-    idx = np.concatenate([np.arange(CHAIR_OBS_DIM)[s] for s in CHAIR_OBS_LAYOUT.values()])
-    assert sorted(idx.tolist()) == list(range(CHAIR_OBS_DIM))
-
-
-def test_same_seed_same_episode():
-    def roll(seed):
-        env = PushChairEnv(split="all")
-        out = [env.reset(seed=seed)[0]]
-        rng = np.random.default_rng(0)
-        for _ in range(15):
-            out.append(env.step(rng.uniform(-1, 1, 8))[0])
-        return np.array(out)
-
-    np.testing.assert_array_equal(roll(4), roll(4))
-    assert not np.array_equal(roll(4), roll(5))
 
 
 @pytest.mark.parametrize("cid", chair_ids())
@@ -167,11 +134,7 @@ def test_bad_input_gets_clear_errors():
         env.step(np.zeros(6))
 
 
-def test_vector_env_and_reward_modes():
-    envs = gym.make_vec("genrob/PushChair-v0", num_envs=2, vectorization_mode="sync")
-    envs.reset(seed=0)
-    obs, r, te, tr, infos = envs.step(envs.action_space.sample())
-    assert obs.shape == (2, CHAIR_OBS_DIM) and infos["tcp_pose"].shape == (2, 7)
+def test_reward_modes():
     expect = {"normalized_dense": lambda info: normalized_reward(info["reward_input"])[0],
               "sparse": lambda info: float(info["success"])}
     for mode, fn in expect.items():

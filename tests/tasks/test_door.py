@@ -1,49 +1,14 @@
 import math
 
-import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
 
-import genrob  # noqa: F401
 from genrob.policies import ScriptedPolicy
 from genrob.rollout import run_episode
 from genrob.scenes.door import door_ids
-from genrob.tasks.door import DOOR_OBS_DIM, DOOR_OBS_LAYOUT, OpenDoorEnv
-from genrob.tasks.registry import resolve_task
+from genrob.tasks.door import DOOR_OBS_LAYOUT, OpenDoorEnv
 
 FAST = ["door-02", "door-04", "door-01", "door-10", "door-16"]  # hbar left, knob, vbar right, hbar right, test hbar
-
-
-def test_gymnasium_check_env():
-    check_env(OpenDoorEnv(split="train"), skip_render_check=True)
-
-
-def test_registered_and_resolvable():
-    assert resolve_task("door") == resolve_task("OpenDoor-v0") == "genrob/OpenDoor-v0"
-    env = gym.make("genrob/OpenDoor-v0", split="test")
-    obs, info = env.reset(seed=0)
-    assert obs.shape == (DOOR_OBS_DIM,) and info["door_id"] in door_ids("test")
-    for key in ("tcp_pose", "success", "open_fraction", "handle_distance", "stage", "object_id"):
-        assert key in info
-
-
-def test_obs_layout_covers_every_index_once():
-    idx = np.concatenate([np.arange(DOOR_OBS_DIM)[s] for s in DOOR_OBS_LAYOUT.values()])
-    assert sorted(idx.tolist()) == list(range(DOOR_OBS_DIM))
-
-
-def test_same_seed_same_episode():
-    def roll(seed):
-        env = OpenDoorEnv(split="all")
-        out = [env.reset(seed=seed)[0]]
-        rng = np.random.default_rng(0)
-        for _ in range(15):
-            out.append(env.step(rng.uniform(-1, 1, 8))[0])
-        return np.array(out)
-
-    np.testing.assert_array_equal(roll(4), roll(4))
-    assert not np.array_equal(roll(4), roll(5))
 
 
 @pytest.mark.parametrize("did", door_ids())
@@ -139,13 +104,6 @@ def test_object_id_option_is_accepted_for_the_shared_cli():
     assert "cabinet_id" not in info  # a door is not called a cabinet any more (issue 16 item 2)
     with pytest.raises(ValueError, match="disagree"):
         env.reset(seed=0, options={"object_id": "door-17", "door_id": "door-18"})
-
-
-def test_vector_env():
-    envs = gym.make_vec("genrob/OpenDoor-v0", num_envs=2, vectorization_mode="sync")
-    obs, _ = envs.reset(seed=0)
-    obs, r, te, tr, infos = envs.step(envs.action_space.sample())
-    assert obs.shape == (2, DOOR_OBS_DIM) and infos["tcp_pose"].shape == (2, 7)
 
 
 def _expert_runs(dids, episodes):

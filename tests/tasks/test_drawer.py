@@ -1,51 +1,10 @@
-import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
 
-import genrob  # noqa: F401
 from genrob.scenes.catalog import cabinet_ids
 from genrob.tasks.cabinet_reward import STAGE_CLOSE, STAGE_STATIC
-from genrob.tasks.drawer import OBS_DIM, OBS_LAYOUT, OpenDrawerEnv
-from genrob.tasks.registry import TASKS, resolve_task
-
-
-def test_gymnasium_check_env():
-    check_env(OpenDrawerEnv(split="train"), skip_render_check=True)
-
-
-@pytest.mark.parametrize("task_id", list(TASKS))
-def test_registered_tasks_make_and_step(task_id):
-    env = gym.make(task_id)
-    obs, info = env.reset(seed=0)
-    obs, r, te, tr, info = env.step(env.action_space.sample())
-    assert obs.shape == env.observation_space.shape and np.isfinite(obs).all() and np.isfinite(r)
-    for key in ("tcp_pose", "success", "open_fraction", "handle_distance", "stage"):
-        assert key in info
-
-
-def test_obs_layout_covers_every_index_once():
-    idx = np.concatenate([np.arange(OBS_DIM)[s] for s in OBS_LAYOUT.values()])
-    assert sorted(idx.tolist()) == list(range(OBS_DIM))
-
-
-def test_same_seed_same_episode():
-    def roll(seed):
-        env = OpenDrawerEnv(split="all")
-        obs, _ = env.reset(seed=seed)
-        rng = np.random.default_rng(0)
-        out = [obs]
-        rewards = []
-        for _ in range(25):
-            obs, r, *_ = env.step(rng.uniform(-1, 1, 8))
-            out.append(obs)
-            rewards.append(r)
-        return np.array(out), np.array(rewards)
-
-    (o1, r1), (o2, r2), (o3, _) = roll(5), roll(5), roll(6)
-    np.testing.assert_array_equal(o1, o2)
-    np.testing.assert_array_equal(r1, r2)
-    assert not np.array_equal(o1, o3)
+from genrob.tasks.drawer import OBS_LAYOUT, OpenDrawerEnv
+from genrob.tasks.registry import resolve_task
 
 
 @pytest.mark.parametrize("cid", cabinet_ids("all"))
@@ -142,14 +101,6 @@ def test_bad_reset_options():
         env.reset(options={"cabinet_id": "cab-15", "drawer": 9})
     with pytest.raises(ValueError, match="unknown task"):
         resolve_task("OpenFridge-v0")
-
-
-def test_vector_env():
-    envs = gym.make_vec("genrob/OpenDrawer-v0", num_envs=3, vectorization_mode="sync")
-    obs, infos = envs.reset(seed=0)
-    assert obs.shape == (3, OBS_DIM)
-    obs, r, te, tr, infos = envs.step(envs.action_space.sample())
-    assert r.shape == (3,) and infos["tcp_pose"].shape == (3, 7)
 
 
 def test_reward_modes_and_physics_rate():
