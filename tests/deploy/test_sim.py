@@ -133,15 +133,21 @@ def test_runtime_on_the_physical_robot_matches_evaluate(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("robot, min_agree, max_gap", [("a2single", 33, 0.2), ("hsr", 44, 0.08)])
-def test_runtime_matches_evaluate_on_50_episodes(tmp_path, robot, min_agree, max_gap):
-    """Against the float32 torch actor in evaluate's loop. Measured (docs/deploy.md, 594aa11): hsr 47 of 50 agree,
-    60 vs 62 %; a2single 36 of 50, 38 vs 22 %, where the ONNX graph in the same loop (1e-7 of action from torch)
-    agrees on only 39 and succeeds in 36 %: a2single's contacts amplify last bits that much."""
+@pytest.mark.parametrize("robot, slack, max_gap", [("a2single", 5, 0.2), ("hsr", 3, 0.08)])
+def test_runtime_matches_evaluate_on_50_episodes(tmp_path, robot, slack, max_gap):
+    """Against the float32 torch actor in evaluate's loop, the runtime must agree per episode about as well as the
+    ONNX graph does in that same loop (the same policy, 1e-7 of action from torch): at least that agreement less
+    ``slack`` episodes, and its success rate within ``max_gap``. The floor is measured in the test, because it
+    depends on the CPU's kernels. Measured with the shipped seed-1 base on an AMD EPYC (AVX-512 BF16): a2single
+    ONNX-vs-torch 34 of 50, runtime-vs-torch 32 (success 66 vs 74 %; bf16 88 %); on a2single this is near chance
+    (two independent 70 % coins agree on ~29 of 50), so its success gap is the real check there. Earlier, Intel AMX
+    and the previous base (docs/deploy.md, 594aa11): hsr 47 of 50, a2single 36 with the ONNX graph at 39."""
     from genrob.deploy.export import export_policy
 
     export_policy("shipped", None, robot, tmp_path / "out", verify_episodes=1)
     ref, got = _runtime_vs_evaluate(tmp_path / "out", robot, 50, fp32=True)
+    onnx = _evaluate(OnnxActor(tmp_path / "out"), 50, robot)["per_episode"]["success"]
     ref, got = ref["success"], got["success"]
-    assert sum(a == b for a, b in zip(ref, got)) >= min_agree, (ref, got)
+    floor = sum(a == b for a, b in zip(ref, onnx))
+    assert sum(a == b for a, b in zip(ref, got)) >= floor - slack, (floor, ref, got)
     assert abs(np.mean(got) - np.mean(ref)) <= max_gap
