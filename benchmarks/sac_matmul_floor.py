@@ -17,23 +17,14 @@ from __future__ import annotations
 
 import argparse
 import collections
-import itertools
 import time
 
 import torch
 from torch.profiler import ProfilerActivity, profile
 
-from sac_updates import ACT, HID, OBS, RefSAC, random_batches, time_updates
+from sac_updates import RefSAC, genrob_agent, random_batches, time_updates
 
 PRODUCTS = ("aten::mm", "aten::addmm", "mkldnn::_linear_pointwise")
-
-
-def genrob_agent():
-    from genrob.nn.networks import Actor, NetConfig, TwinCritic
-    from genrob.rl.sac import SACAgent, SACConfig
-
-    net = NetConfig(hidden=(HID, HID), bf16=True)
-    return SACAgent(Actor(OBS, ACT, net), TwinCritic(OBS, ACT, net), SACConfig())
 
 
 def products_per_update(update, batches, n: int = 10) -> dict[tuple, float]:

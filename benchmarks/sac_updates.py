@@ -112,15 +112,19 @@ def bench_reference(seconds):
     return time_updates(ref.update, random_batches(0), seconds)
 
 
-def bench_genrob(seconds, **overrides):
+def genrob_agent(**overrides):
+    """genrob's SAC agent on this problem; ``overrides``: ``bf16``, ``critic_layer_norm`` and SACConfig fields."""
     from genrob.nn.networks import Actor, NetConfig, TwinCritic
     from genrob.rl.sac import SACAgent, SACConfig
 
     net = NetConfig(hidden=(HID, HID), bf16=overrides.pop("bf16", True),
                     critic_layer_norm=overrides.pop("critic_layer_norm", False))
-    cfg = SACConfig(**overrides)
-    agent = SACAgent(Actor(OBS, ACT, net), TwinCritic(OBS, ACT, net), cfg)
-    return time_updates(agent.update, random_batches(0, batch=cfg.batch_size), seconds)
+    return SACAgent(Actor(OBS, ACT, net), TwinCritic(OBS, ACT, net), SACConfig(**overrides))
+
+
+def bench_genrob(seconds, **overrides):
+    agent = genrob_agent(**overrides)
+    return time_updates(agent.update, random_batches(0, batch=agent.cfg.batch_size), seconds)
 
 
 def bench_sb3(seconds):

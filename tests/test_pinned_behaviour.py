@@ -19,6 +19,7 @@ commit; a behaviour change must be re-recorded on every kind of CPU whose file i
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -37,6 +38,7 @@ PINS = Path(__file__).parent / "pins"
 _RECORD = bool(os.environ.get("GENROB_PIN_RECORD"))
 
 
+@functools.cache
 def machine_kind() -> str:
     """The CPU's vendor and its best bf16 matrix ISA (what decides which kernels oneDNN and MKL run)."""
     flags, vendor = set(), platform.processor() or "unknown"
