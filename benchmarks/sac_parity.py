@@ -55,7 +55,7 @@ def run_genrob(env_id: str, steps: int, seed: int, learning_starts: int, bf16: b
                **sac_overrides) -> object:
     from genrob.nn.networks import NetConfig
     from genrob.rl.config import EnvConfig, RunConfig, TrainConfig
-    from genrob.rl.policy import load_policy
+    from genrob.rl.policy import as_action_fn, load_policy
     from genrob.rl.pretrain import PretrainConfig, pretrain
     from genrob.rl.sac import SACConfig
 
@@ -70,8 +70,7 @@ def run_genrob(env_id: str, steps: int, seed: int, learning_starts: int, bf16: b
                           tensorboard=False),
         )
         run_dir, _ = pretrain(cfg)
-        act = load_policy(run_dir / "policy")
-        return lambda obs: act(obs)
+        return as_action_fn(load_policy(run_dir / "policy"))
 
 
 def run_sb3(env_id: str, steps: int, seed: int, learning_starts: int) -> object:
