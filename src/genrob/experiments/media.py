@@ -2,8 +2,9 @@
 
 The report shows, per robot, what the tables summarise: the whole-body robot drawn following the hand while the
 run's policy (its adapter on its base, or the base alone for Direct-Transfer) opens a held-out drawer. One episode
-at 320x240 costs about as much as one evaluation episode plus rendering, so it runs after every fine-tuning run by
-default and can be switched off (grid key ``media = false``, ``genrob experiment --no-media``).
+at 640x480 (large enough to see the fingers on the handle, as in `genrob demo`) costs about as
+much as one evaluation episode plus rendering, so it runs after every fine-tuning run by default and can be
+switched off (grid key ``media = false``, ``genrob experiment --no-media``).
 
 Which episode: one the final evaluation counted, replayed alone with the same seeds and the deterministic action
 (see ``replay_plan``): a successful one if there was any, else the first. ``media/info.json`` records the seed,
@@ -29,7 +30,7 @@ from genrob.experiments import runs as layout
 
 VIDEO = "rollout.mp4"
 INFO = "info.json"
-WIDTH, HEIGHT = 320, 240
+WIDTH, HEIGHT = 640, 480
 #: Episodes tried when the robot is shown in another embodiment than it trained in: the evaluation's record does
 #: not say which episodes the other embodiment succeeds on, so the first success of a few is shown (else the last).
 OTHER_EMBODIMENT_TRIES = 3
