@@ -173,6 +173,21 @@ def test_physical_runs_get_their_own_rows_not_extra_seeds(tmp_path, make_run):
     assert labels == ["Hand", "A2Single", "A2Single (physical)", "HSR", "HSR (physical)"]
 
 
+def test_physical_and_kinematic_media_of_same_named_runs_stay_apart(tmp_path, make_run):
+    # both grids name their runs alike; Fig 8 must show each mode's own rollout, not one copied over the other
+    kin, phys = tmp_path / "kinematic", tmp_path / "physical"
+    make_run(kin, f"{D}__hsr__lora__s1", 0.1, config={"embodiment": "kinematic", "commit": "abc"},
+             media={"frame_0.png": png_bytes((0, 0, 1))})
+    make_run(phys, f"{D}__hsr__lora__s1", 0.8, config={"embodiment": "physical", "commit": "abc"},
+             media={"frame_0.png": png_bytes((1, 0, 0))})
+    out = tmp_path / "out"
+    write_report([kin, phys], out)
+    md = (out / "report.md").read_text()
+    assert f"media/{D}__hsr__lora__s1/frame_0.png" in md and f"media/{D}__hsr-physical__lora__s1/frame_0.png" in md
+    assert (out / "media" / f"{D}__hsr__lora__s1" / "frame_0.png").read_bytes() == png_bytes((0, 0, 1))
+    assert (out / "media" / f"{D}__hsr-physical__lora__s1" / "frame_0.png").read_bytes() == png_bytes((1, 0, 0))
+
+
 def test_claims_without_paper_numbers_are_not_judged(tmp_path, make_run):
     # the paper ran no physical robot: its claims are checked on them, but there is nothing to agree with
     kin, phys = tmp_path / "kinematic", tmp_path / "physical"

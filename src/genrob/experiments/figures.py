@@ -91,9 +91,12 @@ def pick_media(groups: dict, panels: list[tuple[str, str, str]], budget, out: Pa
         run = min(candidates, key=lambda c: c[:2])[2]
         files = [p for p in run.media if doc.is_video(p.name)][:1] + [p for p in run.media if doc.is_image(p.name)]
         files = _evenly(files, per_panel)
+        # By identity, not folder name: a kinematic and a physical grid name their runs alike, and their media
+        # must not overwrite each other (the robot carries the physical suffix, see ``runs.PHYSICAL_SUFFIX``).
+        folder = layout.format_run_name(run.task, run.robot, run.method, run.seed, run.budget)
         copied = []
         for src in files:
-            rel = Path("media") / run.name / src.relative_to(run.path / layout.MEDIA)
+            rel = Path("media") / folder / src.relative_to(run.path / layout.MEDIA)
             (out / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(src, out / rel)
             copied.append(rel.as_posix())
