@@ -9,7 +9,7 @@ import json
 from genrob.experiments import commands, media
 
 
-def test_grid_media_command_renders_at_640x480(tmp_path, monkeypatch, capsys):
+def test_grid_media_command_renders_at_640x480(tmp_path, monkeypatch):
     seen = {}
 
     def fake_write_media(run_dir, width, height, frames, seed, embodiment):

@@ -26,10 +26,12 @@ from pathlib import Path
 
 import tyro
 
+from genrob.experiments.media import HEIGHT, WIDTH
+
 GRID = "quickstart"
 SHOWN = ("physical", "kinematic")
-#: Fig 8's size: large enough to see the fingers on the handle.
-MEDIA_SIZE = (640, 480)
+#: Fig 8's size: the grid media's own (large enough to see the fingers on the handle).
+MEDIA_SIZE = (WIDTH, HEIGHT)
 
 
 @dataclass
