@@ -3,7 +3,7 @@
 All three use the same problem: batch 256, obs 53, action 8 (the drawer task), actor and twin critics with
 256x256 hidden layers, updates on a replay buffer of random transitions. Run it on an otherwise idle machine:
 
-    python benchmarks/sac_updates.py [--threads 1] [--seconds 10]
+    python benchmarks/sac_updates.py [--threads 1] [--rounds 40] [--chunk 10] [--levers] [--layer-norm-rows]
 
 The reference is written here on purpose (not imported from genrob) so it stays a fixed yardstick: fp32, eager,
 default Adam, actor and temperature updated every step, two separate critic networks.
@@ -95,8 +95,8 @@ class RefSAC:
 
 
 def time_updates(step, batches, seconds: float) -> tuple[float, float]:
-    """(updates per wall-clock second, updates per CPU second of this process). On a shared machine the second
-    is the steadier figure: it does not count time the scheduler gave to other processes."""
+    """(updates per wall-clock second, updates per CPU second of this process) of one learner run alone for
+    ``seconds`` (``sac_matmul_floor.py`` uses it). The table below interleaves its learners instead."""
     for _ in range(20):  # warm-up: allocator, oneDNN kernels
         step(next(batches))
     n, t0, c0 = 0, time.perf_counter(), time.process_time()
@@ -107,9 +107,42 @@ def time_updates(step, batches, seconds: float) -> tuple[float, float]:
     return n / (time.perf_counter() - t0), n / (time.process_time() - c0)
 
 
-def bench_reference(seconds):
-    ref = RefSAC()
-    return time_updates(ref.update, random_batches(0), seconds)
+def updater(step, batch: int = BATCH):
+    """``run(n)``: ``n`` updates of ``step`` on fresh random batches (sampling included, as for every learner)."""
+    batches = random_batches(0, batch=batch)
+
+    def run(n: int) -> None:
+        for _ in range(n):
+            step(next(batches))
+    return run
+
+
+def interleaved(runners: dict, rounds: int, chunk: int) -> dict[str, tuple[float, float]]:
+    """(median, best) updates per CPU-second of each learner, timed in ``rounds`` rounds in which every learner
+    runs ``chunk`` updates in turn (the order rotating each round).
+
+    Why interleaved: this machine's speed drifts by tens of percent over seconds (other tenants of the host, clock
+    changes), so learners timed one after another for a few seconds each read ratios that move by ±30 % between
+    runs; timed in alternating short chunks they all see the same drift, and the median chunk ignores bursts."""
+    names = list(runners)
+    for name in names:  # warm-up: allocator, oneDNN kernels, optimizer state
+        runners[name](20)
+    times: dict[str, list[float]] = {name: [] for name in names}
+    for r in range(rounds):
+        for name in names[r % len(names):] + names[: r % len(names)]:
+            c0 = time.process_time()
+            runners[name](chunk)
+            times[name].append((time.process_time() - c0) / chunk)
+    return {name: (1 / float(np.median(t)), 1 / min(t)) for name, t in times.items()}
+
+
+def reference_runner():
+    return updater(RefSAC().update)
+
+
+def genrob_runner(**overrides):
+    agent = genrob_agent(**overrides)
+    return updater(agent.update, agent.cfg.batch_size)
 
 
 def genrob_agent(**overrides):
@@ -122,12 +155,7 @@ def genrob_agent(**overrides):
     return SACAgent(Actor(OBS, ACT, net), TwinCritic(OBS, ACT, net), SACConfig(**overrides))
 
 
-def bench_genrob(seconds, **overrides):
-    agent = genrob_agent(**overrides)
-    return time_updates(agent.update, random_batches(0, batch=agent.cfg.batch_size), seconds)
-
-
-def bench_sb3(seconds):
+def sb3_runner():
     import gymnasium as gym
     from stable_baselines3 import SAC
 
@@ -154,19 +182,14 @@ def bench_sb3(seconds):
         rb.pos += k
     rb.full, rb.pos = True, 0
     model._logger = __import__("stable_baselines3.common.logger", fromlist=["x"]).configure(None, [""])
-    chunk = 50
-    model.train(gradient_steps=20, batch_size=BATCH)
-    n, t0, c0 = 0, time.perf_counter(), time.process_time()
-    while time.perf_counter() - t0 < seconds:
-        model.train(gradient_steps=chunk, batch_size=BATCH)
-        n += chunk
-    return n / (time.perf_counter() - t0), n / (time.process_time() - c0)
+    return lambda n: model.train(gradient_steps=n, batch_size=BATCH)
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--threads", type=int, default=1)
-    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--rounds", type=int, default=40, help="interleaved rounds (each learner runs --chunk updates)")
+    ap.add_argument("--chunk", type=int, default=10, help="updates per learner per round")
     ap.add_argument("--levers", action="store_true", help="also time genrob with each lever switched off")
     ap.add_argument("--layer-norm-rows", action="store_true",
                     help="also time the LayerNorm critic (the pre-training recipe's: --net.critic-layer-norm)")
@@ -176,28 +199,31 @@ def main():
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    print(f"torch {torch.__version__}, {args.threads} thread(s), batch {BATCH}, {HID}x{HID}, commit {commit}")
+    print(f"torch {torch.__version__}, {args.threads} thread(s), batch {BATCH}, {HID}x{HID}, commit {commit}, "
+          f"{args.rounds} interleaved rounds of {args.chunk} updates")
     # Equal work first: reference, SB3 and the headline genrob row all update actor and alpha on every update.
     # Rows marked "less work" skip half of the actor/alpha steps (--sac.actor-update-interval 2): faster, but not
     # the same computation, so they are never the headline.
-    rows = [("plain eager fp32 reference", bench_reference(args.seconds))]
-    rows.append(("stable-baselines3 SAC", bench_sb3(args.seconds)))
+    runners = {"plain eager fp32 reference": reference_runner(), "stable-baselines3 SAC": sb3_runner()}
     if args.levers:
-        rows.append(("genrob, fp32, actor every update", bench_genrob(args.seconds, bf16=False)))
-    rows.append(("genrob SAC (bf16, fused Adam, actor every update)", bench_genrob(args.seconds)))
+        runners["genrob, fp32, actor every update"] = genrob_runner(bf16=False)
+        runners["genrob, autograd update (no hand gradients)"] = genrob_runner(hand_gradients=False)
+    runners["genrob SAC (defaults: bf16, hand gradients, actor every update)"] = genrob_runner()
     if args.levers:
-        rows.append(("less work: genrob, bf16, unfused Adam, actor/2",
-                     bench_genrob(args.seconds, fused_adam=False, actor_update_interval=2)))
-    rows.append(("less work: genrob, bf16, fused Adam, actor/2", bench_genrob(args.seconds, actor_update_interval=2)))
+        runners["less work: genrob, unfused Adam, actor/2"] = genrob_runner(fused_adam=False, actor_update_interval=2)
+    runners["less work: genrob, actor/2"] = genrob_runner(actor_update_interval=2)
     if args.layer_norm_rows:
-        rows.append(("genrob, LayerNorm critic, actor every update", bench_genrob(args.seconds, critic_layer_norm=True)))
-    (ref, ref_cpu), (sb3, sb3_cpu) = rows[0][1], rows[1][1]
-    print(f"{'':<52} {'wall-clock':>31}   {'per CPU-second':>31}")
-    for name, (ups, cpu) in rows:
-        print(f"{name:<52} {ups:7.1f}/s {ups / ref:5.2f}x ref {ups / sb3:5.2f}x SB3   "
-              f"{cpu:7.1f}/s {cpu / ref_cpu:5.2f}x ref {cpu / sb3_cpu:5.2f}x SB3")
+        runners["genrob, LayerNorm critic, actor every update"] = genrob_runner(critic_layer_norm=True)
+        runners["genrob, LayerNorm critic, autograd update"] = genrob_runner(critic_layer_norm=True,
+                                                                            hand_gradients=False)
+    rates = interleaved(runners, args.rounds, args.chunk)
+    (ref, ref_best), (sb3, sb3_best) = rates["plain eager fp32 reference"], rates["stable-baselines3 SAC"]
+    print(f"{'updates per CPU-second':<66} {'median chunk':>31}   {'best chunk':>31}")
+    for name, (med, best) in rates.items():
+        print(f"{name:<66} {med:7.1f}/s {med / ref:5.2f}x ref {med / sb3:5.2f}x SB3   "
+              f"{best:7.1f}/s {best / ref_best:5.2f}x ref {best / sb3_best:5.2f}x SB3")
     if args.work_rows:
-        work_rows(args.seconds, ref, ref_cpu)
+        work_rows(args.rounds, args.chunk)
 
 
 # ---------------------------------------------------------------- rows that do a different amount of work
@@ -214,16 +240,18 @@ WORK_ROWS = (
 )
 
 
-def work_rows(seconds: float, ref: float, ref_cpu: float) -> None:
-    print(f"\ntransitions/s (updates/s x batch) against the reference's at batch {BATCH}, actor every update")
-    print(f"{'':<48} {'batch':>5} {'actor/upd':>9} {'updates/s':>10} {'per CPU-s':>10} {'trans./s x ref':>15} "
-          f"{'per CPU-s x ref':>16}")
+def work_rows(rounds: int, chunk: int) -> None:
+    print(f"\ntransitions per CPU-second (updates x batch) against the reference's at batch {BATCH}, actor every "
+          f"update; interleaved, median chunk")
+    print(f"{'':<48} {'batch':>5} {'actor/upd':>9} {'updates/s':>10} {'trans./s x ref':>15}")
+    runners = {"reference": reference_runner()}
+    runners.update({name: genrob_runner(**dict(overrides)) for name, overrides, _ in WORK_ROWS})
+    rates = interleaved(runners, rounds, chunk)
+    ref = rates["reference"][0]
     for name, overrides, actor_share in WORK_ROWS:
         batch = overrides.get("batch_size", BATCH)
-        ups, cpu = bench_genrob(seconds, **overrides)
-        scale = batch / BATCH
-        print(f"{name:<48} {batch:5d} {actor_share:9.2f} {ups:10.1f} {cpu:10.1f} {ups * scale / ref:15.2f} "
-              f"{cpu * scale / ref_cpu:16.2f}")
+        ups = rates[name][0]
+        print(f"{name:<48} {batch:5d} {actor_share:9.2f} {ups:10.1f} {ups * batch / BATCH / ref:15.2f}")
 
 
 if __name__ == "__main__":

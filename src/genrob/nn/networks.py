@@ -155,9 +155,9 @@ class FusedMLP(torch.autograd.Function):
             for i in reversed(range(lowest, n)):
                 g = torch.ops.aten.threshold_backward(g, acts[i + 1], 0)
                 if needs[2 + 2 * i]:
-                    grads[2 * i] = (g.t() @ acts[i]).float()
+                    grads[2 * i] = (g.t() @ acts[i]).to(w_head.dtype)
                 if needs[3 + 2 * i]:
-                    grads[2 * i + 1] = g.sum(0).float()
+                    grads[2 * i + 1] = g.sum(0).to(w_head.dtype)
                 if i > 0 or needs[1]:
                     g = g @ weights[i]
             if needs[1]:

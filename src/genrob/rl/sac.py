@@ -4,6 +4,10 @@ One ``update`` is: critic step on the clipped double-Q soft target, then (every 
 updates) an actor step and a temperature step, then Polyak averaging of the target critic. Metrics come back as
 tensors so the loop can log them without a host sync per update.
 
+The update runs through autograd here, or, where nothing but plain networks is trained (pre-training, full
+fine-tuning), through ``genrob.rl.sac_by_hand``: the same losses with their gradients written out, ~1.27x faster
+(docs/benchmarks.md § SAC updates) and equal to this path to float rounding (tests/rl/test_sac_by_hand.py).
+
 Adapters are injected into ``actor`` and ``critic`` *before* this class builds the target copy and the
 optimizers (see ``genrob.rl.finetune.build_agent``); the optimizers see only parameters with ``requires_grad``.
 """
@@ -19,6 +23,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from genrob.nn.networks import Actor, TwinCritic
+from genrob.rl import sac_by_hand
 from genrob.rl.optim import FastAdam
 
 
@@ -67,6 +72,10 @@ class SACConfig:
     action)."""
     fused_adam: bool = True
     """Use PyTorch's fused Adam kernel (one kernel per step for all parameters), via ``genrob.rl.optim.FastAdam``."""
+    hand_gradients: bool = True
+    """Run the update with its gradients written out (``genrob.rl.sac_by_hand``: no autograd graph, same losses)
+    wherever it applies: plain networks, every weight trained (pre-training, full fine-tuning). Adapters, hooks
+    or frozen weights keep the autograd path. False: always autograd."""
 
 
 class SACAgent(nn.Module):
@@ -111,6 +120,9 @@ class SACAgent(nn.Module):
         self.actor_opt = adam(actor.parameters(), cfg.actor_lr)
         self.critic_opt = adam(critic.parameters(), cfg.critic_lr)
         self.alpha_opt = adam([self.log_alpha], cfg.alpha_lr)
+        self._by_hand = None
+        if cfg.hand_gradients and sac_by_hand.supported(self) is None:
+            self._by_hand = sac_by_hand.HandWrittenUpdate(self)
 
     @property
     def alpha(self) -> torch.Tensor:
@@ -148,6 +160,8 @@ class SACAgent(nn.Module):
     def update(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
         """One SAC gradient step on ``batch`` (keys obs, act, rew, next_obs, term, optionally steps). Returns
         detached metrics."""
+        if self._by_hand is not None:
+            return self._by_hand(batch)
         obs, act = batch["obs"], batch["act"]
         metrics: dict[str, torch.Tensor] = {}
         if self.critic_opt is not None:

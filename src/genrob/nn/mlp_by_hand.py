@@ -1,0 +1,164 @@
+"""An ``MLP``'s forward pass that keeps what its backward needs, and that backward written out.
+
+Why by hand: at batch 256 a SAC update is bound by per-op overhead (dispatch, autograd's graph, casts), not by
+its matrix products (docs/benchmarks.md § SAC updates). With the gradients written out, ``genrob.rl.sac_by_hand``
+runs an update without building any graph, casts each weight once per pass, and computes only what is read (no
+weight gradients for a critic inside the actor loss, only the action columns of its input gradient).
+
+The arithmetic is the one ``MLP.forward`` does: hidden layers in the compute dtype (bf16 when the network says so:
+oneDNN's linear+ReLU, or ``addmm`` + mixed-type LayerNorm + ReLU as CPU autocast runs them), the head in fp32, weight
+gradients returned in each parameter's dtype. The tests compare every gradient with autograd's in float64.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from torch import nn
+
+from genrob.nn.networks import MLP, _linear_relu
+
+
+@dataclass
+class CastMLP:
+    """An MLP's weights as one pass uses them: hidden layers in ``dtype``, the head in its own dtype."""
+
+    linears: list[tuple[torch.Tensor, torch.Tensor]]
+    """(weight, bias) of each hidden linear, cast to ``dtype``."""
+    norms: list[tuple[torch.Tensor, torch.Tensor, float]] | None
+    """(scale, shift, eps) of each hidden LayerNorm, in the parameters' own dtype; None without LayerNorm."""
+    head: tuple[torch.Tensor, torch.Tensor]
+    dtype: torch.dtype
+
+
+@dataclass
+class Pass:
+    """What a forward pass keeps for its backward."""
+
+    inputs: list[torch.Tensor]
+    """The input of each hidden linear (compute dtype)."""
+    outputs: list[torch.Tensor]
+    """Each hidden layer's ReLU output (its last one is the head's input before the fp32 cast)."""
+    top: torch.Tensor
+    """The head's input, in the head's dtype."""
+    normed: list[tuple[torch.Tensor, torch.Tensor, torch.Tensor]] | None
+    """(pre-norm activation, mean, rstd) of each hidden LayerNorm; None without LayerNorm."""
+
+    def rows(self, start: int, stop: int | None = None) -> "Pass":
+        """The same pass restricted to batch rows ``start:stop`` (a pass over two batches stacked, split again)."""
+        cut = slice(start, stop)
+        normed = None if self.normed is None else [(z[cut], m[cut], r[cut]) for z, m, r in self.normed]
+        return Pass([t[cut] for t in self.inputs], [t[cut] for t in self.outputs], self.top[cut], normed)
+
+
+def layers(mlp: MLP) -> list[tuple[nn.Linear, nn.LayerNorm | None]] | None:
+    """The hidden layers of ``mlp`` as (linear, LayerNorm or None), or None if its body is not the plain
+    Linear [LayerNorm] ReLU stack with a Linear head this module can differentiate (an adapter replaced a layer)."""
+    if type(mlp) is not MLP or type(mlp.head) is not nn.Linear:
+        return None
+    mods, out, i = list(mlp.body), [], 0
+    while i < len(mods):
+        if type(mods[i]) is not nn.Linear:
+            return None
+        linear, norm, i = mods[i], None, i + 1
+        if i < len(mods) and type(mods[i]) is nn.LayerNorm:
+            norm, i = mods[i], i + 1
+            if norm.weight is None or norm.bias is None or tuple(norm.normalized_shape) != (linear.out_features,):
+                return None
+        if i >= len(mods) or type(mods[i]) is not nn.ReLU:
+            return None
+        out.append((linear, norm))
+        i += 1
+    return out
+
+
+def parameters(mlp: MLP) -> list[nn.Parameter]:
+    """``mlp``'s parameters in the order ``backward`` returns their gradients (which is ``mlp.parameters()``'s)."""
+    out: list[nn.Parameter] = []
+    for linear, norm in layers(mlp):
+        out += [linear.weight, linear.bias]
+        if norm is not None:
+            out += [norm.weight, norm.bias]
+    return out + [mlp.head.weight, mlp.head.bias]
+
+
+class Weights:
+    """One MLP's parameters, gathered once: ``cast()`` then reads their current values without walking the
+    modules (those lookups cost ~50 us an update). Holds the parameter tensors themselves, which optimizer steps
+    and ``load_state_dict`` update in place; an MLP whose parameters are replaced needs a new ``Weights``."""
+
+    def __init__(self, mlp: MLP):
+        hidden = layers(mlp)
+        if hidden is None:
+            raise ValueError("not a plain Linear [LayerNorm] ReLU stack with a Linear head")
+        self.dtype = torch.bfloat16 if mlp.bf16 else mlp.head.weight.dtype
+        self.linears = [(lin.weight, lin.bias) for lin, _ in hidden]
+        # CPU autocast hands LayerNorm a bf16 input with the fp32 scale and shift (its mixed-type kernel): so here.
+        self.norms = None
+        if any(norm is not None for _, norm in hidden):
+            self.norms = [(norm.weight, norm.bias, norm.eps) for _, norm in hidden]
+        self.head = (mlp.head.weight, mlp.head.bias)
+
+    def cast(self) -> CastMLP:
+        """The current weights, cast once for the passes that follow (recast after every optimizer step)."""
+        dt = self.dtype
+        return CastMLP([(w.to(dt), b.to(dt)) for w, b in self.linears], self.norms, self.head, dt)
+
+
+def cast(mlp: MLP) -> CastMLP:
+    """``mlp``'s current weights, cast for a pass (``Weights(mlp).cast()``)."""
+    return Weights(mlp).cast()
+
+
+def forward(net: CastMLP, x: torch.Tensor) -> tuple[torch.Tensor, Pass]:
+    """``MLP.forward``'s output for input ``x``, and what ``backward`` needs."""
+    h = x.to(net.dtype)
+    inputs, outputs, normed = [], [], [] if net.norms is not None else None
+    for i, (w, b) in enumerate(net.linears):
+        inputs.append(h)
+        if net.norms is None:
+            h = _linear_relu(h, w, b)
+        else:
+            z = torch.addmm(b, h, w.t())
+            scale, shift, eps = net.norms[i]
+            y, mean, rstd = torch.native_layer_norm(z, (z.shape[-1],), scale, shift, eps)
+            normed.append((z, mean, rstd))
+            h = y.relu_()
+        outputs.append(h)
+    top = h.to(net.head[0].dtype)
+    return torch.addmm(net.head[1], top, net.head[0].t()), Pass(inputs, outputs, top, normed)
+
+
+def backward(net: CastMLP, cache: Pass, grad: torch.Tensor, *, weights: bool = True,
+             input_columns: slice | None = None) -> tuple[list[torch.Tensor] | None, torch.Tensor | None]:
+    """Gradients of a loss whose gradient with respect to the output is ``grad``.
+
+    Returns (weight gradients in ``parameters()`` order, in the parameters' dtype; or None when
+    ``weights=False``) and the gradient with respect to the input's ``input_columns`` (in the parameters' dtype; None if not asked).
+    """
+    n, dtype = len(net.linears), net.head[0].dtype
+    grads: list[torch.Tensor] = []
+    if weights:
+        grads = [grad.t() @ cache.top, grad.sum(0)]
+    w_head = net.head[0]
+    # One output (a Q head): the product is an outer product, the same numbers as mm's at ~half its cost here.
+    g = (grad * w_head if w_head.shape[0] == 1 else grad @ w_head).to(net.dtype)
+    per_layer: list[list[torch.Tensor]] = [[] for _ in range(n)]
+    for i in reversed(range(n)):
+        g = torch.ops.aten.threshold_backward(g, cache.outputs[i], 0)
+        if net.norms is not None:
+            z, mean, rstd = cache.normed[i]
+            scale, shift, _ = net.norms[i]
+            g, g_scale, g_shift = torch.ops.aten.native_layer_norm_backward(g, z, (z.shape[-1],), mean, rstd, scale, shift,
+                                                                   [True, weights, weights])
+        if weights:
+            per_layer[i] = [(g.t() @ cache.inputs[i]).to(dtype), g.sum(0).to(dtype)]
+            if net.norms is not None:
+                per_layer[i] += [g_scale.to(dtype), g_shift.to(dtype)]
+        if i > 0:
+            g = g @ net.linears[i][0]
+        elif input_columns is not None:
+            g = g @ net.linears[0][0][:, input_columns]
+    out = [t for layer in per_layer for t in layer] + grads if weights else None
+    return out, (g.to(dtype) if input_columns is not None else None)

@@ -1,0 +1,188 @@
+"""``SACAgent.update`` with every gradient written out: the same losses and steps, no autograd graph.
+
+Why: at batch 256 the update is bound by per-op overhead, not by its matrix products (docs/benchmarks.md § SAC
+updates: the products alone are ~35 % of an update). Written out, an update builds no graph and does less:
+
+* the actor runs **once on next_obs and obs stacked** (the critic target's next action and the actor loss's action
+  come from the same actor weights, which change only after both are drawn);
+* each network's weights are **cast to bf16 once per pass**, and both critics share one cast of their input;
+* inside the actor loss the critics return **only the action columns of their input gradient**, no weight gradients;
+* the temperature's gradient is its closed form, ``-(logp + target_entropy).mean()``.
+
+The random draws come in the same order as on the autograd path (next action's noise, then the actor loss's), so a
+run differs from it only by float rounding (tests: every parameter after an update equals autograd's in float64).
+It applies when autograd would see nothing but plain networks: no adapter replaced a layer, no hook watches a
+forward, every weight of actor and critic is trained (pre-training, full fine-tuning); ``supported`` says why not
+otherwise, and ``SACAgent`` then keeps its autograd path.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import torch
+import torch.nn.functional as F
+
+from genrob.nn import mlp_by_hand as mlp
+from genrob.nn.networks import Actor, TwinCritic
+
+if TYPE_CHECKING:
+    from genrob.rl.sac import SACAgent
+
+
+def supported(agent: "SACAgent") -> str | None:
+    """None if ``HandWrittenUpdate`` can run ``agent``'s updates, else the reason it cannot."""
+    if type(agent.actor) is not Actor or type(agent.critic) is not TwinCritic or type(agent.critic_target) is not TwinCritic:
+        return "actor or critic is not genrob's Actor / TwinCritic"
+    nets = [agent.actor.net, *agent.critic.qs, *agent.critic_target.qs]
+    if agent.anchor_actor is not None:
+        nets.append(agent.anchor_actor.net)
+    if any(mlp.layers(net) is None for net in nets):
+        return "a layer is not a plain Linear / LayerNorm / ReLU (an adapter is injected)"
+    for root in (agent.actor, agent.critic, agent.critic_target):
+        for module in root.modules():
+            if module._forward_hooks or module._forward_pre_hooks:
+                return f"a forward hook is registered on {type(module).__name__}"
+    if agent.critic_opt is None or agent.actor_opt is None:
+        return "actor or critic is frozen"
+    for opt, nets in ((agent.actor_opt, [agent.actor.net]), (agent.critic_opt, list(agent.critic.qs))):
+        expected = {id(p) for net in nets for p in mlp.parameters(net)}
+        if {id(p) for g in opt.param_groups for p in g["params"]} != expected:
+            return "an optimizer does not train every weight of its network"
+    return None
+
+
+class HandWrittenUpdate:
+    """One SAC update of ``agent`` (the arithmetic of ``SACAgent.update``), gradients by hand."""
+
+    def __init__(self, agent: "SACAgent"):
+        reason = supported(agent)
+        if reason is not None:
+            raise ValueError(f"the hand-written SAC update does not apply: {reason}")
+        self.agent = agent
+        actor = agent.actor
+        self.actor_params = mlp.parameters(actor.net)
+        self.critic_params = [mlp.parameters(q) for q in agent.critic.qs]
+        self.actor_w = mlp.Weights(actor.net)
+        self.critic_w = [mlp.Weights(q) for q in agent.critic.qs]
+        self.target_w = [mlp.Weights(q) for q in agent.critic_target.qs]
+        self.act_dim, self.obs_dim = actor.act_dim, actor.obs_dim
+        self.log_std_min, self.log_std_max = actor.log_std_min, actor.log_std_max
+
+    # ------------------------------------------------------------------ the squashed Gaussian, both ways
+    def _sample(self, out: torch.Tensor, noise: torch.Tensor) -> dict[str, torch.Tensor]:
+        """``Actor.sample_with_mean``'s arithmetic on the actor network's output ``out``, keeping its pieces."""
+        actor = self.agent.actor
+        mean, raw = out.chunk(2, dim=-1)
+        tanh_raw = torch.tanh(raw)
+        log_std = self.log_std_min + 0.5 * (self.log_std_max - self.log_std_min) * (tanh_raw + 1)
+        std = log_std.exp()
+        u = mean + std * noise
+        log_prob = (-0.5 * noise.pow(2) - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
+        log_prob = log_prob - (2 * (math.log(2) - u - F.softplus(-2 * u))).sum(-1)
+        log_prob = log_prob - torch.log(actor.action_scale).sum()
+        tanh_u = torch.tanh(u)
+        act = tanh_u * actor.action_scale + actor.action_bias
+        return {"act": act, "log_prob": log_prob, "mean": mean, "tanh_raw": tanh_raw, "std": std, "noise": noise,
+                "tanh_u": tanh_u}
+
+    def _sample_backward(self, s: dict[str, torch.Tensor], g_act: torch.Tensor, g_log_prob: torch.Tensor,
+                         g_mean: torch.Tensor | None) -> torch.Tensor:
+        """Gradient with respect to the actor network's output, given those with respect to the action, the
+        log-probability (per row) and, optionally, the pre-squash mean."""
+        tanh_u = s["tanh_u"]
+        # d act/du = scale (1 - tanh^2 u); d log_prob/du = 2 tanh u (the log-Jacobian -log(1 - tanh^2 u)).
+        g_u = g_act * self.agent.actor.action_scale * (1 - tanh_u * tanh_u) + g_log_prob.unsqueeze(-1) * 2 * tanh_u
+        g_mu = g_u if g_mean is None else g_u + g_mean
+        # log_std enters through u = mean + exp(log_std) * noise and through -log_std in the density.
+        g_log_std = g_u * s["std"] * s["noise"] - g_log_prob.unsqueeze(-1)
+        tanh_raw = s["tanh_raw"]
+        g_raw = g_log_std * (0.5 * (self.log_std_max - self.log_std_min)) * (1 - tanh_raw * tanh_raw)
+        return torch.cat([g_mu, g_raw], dim=-1)
+
+    # ------------------------------------------------------------------ the update
+    @torch.no_grad()
+    def __call__(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+        agent, cfg = self.agent, self.agent.cfg
+        obs, act, rew, next_obs, term = batch["obs"], batch["act"], batch["rew"], batch["next_obs"], batch["term"]
+        steps = batch.get("steps")
+        b = obs.shape[0]
+        alpha = agent.alpha
+        actor_turn = (agent.n_updates + 1) % cfg.actor_update_interval == 0 and agent.n_updates + 1 > cfg.actor_delay
+
+        # Actor on next_obs (the target's next action) and, on its turn, obs (the actor loss) in one pass.
+        actor_w = self.actor_w.cast()
+        rows = 2 * b if actor_turn else b
+        noise = torch.empty(rows, self.act_dim, dtype=obs.dtype)
+        noise[:b].normal_()  # the order of the autograd path's draws: next action first, then the actor loss's
+        if actor_turn:
+            noise[b:].normal_()
+        actor_in = torch.cat([next_obs, obs]) if actor_turn else next_obs
+        actor_out, actor_pass = mlp.forward(actor_w, actor_in)
+        drawn = self._sample(actor_out, noise)
+
+        # Critic step on the clipped double-Q soft target.
+        critic_dtype = torch.bfloat16 if agent.critic.qs[0].bf16 else obs.dtype
+        target_in = torch.cat([next_obs, drawn["act"][:b]], dim=-1).to(critic_dtype)
+        q_next = torch.minimum(*(mlp.forward(w.cast(), target_in)[0].squeeze(-1) for w in self.target_w))
+        q_next = q_next - alpha * drawn["log_prob"][:b]
+        discount = cfg.gamma if steps is None else torch.pow(cfg.gamma, steps)
+        target = rew + discount * (1.0 - term) * q_next
+        critic_in = torch.cat([obs, act], dim=-1).to(critic_dtype)
+        qf_loss = torch.zeros((), dtype=obs.dtype)
+        for weights, params in zip(self.critic_w, self.critic_params):
+            w = weights.cast()
+            q, cache = mlp.forward(w, critic_in)
+            err = q.squeeze(-1) - target
+            qf_loss = qf_loss + err.pow(2).mean()
+            grads, _ = mlp.backward(w, cache, (err * (2.0 / b)).unsqueeze(-1))
+            for p, g in zip(params, grads):
+                p.grad = g
+        agent.critic_opt.step()
+        metrics = {"losses/qf_loss": qf_loss}
+
+        agent.n_updates += 1
+        if actor_turn:
+            metrics.update(self._actor_step(obs, drawn, actor_w, actor_pass, alpha, b, critic_dtype))
+        metrics["losses/alpha"] = agent.alpha
+        if agent._target_params:
+            torch._foreach_lerp_(agent._target_params, agent._online_params, cfg.tau)
+        return metrics
+
+    def _actor_step(self, obs, drawn, actor_w, actor_pass, alpha, b, critic_dtype) -> dict[str, torch.Tensor]:
+        """Actor step on the updated critic (as the autograd path orders it), then the temperature's."""
+        agent = self.agent
+        mine = {k: v[b:] for k, v in drawn.items()}
+        critic_in = torch.cat([obs, mine["act"]], dim=-1).to(critic_dtype)
+        passes = [(w, *mlp.forward(w, critic_in)) for w in (weights.cast() for weights in self.critic_w)]
+        q1, q2 = (out.squeeze(-1) for _, out, _ in passes)
+        first = q1 <= q2  # torch.min's choice (ties to the first), which is where its gradient goes
+        q = torch.where(first, q1, q2)
+        log_prob = mine["log_prob"]
+        pi_loss = (alpha * log_prob - q).mean()
+        g_act = None
+        for (w, _, cache), chosen in zip(passes, (first, ~first)):
+            g_q = (chosen.to(q.dtype) * (-1.0 / b)).unsqueeze(-1)
+            _, g = mlp.backward(w, cache, g_q, weights=False, input_columns=slice(self.obs_dim, None))
+            g_act = g if g_act is None else g_act + g
+        g_mean = None
+        if agent.anchor_actor is not None:  # + w * mean|Q| * mean ||tanh(mu) - tanh(mu_base)||^2, the scale held fixed
+            base_mean = agent.anchor_actor(obs)[0]
+            scale, weight = q.abs().mean(), agent.anchor_weight_now()
+            tanh_mean, tanh_base = torch.tanh(mine["mean"]), torch.tanh(base_mean)
+            diff = tanh_mean - tanh_base
+            pi_loss = pi_loss + weight * scale * diff.pow(2).sum(-1).mean()
+            g_mean = (weight * scale * 2.0 / b) * diff * (1 - tanh_mean * tanh_mean)
+        g_out = self._sample_backward(mine, g_act, (alpha / b).expand(b), g_mean)
+        grads, _ = mlp.backward(actor_w, actor_pass.rows(b), g_out)
+        for p, g in zip(self.actor_params, grads):
+            p.grad = g
+        agent.actor_opt.step()
+        out = {"losses/actor_loss": pi_loss, "losses/entropy": -log_prob.mean()}
+        if agent.alpha_opt is not None:
+            log_alpha = agent.log_alpha
+            out["losses/alpha_loss"] = -(log_alpha * (log_prob + agent.target_entropy)).mean()
+            log_alpha.grad = -(log_prob + agent.target_entropy).mean().to(log_alpha.dtype)  # d/d log_alpha of the above
+            agent.alpha_opt.step()
+        return out
