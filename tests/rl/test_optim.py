@@ -34,3 +34,17 @@ def test_fast_adam_equals_fused_adam():
     for p, q in zip(a, b):
         assert torch.equal(p, q)
     assert torch.equal(ref.state[a[0]]["exp_avg_sq"], fast.state[b[0]]["exp_avg_sq"])
+
+
+def test_lean_step_is_the_same_step():
+    a, b = _params(), _params()
+    fast, lean = FastAdam(a, lr=1e-2), FastAdam(b, lr=1e-2)
+    for step in range(4):
+        for params, opt, call in ((a, fast, fast.step), (b, lean, lean.step_lean)):
+            for p, g in zip(params, _grads(step)):
+                p.grad = g.clone()
+            with torch.no_grad():
+                call()
+    for p, q in zip(a, b):
+        assert torch.equal(p, q)
+    assert int(lean.state[b[0]]["step"]) == 4

@@ -45,10 +45,25 @@ class FastAdam(torch.optim.Adam):
                     [self.state[p]["step"] for p in params],
                 )
             return result
+        self._kernels()
+        return None
+
+    def step_lean(self) -> None:
+        """``step()`` without torch.optim's per-call wrapper (a profiler range, optimizer hooks, the no-grad
+        switch): for a caller already under ``torch.no_grad`` that registers no optimizer hooks, as
+        ``genrob.rl.sac_by_hand`` does three times an update. The first step still goes through ``step()``."""
+        params = self.param_groups[0]["params"]
+        if self._lists is None or any(p.grad is None for p in params):
+            self.step()
+            return
+        self._kernels()
+
+    def _kernels(self) -> None:
+        group = self.param_groups[0]
+        params = group["params"]
         exp_avgs, exp_avg_sqs, steps = self._lists
         beta1, beta2 = group["betas"]
         torch._foreach_add_(steps, 1)
         torch._fused_adam_(params, [p.grad for p in params], exp_avgs, exp_avg_sqs, [], steps, amsgrad=False,
                            lr=group["lr"], beta1=beta1, beta2=beta2, weight_decay=group["weight_decay"],
                            eps=group["eps"], maximize=False, grad_scale=None, found_inf=None)
-        return None

@@ -26,6 +26,7 @@ import torch.nn.functional as F
 
 from genrob.nn import mlp_by_hand as mlp
 from genrob.nn.networks import Actor, TwinCritic
+from genrob.rl.optim import FastAdam
 
 if TYPE_CHECKING:
     from genrob.rl.sac import SACAgent
@@ -139,7 +140,7 @@ class HandWrittenUpdate:
             grads, _ = mlp.backward(w, cache, (err * (2.0 / b)).unsqueeze(-1))
             for p, g in zip(params, grads):
                 p.grad = g
-        agent.critic_opt.step()
+        _step(agent.critic_opt)
         metrics = {"losses/qf_loss": qf_loss}
 
         agent.n_updates += 1
@@ -178,11 +179,19 @@ class HandWrittenUpdate:
         grads, _ = mlp.backward(actor_w, actor_pass.rows(b), g_out)
         for p, g in zip(self.actor_params, grads):
             p.grad = g
-        agent.actor_opt.step()
+        _step(agent.actor_opt)
         out = {"losses/actor_loss": pi_loss, "losses/entropy": -log_prob.mean()}
         if agent.alpha_opt is not None:
             log_alpha = agent.log_alpha
             out["losses/alpha_loss"] = -(log_alpha * (log_prob + agent.target_entropy)).mean()
             log_alpha.grad = -(log_prob + agent.target_entropy).mean().to(log_alpha.dtype)  # d/d log_alpha of the above
-            agent.alpha_opt.step()
+            _step(agent.alpha_opt)
         return out
+
+
+def _step(opt: torch.optim.Optimizer) -> None:
+    """The optimizer's step, without torch.optim's per-call wrapper where it offers that (``FastAdam.step_lean``)."""
+    if isinstance(opt, FastAdam):
+        opt.step_lean()
+    else:
+        opt.step()
