@@ -152,3 +152,12 @@ def test_it_refuses_what_autograd_must_run_and_the_agent_falls_back():
     assert SACAgent(actor, critic, SACConfig(batch_size=B, hand_gradients=False))._by_hand is None
     with pytest.raises(ValueError, match="does not apply"):
         sac_by_hand.HandWrittenUpdate(agent)
+
+
+def test_a_layer_replaced_after_the_agent_was_built_is_an_error_not_a_silent_skip():
+    actor, critic = _adapted_agent()
+    agent = SACAgent(actor, critic, SACConfig(batch_size=B))
+    agent.update({k: v.float() for k, v in _batch(0).items()})
+    actor.net.body[2] = nn.Sequential(actor.net.body[2])  # e.g. an adapter injected too late
+    with pytest.raises(RuntimeError, match="layers changed"):
+        agent.update({k: v.float() for k, v in _batch(1).items()})

@@ -70,6 +70,13 @@ class HandWrittenUpdate:
         self.target_w = [mlp.Weights(q) for q in agent.critic_target.qs]
         self.act_dim, self.obs_dim = actor.act_dim, actor.obs_dim
         self.log_std_min, self.log_std_max = actor.log_std_min, actor.log_std_max
+        self._layout = self._modules_now()
+
+    def _modules_now(self) -> tuple:
+        """Identity of every layer this update reads: an adapter injected after the agent was built would replace
+        one, and the weights gathered here would silently skip it."""
+        nets = (self.agent.actor.net, *self.agent.critic.qs, *self.agent.critic_target.qs)
+        return tuple(id(m) for net in nets for m in (*net.body, net.head))
 
     # ------------------------------------------------------------------ the squashed Gaussian, both ways
     def _sample(self, out: torch.Tensor, noise: torch.Tensor) -> dict[str, torch.Tensor]:
@@ -106,6 +113,9 @@ class HandWrittenUpdate:
     @torch.no_grad()
     def __call__(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
         agent, cfg = self.agent, self.agent.cfg
+        if self._modules_now() != self._layout:
+            raise RuntimeError("a network's layers changed after the SAC agent was built (adapters are injected "
+                               "before SACAgent is made); build the agent again, or pass hand_gradients=False")
         obs, act, rew, next_obs, term = batch["obs"], batch["act"], batch["rew"], batch["next_obs"], batch["term"]
         steps = batch.get("steps")
         b = obs.shape[0]
