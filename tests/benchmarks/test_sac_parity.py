@@ -4,22 +4,17 @@ the script only after a 10-minute training run; this catches it in seconds.)"""
 
 from __future__ import annotations
 
-import importlib.util
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-_SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "sac_parity.py"
+from benchmarks.scripts import load
 
 
 @pytest.fixture(scope="module")
 def parity():
-    spec = importlib.util.spec_from_file_location("sac_parity", _SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load("sac_parity")
 
 
 def _check(parity, act):

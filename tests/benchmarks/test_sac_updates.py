@@ -3,20 +3,14 @@ rotating order, and the reported rates are the median and the best chunk of its 
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import pytest
 
-_SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "sac_updates.py"
+from benchmarks.scripts import load
 
 
 @pytest.fixture(scope="module")
 def bench():
-    spec = importlib.util.spec_from_file_location("sac_updates", _SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load("sac_updates")
 
 
 def test_interleaved_rotates_and_reports_each_learners_median_and_best(bench, monkeypatch):
