@@ -36,7 +36,7 @@ class FastAdam(torch.optim.Adam):
     def step(self, closure=None):
         group = self.param_groups[0]
         params = group["params"]
-        if self._lists is None or any(p.grad is None for p in params):
+        if self._first_step():
             result = super().step(closure)
             if all(p in self.state for p in params):
                 self._lists = (
@@ -52,11 +52,14 @@ class FastAdam(torch.optim.Adam):
         """``step()`` without torch.optim's per-call wrapper (a profiler range, optimizer hooks, the no-grad
         switch): for a caller already under ``torch.no_grad`` that registers no optimizer hooks, as
         ``genrob.rl.sac_by_hand`` does three times an update. The first step still goes through ``step()``."""
-        params = self.param_groups[0]["params"]
-        if self._lists is None or any(p.grad is None for p in params):
+        if self._first_step():
             self.step()
             return
         self._kernels()
+
+    def _first_step(self) -> bool:
+        """True until torch's Adam has made the state this class's kernels read (or when a gradient is missing)."""
+        return self._lists is None or any(p.grad is None for p in self.param_groups[0]["params"])
 
     def _kernels(self) -> None:
         group = self.param_groups[0]

@@ -5,7 +5,7 @@ updates) an actor step and a temperature step, then Polyak averaging of the targ
 tensors so the loop can log them without a host sync per update.
 
 The update runs through autograd here, or, where nothing but plain networks is trained (pre-training, full
-fine-tuning), through ``genrob.rl.sac_by_hand``: the same losses with their gradients written out, ~1.27x faster
+fine-tuning), through ``genrob.rl.sac_by_hand``: the same losses with their gradients written out, ~1.3-1.4x faster
 (docs/benchmarks.md § SAC updates) and equal to this path to float rounding (tests/rl/test_sac_by_hand.py).
 
 Adapters are injected into ``actor`` and ``critic`` *before* this class builds the target copy and the
