@@ -48,9 +48,35 @@ def test_input_gradient_alone_skips_the_weights():
     w = by_hand.cast(net)
     grads, gx = by_hand.backward(w, by_hand.forward(w, x.detach())[1], torch.ones(5, 3, dtype=torch.float64),
                                  weights=False, input_columns=slice(None))
-    assert grads is None
+    assert grads == [None] * 6
     assert torch.allclose(gx, x.grad, rtol=1e-11, atol=1e-13)
     assert by_hand.backward(w, by_hand.forward(w, x.detach())[1], torch.ones(5, 3, dtype=torch.float64))[1] is None
+
+
+@pytest.mark.parametrize("layer_norm", [False, True])
+def test_only_the_asked_gradients(layer_norm):
+    """Per-parameter flags (a frozen first layer, as under a residual adapter): the asked gradients equal
+    autograd's, the others are None, and a wrong number of flags is refused."""
+    net = _mlp(layer_norm)
+    per = 4 if layer_norm else 2
+    params = by_hand.parameters(net)
+    needs = [False] * per + [True] * (len(params) - per)  # first hidden layer frozen
+    for p, need in zip(params, needs):
+        p.requires_grad_(need)
+    x = torch.randn(7, 9, dtype=torch.float64)
+    upstream = torch.randn(7, 3, dtype=torch.float64)
+    (net(x) * upstream).sum().backward()
+    w = by_hand.cast(net)
+    cache = by_hand.forward(w, x)[1]
+    grads, gx = by_hand.backward(w, cache, upstream, weights=needs)
+    assert gx is None
+    for p, g, need in zip(params, grads, needs):
+        if need:
+            assert torch.allclose(g, p.grad, rtol=1e-11, atol=1e-13)
+        else:
+            assert g is None
+    with pytest.raises(ValueError, match="flags"):
+        by_hand.backward(w, cache, upstream, weights=needs[1:])
 
 
 @pytest.mark.parametrize("layer_norm", [False, True])

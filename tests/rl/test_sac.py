@@ -88,6 +88,26 @@ def test_fused_mlp_matches_modules_and_gradcheck():
     assert torch.allclose(fused, mlp(x))
 
 
+def test_fused_mlp_with_a_frozen_layer_gives_the_modules_gradients():
+    """Frozen weights (a residual adapter's base) get no gradient; the rest equal autograd through the modules."""
+    from genrob.nn.networks import MLP
+
+    torch.manual_seed(0)
+    mlp = MLP(5, (8, 8), 3).double()
+    for p in mlp.body[0].parameters():
+        p.requires_grad_(False)
+    x = torch.randn(6, 5, dtype=torch.float64)
+    mlp(x).pow(2).sum().backward()
+    fused = [None if p.grad is None else p.grad.clone() for p in mlp.parameters()]
+    mlp.zero_grad()
+    mlp._plain = lambda: False
+    mlp(x).pow(2).sum().backward()
+    assert [g is None for g in fused] == [True, True, False, False, False, False]
+    for g, p in zip(fused, mlp.parameters()):
+        if g is not None:
+            assert torch.allclose(g, p.grad, rtol=1e-12, atol=1e-14)
+
+
 @pytest.mark.parametrize("bf16", [False, True])
 def test_fused_mlp_without_grad_is_the_same_arithmetic(bf16):
     from genrob.nn.networks import MLP

@@ -5,19 +5,53 @@ its matrix products (docs/benchmarks.md § SAC updates). With the gradients writ
 runs an update without building any graph, casts each weight once per pass, and computes only what is read (no
 weight gradients for a critic inside the actor loss, only the action columns of its input gradient).
 
-The arithmetic is the one ``MLP.forward`` does: hidden layers in the compute dtype (bf16 when the network says so:
-oneDNN's linear+ReLU, or ``addmm`` + mixed-type LayerNorm + ReLU as CPU autocast runs them), the head in fp32, weight
-gradients returned in each parameter's dtype. The tests compare every gradient with autograd's in float64.
+The arithmetic is the one ``MLP.forward`` does, and it is written once, here: ``MLP.forward`` without a graph and
+``networks.FusedMLP`` (the same passes as one autograd node, for the autograd path) call ``forward`` and
+``backward``. Hidden layers run in the compute dtype (bf16 when the network says so: oneDNN's linear+ReLU, or
+``addmm`` + mixed-type LayerNorm + ReLU as CPU autocast runs them), the head in fp32, weight gradients come back in
+each parameter's dtype. The tests compare every gradient with autograd's in float64.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import torch
 from torch import nn
 
-from genrob.nn.networks import MLP, _linear_relu
+if TYPE_CHECKING:
+    from genrob.nn.networks import MLP
+
+
+def _linear_relu_mkldnn(x: torch.Tensor, w: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    # oneDNN matmul with ReLU as a post-op (the kernel inductor uses on CPU): the ReLU costs nothing extra,
+    # while a separate bf16 ReLU pass costs ~1/4 of the matmul here. Forward only: ``backward`` below is its own.
+    return torch.ops.mkldnn._linear_pointwise(x, w, b, "relu", [], "")
+
+
+def _linear_relu_plain(x: torch.Tensor, w: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    return torch.addmm(b, x, w.t()).relu_()
+
+
+def _mkldnn_works() -> bool:
+    try:
+        x, w, b = (torch.randn(*s).bfloat16() for s in ((4, 3), (5, 3), (5,)))
+        return bool(torch.equal(_linear_relu_mkldnn(x, w, b), _linear_relu_plain(x, w, b)))
+    except (RuntimeError, AttributeError):
+        return False
+
+
+_MKLDNN = _mkldnn_works()
+
+
+def linear_relu(x: torch.Tensor, w: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    """``relu(x @ w.T + b)``. oneDNN's fused op wins in bf16 (38 vs 64 us at 256x61, 52 vs 76 at 256x256 here) but
+    not in fp32, which takes ``addmm``."""
+    if _MKLDNN and x.dtype == torch.bfloat16 and x.device.type == "cpu":
+        return _linear_relu_mkldnn(x, w, b)
+    return _linear_relu_plain(x, w, b)
 
 
 @dataclass
@@ -30,6 +64,29 @@ class CastMLP:
     """(scale, shift, eps) of each hidden LayerNorm, in the parameters' own dtype; None without LayerNorm."""
     head: tuple[torch.Tensor, torch.Tensor]
     dtype: torch.dtype
+
+    @classmethod
+    def of(cls, linears: Sequence[tuple[torch.Tensor, torch.Tensor]], norms, head: tuple[torch.Tensor, torch.Tensor],
+           dtype: torch.dtype) -> "CastMLP":
+        """The hidden (weight, bias) pairs cast to ``dtype`` (a no-op where they have it), the rest as given."""
+        return cls([(w.to(dtype), b.to(dtype)) for w, b in linears], norms, head, dtype)
+
+    @classmethod
+    def of_params(cls, params: Sequence[torch.Tensor], dtype: torch.dtype) -> "CastMLP":
+        """From a flat ``W0, b0, W1, b1, ..., W_head, b_head`` list (a Linear-ReLU stack without LayerNorm)."""
+        pairs = [(params[i], params[i + 1]) for i in range(0, len(params) - 2, 2)]
+        return cls.of(pairs, None, (params[-2], params[-1]), dtype)
+
+    def tensors(self) -> list[torch.Tensor]:
+        """Every tensor this holds, flat (for ``save_for_backward``; ``from_tensors`` undoes it). No LayerNorm."""
+        if self.norms is not None:
+            raise ValueError("tensors() covers Linear-ReLU stacks without LayerNorm")
+        return [t for pair in self.linears for t in pair] + list(self.head)
+
+    @classmethod
+    def from_tensors(cls, tensors: Sequence[torch.Tensor], dtype: torch.dtype) -> "CastMLP":
+        pairs = [(tensors[i], tensors[i + 1]) for i in range(0, len(tensors) - 2, 2)]
+        return cls(pairs, None, (tensors[-2], tensors[-1]), dtype)
 
 
 @dataclass
@@ -55,6 +112,8 @@ class Pass:
 def layers(mlp: MLP) -> list[tuple[nn.Linear, nn.LayerNorm | None]] | None:
     """The hidden layers of ``mlp`` as (linear, LayerNorm or None), or None if its body is not the plain
     Linear [LayerNorm] ReLU stack with a Linear head this module can differentiate (an adapter replaced a layer)."""
+    from genrob.nn.networks import MLP  # networks imports this module for its arithmetic
+
     if type(mlp) is not MLP or type(mlp.head) is not nn.Linear:
         return None
     mods, out, i = list(mlp.body), [], 0
@@ -102,8 +161,7 @@ class Weights:
 
     def cast(self) -> CastMLP:
         """The current weights, cast once for the passes that follow (recast after every optimizer step)."""
-        dt = self.dtype
-        return CastMLP([(w.to(dt), b.to(dt)) for w, b in self.linears], self.norms, self.head, dt)
+        return CastMLP.of(self.linears, self.norms, self.head, self.dtype)
 
 
 def cast(mlp: MLP) -> CastMLP:
@@ -118,7 +176,7 @@ def forward(net: CastMLP, x: torch.Tensor) -> tuple[torch.Tensor, Pass]:
     for i, (w, b) in enumerate(net.linears):
         inputs.append(h)
         if net.norms is None:
-            h = _linear_relu(h, w, b)
+            h = linear_relu(h, w, b)
         else:
             z = torch.addmm(b, h, w.t())
             scale, shift, eps = net.norms[i]
@@ -130,35 +188,50 @@ def forward(net: CastMLP, x: torch.Tensor) -> tuple[torch.Tensor, Pass]:
     return torch.addmm(net.head[1], top, net.head[0].t()), Pass(inputs, outputs, top, normed)
 
 
-def backward(net: CastMLP, cache: Pass, grad: torch.Tensor, *, weights: bool = True,
-             input_columns: slice | None = None) -> tuple[list[torch.Tensor] | None, torch.Tensor | None]:
+def backward(net: CastMLP, cache: Pass, grad: torch.Tensor, *, weights: bool | Sequence[bool] = True,
+             input_columns: slice | None = None) -> tuple[list[torch.Tensor | None], torch.Tensor | None]:
     """Gradients of a loss whose gradient with respect to the output is ``grad``.
 
-    Returns (weight gradients in ``parameters()`` order, in the parameters' dtype; or None when
-    ``weights=False``) and the gradient with respect to the input's ``input_columns`` (in the parameters' dtype; None if not asked).
+    ``weights``: which parameters' gradients to compute, one flag per parameter in ``parameters()`` order (per
+    hidden layer W, b[, LayerNorm scale, shift], then the head's W, b), or one bool for all of them.
+    Returns (the weight gradients in that order, in the parameters' dtype, None where not asked) and the gradient
+    with respect to the input's ``input_columns`` (in the parameters' dtype; None if not asked). The chain stops at
+    the lowest layer anything is asked of.
     """
     n, dtype = len(net.linears), net.head[0].dtype
-    grads: list[torch.Tensor] = []
-    if weights:
-        grads = [grad.t() @ cache.top, grad.sum(0)]
+    per = 2 if net.norms is None else 4
+    needs = [weights] * (per * n + 2) if isinstance(weights, bool) else list(weights)
+    if len(needs) != per * n + 2:
+        raise ValueError(f"weights: {len(needs)} flags for {per * n + 2} parameters")
+    grads: list[torch.Tensor | None] = [None] * len(needs)
+    if needs[-2]:
+        grads[-2] = grad.t() @ cache.top
+    if needs[-1]:
+        grads[-1] = grad.sum(0)
+    lowest = 0 if input_columns is not None else next((i for i in range(n) if any(needs[per * i:per * i + per])), n)
+    if lowest == n:
+        return grads, None
     w_head = net.head[0]
     # One output (a Q head): the product is an outer product, the same numbers as mm's at ~half its cost here.
     g = (grad * w_head if w_head.shape[0] == 1 else grad @ w_head).to(net.dtype)
-    per_layer: list[list[torch.Tensor]] = [[] for _ in range(n)]
-    for i in reversed(range(n)):
+    for i in reversed(range(lowest, n)):
         g = torch.ops.aten.threshold_backward(g, cache.outputs[i], 0)
+        k = per * i
         if net.norms is not None:
             z, mean, rstd = cache.normed[i]
             scale, shift, _ = net.norms[i]
-            g, g_scale, g_shift = torch.ops.aten.native_layer_norm_backward(g, z, (z.shape[-1],), mean, rstd, scale, shift,
-                                                                   [True, weights, weights])
-        if weights:
-            per_layer[i] = [(g.t() @ cache.inputs[i]).to(dtype), g.sum(0).to(dtype)]
-            if net.norms is not None:
-                per_layer[i] += [g_scale.to(dtype), g_shift.to(dtype)]
-        if i > 0:
+            g, g_scale, g_shift = torch.ops.aten.native_layer_norm_backward(
+                g, z, (z.shape[-1],), mean, rstd, scale, shift, [True, needs[k + 2], needs[k + 3]])
+            if needs[k + 2]:
+                grads[k + 2] = g_scale.to(dtype)
+            if needs[k + 3]:
+                grads[k + 3] = g_shift.to(dtype)
+        if needs[k]:
+            grads[k] = (g.t() @ cache.inputs[i]).to(dtype)
+        if needs[k + 1]:
+            grads[k + 1] = g.sum(0).to(dtype)
+        if i > lowest:
             g = g @ net.linears[i][0]
         elif input_columns is not None:
             g = g @ net.linears[0][0][:, input_columns]
-    out = [t for layer in per_layer for t in layer] + grads if weights else None
-    return out, (g.to(dtype) if input_columns is not None else None)
+    return grads, (g.to(dtype) if input_columns is not None else None)

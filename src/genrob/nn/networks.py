@@ -20,6 +20,8 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from genrob.nn import mlp_by_hand
+
 
 @dataclass
 class NetConfig:
@@ -61,7 +63,7 @@ class MLP(nn.Module):
             if not torch.is_grad_enabled():
                 # No graph to build (SAC's target: next action and target critic; acting): the same arithmetic
                 # without the autograd node: 218 vs 299 us for a 61-256-256-1 critic at batch 256 (best of 10 rounds).
-                return fused_mlp_forward(self.bf16, x, params)[0]
+                return mlp_by_hand.forward(mlp_by_hand.CastMLP.of_params(params, _compute_dtype(self.bf16, x)), x)[0]
             return FusedMLP.apply(self.bf16, x, *params)
         # Modular path (adapters injected, LayerNorm): the same arithmetic through ordinary modules.
         with torch.autocast(x.device.type, dtype=torch.bfloat16, enabled=self.bf16):
@@ -74,95 +76,61 @@ class MLP(nn.Module):
         return type(self.head) is nn.Linear and all(type(m) in (nn.Linear, nn.ReLU) for m in self.body)
 
 
-def _linear_relu_mkldnn(x: torch.Tensor, w: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
-    # oneDNN matmul with ReLU as a post-op (the kernel inductor uses on CPU): the ReLU costs nothing extra,
-    # while a separate bf16 ReLU pass costs ~1/4 of the matmul here. Forward only: FusedMLP has its own backward.
-    return torch.ops.mkldnn._linear_pointwise(x, w, b, "relu", [], "")
-
-
-def _linear_relu_plain(x: torch.Tensor, w: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
-    return torch.addmm(b, x, w.t()).relu_()
-
-
-def _mkldnn_works() -> bool:
-    try:
-        x, w, b = (torch.randn(*s).bfloat16() for s in ((4, 3), (5, 3), (5,)))
-        return bool(torch.equal(_linear_relu_mkldnn(x, w, b), _linear_relu_plain(x, w, b)))
-    except (RuntimeError, AttributeError):
-        return False
-
-
-_MKLDNN = _mkldnn_works()
-
-
-def _linear_relu(x: torch.Tensor, w: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
-    # oneDNN's fused op wins in bf16 (38 vs 64 us at 256x61, 52 vs 76 at 256x256 here) but not in fp32.
-    if _MKLDNN and x.dtype == torch.bfloat16 and x.device.type == "cpu":
-        return _linear_relu_mkldnn(x, w, b)
-    return _linear_relu_plain(x, w, b)
-
-
-def fused_mlp_forward(bf16: bool, x: torch.Tensor, params) -> tuple[torch.Tensor, torch.Tensor, list, list]:
-    """``FusedMLP``'s forward arithmetic: (output, fp32 input of the head, body activations, cast weights)."""
-    n = len(params) // 2 - 1
-    dt = torch.bfloat16 if bf16 else x.dtype
-    h = x.to(dt)
-    acts, weights = [h], []
-    for i in range(n):
-        w = params[2 * i].to(dt)
-        h = _linear_relu(h, w, params[2 * i + 1].to(dt))
-        acts.append(h)
-        weights.append(w)
-    top = h.to(params[-2].dtype)
-    return torch.addmm(params[-1], top, params[-2].t()), top, acts, weights
+def _compute_dtype(bf16: bool, x: torch.Tensor) -> torch.dtype:
+    return torch.bfloat16 if bf16 else x.dtype
 
 
 class FusedMLP(torch.autograd.Function):
-    """Linear-ReLU stack + fp32 head as one autograd node with a hand-written backward.
+    """Linear-ReLU stack + fp32 head as one autograd node, its backward written out (``mlp_by_hand``).
 
     Why: at batch 256 an update is dominated by per-op overhead, not by FLOPs (a bf16 256x256x256 matmul takes
     ~50 us here, while autocast re-casts every weight on every call and autograd adds a node per op). One node per
     network with weights cast once per call roughly halves the time of an update. The arithmetic is the one
-    autocast would do: bf16 ``addmm`` and ReLU in the body, fp32 head, fp32 weight gradients.
+    autocast would do: bf16 ``addmm`` and ReLU in the body, fp32 head, fp32 weight gradients; it is
+    ``mlp_by_hand.forward`` / ``backward``, which the hand-written SAC update calls without any graph.
 
     ``params`` = W0, b0, W1, b1, ..., W_head, b_head.
     """
 
     @staticmethod
     def forward(ctx, bf16: bool, x: torch.Tensor, *params: torch.Tensor) -> torch.Tensor:
-        out, top, acts, weights = fused_mlp_forward(bf16, x, params)
-        ctx.save_for_backward(top, params[-2], *acts, *weights)
-        ctx.n, ctx.x_dtype = len(weights), x.dtype
+        net = mlp_by_hand.CastMLP.of_params(params, _compute_dtype(bf16, x))
+        out, cache = mlp_by_hand.forward(net, x)
+        ctx.save_for_backward(*net.tensors(), *cache.inputs, *cache.outputs, cache.top)
+        ctx.n, ctx.dtype, ctx.x_dtype = len(net.linears), net.dtype, x.dtype
         return out
 
     @staticmethod
     def backward(ctx, grad: torch.Tensor):
-        n = ctx.n
-        top, w_head, *rest = ctx.saved_tensors
-        acts, weights = rest[: n + 1], rest[n + 1 :]
+        n, saved = ctx.n, ctx.saved_tensors
+        net = mlp_by_hand.CastMLP.from_tensors(saved[: 2 * n + 2], ctx.dtype)
+        acts = saved[2 * n + 2:]
+        cache = mlp_by_hand.Pass(list(acts[:n]), list(acts[n: 2 * n]), acts[2 * n], None)
         needs = ctx.needs_input_grad  # (bf16, x, W0, b0, ..., W_head, b_head)
-        grads: list[torch.Tensor | None] = [None] * (2 * n + 2)
-        grad = grad.contiguous()
-        if needs[-2]:
-            grads[-2] = grad.t() @ top
-        if needs[-1]:
-            grads[-1] = grad.sum(0)
-        # Lowest layer whose input gradient is still needed (skip the chain below it).
-        lowest = 0 if needs[1] else next((i for i in range(n) if needs[2 + 2 * i] or needs[3 + 2 * i]), n)
-        gx = None
-        if lowest < n:
-            g = (grad @ w_head).to(acts[-1].dtype)
-            for i in reversed(range(lowest, n)):
-                g = torch.ops.aten.threshold_backward(g, acts[i + 1], 0)
-                if needs[2 + 2 * i]:
-                    grads[2 * i] = (g.t() @ acts[i]).to(w_head.dtype)
-                if needs[3 + 2 * i]:
-                    grads[2 * i + 1] = g.sum(0).to(w_head.dtype)
-                if i > 0 or needs[1]:
-                    g = g @ weights[i]
-            if needs[1]:
-                gx = g.to(ctx.x_dtype)
-        return (None, gx, *grads)
+        grads, gx = mlp_by_hand.backward(net, cache, grad.contiguous(), weights=needs[2:],
+                                         input_columns=slice(None) if needs[1] else None)
+        return (None, None if gx is None else gx.to(ctx.x_dtype), *grads)
+
+
+def squash_log_std(raw: torch.Tensor, low: float, high: float) -> tuple[torch.Tensor, torch.Tensor]:
+    """(log-std, tanh(raw)): the network's raw output squashed smoothly into [low, high] (as cleanrl does: no dead
+    gradient at the bounds). ``tanh(raw)`` is returned for the hand-written backward (``rl.sac_by_hand``)."""
+    tanh_raw = torch.tanh(raw)
+    return low + 0.5 * (high - low) * (tanh_raw + 1), tanh_raw
+
+
+def squashed_sample(mean: torch.Tensor, log_std: torch.Tensor, noise: torch.Tensor, scale: torch.Tensor,
+                    bias: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+    """(action, log-probability summed over action dimensions, std, tanh(u)) of the tanh-squashed Gaussian drawn
+    with standard-normal ``noise``, scaled to the action box (std and tanh(u) for the hand-written backward)."""
+    std = log_std.exp()
+    u = mean + std * noise
+    # log N(u; mean, std) - log|d tanh(u)/du|, the latter as 2 (log 2 - u - softplus(-2u)) for stability.
+    log_prob = (-0.5 * noise.pow(2) - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
+    log_prob = log_prob - (2 * (math.log(2) - u - F.softplus(-2 * u))).sum(-1)
+    log_prob = log_prob - torch.log(scale).sum()
+    tanh_u = torch.tanh(u)
+    return tanh_u * scale + bias, log_prob, std, tanh_u
 
 
 class Actor(nn.Module):
@@ -183,10 +151,8 @@ class Actor(nn.Module):
         self.register_buffer("action_bias", (high + low) / 2)
 
     def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        mean, log_std = self.net(obs).chunk(2, dim=-1)
-        # Smooth squash into [min, max] (as cleanrl does): no dead gradient at the bounds.
-        log_std = self.log_std_min + 0.5 * (self.log_std_max - self.log_std_min) * (torch.tanh(log_std) + 1)
-        return mean, log_std
+        mean, raw = self.net(obs).chunk(2, dim=-1)
+        return mean, squash_log_std(raw, self.log_std_min, self.log_std_max)[0]
 
     def sample(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Reparameterised action and its log-probability (summed over action dimensions)."""
@@ -196,14 +162,9 @@ class Actor(nn.Module):
     def sample_with_mean(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """``sample`` plus the pre-squash mean of the same forward pass (the anchor term of fine-tuning reads it)."""
         mean, log_std = self(obs)
-        std = log_std.exp()
-        noise = torch.randn_like(mean)
-        u = mean + std * noise
-        # log N(u; mean, std) - log|d tanh(u)/du|, the latter as 2 (log 2 - u - softplus(-2u)) for stability.
-        log_prob = (-0.5 * noise.pow(2) - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
-        log_prob = log_prob - (2 * (math.log(2) - u - F.softplus(-2 * u))).sum(-1)
-        log_prob = log_prob - torch.log(self.action_scale).sum()
-        return torch.tanh(u) * self.action_scale + self.action_bias, log_prob, mean
+        act, log_prob, _, _ = squashed_sample(mean, log_std, torch.randn_like(mean), self.action_scale,
+                                              self.action_bias)
+        return act, log_prob, mean
 
     def act(self, obs: torch.Tensor, deterministic: bool = False) -> torch.Tensor:
         """Action for the environment: the squashed mean when deterministic (evaluation), else a sample."""

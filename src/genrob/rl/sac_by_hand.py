@@ -18,14 +18,12 @@ otherwise, and ``SACAgent`` then keeps its autograd path.
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 import torch
-import torch.nn.functional as F
 
 from genrob.nn import mlp_by_hand as mlp
-from genrob.nn.networks import Actor, TwinCritic
+from genrob.nn.networks import Actor, TwinCritic, squash_log_std, squashed_sample
 from genrob.rl.optim import FastAdam
 
 if TYPE_CHECKING:
@@ -80,18 +78,12 @@ class HandWrittenUpdate:
 
     # ------------------------------------------------------------------ the squashed Gaussian, both ways
     def _sample(self, out: torch.Tensor, noise: torch.Tensor) -> dict[str, torch.Tensor]:
-        """``Actor.sample_with_mean``'s arithmetic on the actor network's output ``out``, keeping its pieces."""
+        """``Actor.sample_with_mean``'s arithmetic (the same functions) on the actor network's output ``out``,
+        keeping the pieces its backward reads."""
         actor = self.agent.actor
         mean, raw = out.chunk(2, dim=-1)
-        tanh_raw = torch.tanh(raw)
-        log_std = self.log_std_min + 0.5 * (self.log_std_max - self.log_std_min) * (tanh_raw + 1)
-        std = log_std.exp()
-        u = mean + std * noise
-        log_prob = (-0.5 * noise.pow(2) - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
-        log_prob = log_prob - (2 * (math.log(2) - u - F.softplus(-2 * u))).sum(-1)
-        log_prob = log_prob - torch.log(actor.action_scale).sum()
-        tanh_u = torch.tanh(u)
-        act = tanh_u * actor.action_scale + actor.action_bias
+        log_std, tanh_raw = squash_log_std(raw, self.log_std_min, self.log_std_max)
+        act, log_prob, std, tanh_u = squashed_sample(mean, log_std, noise, actor.action_scale, actor.action_bias)
         return {"act": act, "log_prob": log_prob, "mean": mean, "tanh_raw": tanh_raw, "std": std, "noise": noise,
                 "tanh_u": tanh_u}
 
