@@ -54,13 +54,18 @@ def test_input_gradient_alone_skips_the_weights():
 
 
 @pytest.mark.parametrize("layer_norm", [False, True])
-def test_only_the_asked_gradients(layer_norm):
-    """Per-parameter flags (a frozen first layer, as under a residual adapter): the asked gradients equal
-    autograd's, the others are None, and a wrong number of flags is refused."""
+@pytest.mark.parametrize("pattern", ["first layer frozen", "first bias and head only"])
+def test_only_the_asked_gradients(layer_norm, pattern):
+    """Per-parameter flags (a frozen first layer, as under a residual adapter; or one bias low in the stack, which
+    makes the chain run through layers asked nothing): the asked gradients equal autograd's, the others are None,
+    and a wrong number of flags is refused."""
     net = _mlp(layer_norm)
     per = 4 if layer_norm else 2
     params = by_hand.parameters(net)
-    needs = [False] * per + [True] * (len(params) - per)  # first hidden layer frozen
+    if pattern == "first layer frozen":
+        needs = [False] * per + [True] * (len(params) - per)
+    else:  # layer 0: bias only; layer 1: nothing; head: both
+        needs = [False, True] + [False] * (per - 2) + [False] * per + [True, True]
     for p, need in zip(params, needs):
         p.requires_grad_(need)
     x = torch.randn(7, 9, dtype=torch.float64)

@@ -63,7 +63,9 @@ class TrainConfig:
     seed: int = 0
     """Seeds python, numpy, torch, the replay sampler and the environments."""
     threads: int = 1
-    """torch intra-op threads for the learner (the machine has 2 cores; async envs use the other one)."""
+    """torch intra-op threads for the learner. 1 on a shared machine: two threads wait on each other when the cores
+    are busy (8 instead of 170 updates/s measured). 2 on an idle 2-core machine with async envs, whose workers use
+    only a few % of the second core: ~1.2x (batch 256) to 1.4x (batch 512) the update (docs/results.md §1)."""
 
 
 @dataclass
