@@ -4,6 +4,7 @@ All three use the same problem: batch 256, obs 53, action 8 (the drawer task), a
 256x256 hidden layers, updates on a replay buffer of random transitions. Run it on an otherwise idle machine:
 
     python benchmarks/sac_updates.py [--threads 1] [--rounds 40] [--chunk 10] [--levers] [--layer-norm-rows]
+    python benchmarks/sac_updates.py --thread-rows   # genrob's learner with 1 and 2 threads, wall clock
 
 The reference is written here on purpose (not imported from genrob) so it stays a fixed yardstick: fp32, eager,
 default Adam, actor and temperature updated every step, two separate critic networks.
@@ -117,22 +118,23 @@ def updater(step, batch: int = BATCH):
     return run
 
 
-def interleaved(runners: dict, rounds: int, chunk: int) -> dict[str, tuple[float, float]]:
-    """(median, best) updates per CPU-second of each learner, timed in ``rounds`` rounds in which every learner
-    runs ``chunk`` updates in turn (the order rotating each round).
+def interleaved(runners: dict, rounds: int, chunk: int, clock=None) -> dict[str, tuple[float, float]]:
+    """(median, best) updates per second of ``clock`` (process CPU time unless told) of each learner, timed in
+    ``rounds`` rounds in which every learner runs ``chunk`` updates in turn (the order rotating each round).
 
     Why interleaved: this machine's speed drifts by tens of percent over seconds (other tenants of the host, clock
     changes), so learners timed one after another for a few seconds each read ratios that move by ±30 % between
     runs; timed in alternating short chunks they all see the same drift, and the median chunk ignores bursts."""
+    clock = clock or time.process_time
     names = list(runners)
     for name in names:  # warm-up: allocator, oneDNN kernels, optimizer state
         runners[name](20)
     times: dict[str, list[float]] = {name: [] for name in names}
     for r in range(rounds):
         for name in names[r % len(names):] + names[: r % len(names)]:
-            c0 = time.process_time()
+            c0 = clock()
             runners[name](chunk)
-            times[name].append((time.process_time() - c0) / chunk)
+            times[name].append((clock() - c0) / chunk)
     return {name: (1 / float(np.median(t)), 1 / min(t)) for name, t in times.items()}
 
 
@@ -195,7 +197,13 @@ def main():
                     help="also time the LayerNorm critic (the pre-training recipe's: --net.critic-layer-norm)")
     ap.add_argument("--work-rows", action="store_true",
                     help="also time settings that do other work per update (larger batch, delayed actor)")
+    ap.add_argument("--thread-rows", action="store_true",
+                    help="only time genrob's learner (LayerNorm critic, batch 256 and 512) with 1 and 2 intra-op "
+                         "threads, on the wall clock (for an otherwise idle machine: --train.threads)")
     args = ap.parse_args()
+    if args.thread_rows:
+        thread_rows(args.rounds, args.chunk)
+        return
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
@@ -252,6 +260,36 @@ def work_rows(rounds: int, chunk: int) -> None:
         batch = overrides.get("batch_size", BATCH)
         ups = rates[name][0]
         print(f"{name:<48} {batch:5d} {actor_share:9.2f} {ups:10.1f} {ups * batch / BATCH / ref:15.2f}")
+
+
+# ---------------------------------------------------------------- one learner, one or two threads
+def with_threads(run, threads: int):
+    """``run`` with torch's intra-op thread count set to ``threads`` for its duration."""
+    def timed(n: int) -> None:
+        before = torch.get_num_threads()
+        torch.set_num_threads(threads)
+        try:
+            run(n)
+        finally:
+            torch.set_num_threads(before)
+    return timed
+
+
+def thread_rows(rounds: int, chunk: int) -> None:
+    """Wall-clock ms per update of the pre-training learner (LayerNorm critic) with 1 and 2 threads, interleaved.
+    CPU time would charge the second thread's spinning as work, so this table reads the wall clock: run it on an
+    otherwise idle machine."""
+    runners = {}
+    for batch in (256, 512):
+        agent = genrob_agent(critic_layer_norm=True, batch_size=batch)
+        two = genrob_agent(critic_layer_norm=True, batch_size=batch)
+        runners[(batch, 1)] = with_threads(updater(agent.update, batch), 1)
+        runners[(batch, 2)] = with_threads(updater(two.update, batch), 2)
+    rates = interleaved(runners, rounds, chunk, clock=time.perf_counter)
+    print(f"genrob learner, LayerNorm critic, wall clock, {rounds} interleaved rounds of {chunk} updates")
+    print(f"{'batch':>5} {'threads':>7} {'median ms/update':>17} {'best ms/update':>15} {'x 1 thread (median)':>20}")
+    for (batch, threads), (med, best) in rates.items():
+        print(f"{batch:5d} {threads:7d} {1e3 / med:17.2f} {1e3 / best:15.2f} {med / rates[(batch, 1)][0]:20.2f}")
 
 
 if __name__ == "__main__":

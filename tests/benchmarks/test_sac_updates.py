@@ -32,6 +32,23 @@ def test_interleaved_rotates_and_reports_each_learners_median_and_best(bench, mo
     assert rates["b"] == pytest.approx((1 / 0.5, 1 / 0.4))
 
 
+def test_interleaved_reads_the_clock_it_is_given(bench, monkeypatch):
+    monkeypatch.setattr(bench.time, "process_time", lambda: 0.0)  # would give a zero-time chunk if read
+    clock = [0.0]
+
+    def run(n):
+        clock[0] += n * 0.25
+    rates = bench.interleaved({"a": run}, rounds=2, chunk=4, clock=lambda: clock[0])
+    assert rates["a"] == pytest.approx((4.0, 4.0))
+
+
+def test_with_threads_sets_the_count_for_the_run_only(bench):
+    seen = []
+    before = bench.torch.get_num_threads()
+    bench.with_threads(lambda n: seen.append((n, bench.torch.get_num_threads())), 2)(3)
+    assert seen == [(3, 2)] and bench.torch.get_num_threads() == before
+
+
 def test_the_genrob_row_is_the_hand_written_update_and_the_lever_row_is_not(bench):
     assert bench.genrob_agent()._by_hand is not None
     assert bench.genrob_agent(hand_gradients=False)._by_hand is None
