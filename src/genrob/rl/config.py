@@ -65,7 +65,8 @@ class TrainConfig:
     threads: int = 1
     """torch intra-op threads for the learner. 1 on a shared machine: two threads wait on each other when the cores
     are busy (8 instead of 170 updates/s measured). 2 on an idle 2-core machine with async envs, whose workers use
-    only a few % of the second core: ~1.2x (batch 256) to 1.4x (batch 512) the update (docs/results.md §1)."""
+    only a few % of the second core: ~1.1x (batch 256) to 1.3x (batch 512) the update
+    (``benchmarks/sac_updates.py --thread-rows``; docs/results.md §1)."""
 
 
 @dataclass
