@@ -78,15 +78,11 @@ class CastMLP:
         return cls.of(pairs, None, (params[-2], params[-1]), dtype)
 
     def tensors(self) -> list[torch.Tensor]:
-        """Every tensor this holds, flat (for ``save_for_backward``; ``from_tensors`` undoes it). No LayerNorm."""
+        """Every tensor this holds, flat (for ``save_for_backward``; ``of_params`` of them, whose casts are then
+        no-ops, undoes it). No LayerNorm."""
         if self.norms is not None:
             raise ValueError("tensors() covers Linear-ReLU stacks without LayerNorm")
         return [t for pair in self.linears for t in pair] + list(self.head)
-
-    @classmethod
-    def from_tensors(cls, tensors: Sequence[torch.Tensor], dtype: torch.dtype) -> "CastMLP":
-        pairs = [(tensors[i], tensors[i + 1]) for i in range(0, len(tensors) - 2, 2)]
-        return cls(pairs, None, (tensors[-2], tensors[-1]), dtype)
 
 
 @dataclass

@@ -103,7 +103,7 @@ class FusedMLP(torch.autograd.Function):
     @staticmethod
     def backward(ctx, grad: torch.Tensor):
         n, saved = ctx.n, ctx.saved_tensors
-        net = mlp_by_hand.CastMLP.from_tensors(saved[: 2 * n + 2], ctx.dtype)
+        net = mlp_by_hand.CastMLP.of_params(saved[: 2 * n + 2], ctx.dtype)  # already cast: .to() returns them
         acts = saved[2 * n + 2:]
         cache = mlp_by_hand.Pass(list(acts[:n]), list(acts[n: 2 * n]), acts[2 * n], None)
         needs = ctx.needs_input_grad  # (bf16, x, W0, b0, ..., W_head, b_head)
