@@ -281,10 +281,9 @@ def thread_rows(rounds: int, chunk: int) -> None:
     otherwise idle machine."""
     runners = {}
     for batch in (256, 512):
-        agent = genrob_agent(critic_layer_norm=True, batch_size=batch)
-        two = genrob_agent(critic_layer_norm=True, batch_size=batch)
-        runners[(batch, 1)] = with_threads(updater(agent.update, batch), 1)
-        runners[(batch, 2)] = with_threads(updater(two.update, batch), 2)
+        for threads in (1, 2):
+            agent = genrob_agent(critic_layer_norm=True, batch_size=batch)
+            runners[(batch, threads)] = with_threads(updater(agent.update, batch), threads)
     rates = interleaved(runners, rounds, chunk, clock=time.perf_counter)
     print(f"genrob learner, LayerNorm critic, wall clock, {rounds} interleaved rounds of {chunk} updates")
     print(f"{'batch':>5} {'threads':>7} {'median ms/update':>17} {'best ms/update':>15} {'x 1 thread (median)':>20}")
