@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import warnings
 from dataclasses import dataclass
 
 import torch
@@ -23,7 +24,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from genrob.nn.networks import Actor, TwinCritic
-from genrob.rl import sac_by_hand
+from genrob.rl import sac_by_hand, sac_compiled
 from genrob.rl.optim import FastAdam
 
 
@@ -76,6 +77,11 @@ class SACConfig:
     """Run the update with its gradients written out (``genrob.rl.sac_by_hand``: no autograd graph, same losses)
     wherever it applies: plain networks, every weight trained (pre-training, full fine-tuning). Adapters, hooks
     or frozen weights keep the autograd path. False: always autograd."""
+    compile: bool = False
+    """Run the hand-written update as one compiled graph (``genrob.rl.sac_compiled``: torch.compile, inductor),
+    ~1.2x its eager speed (1.35x with a LayerNorm critic; docs/benchmarks.md § SAC updates). Needs a C++ compiler;
+    costs ~10-20 s of compiling at the first updates; rounds differently from the eager update, so its runs are not
+    bit-equal to eager ones. Where the hand-written update does not apply it has no effect (a warning says so)."""
 
 
 class SACAgent(nn.Module):
@@ -122,7 +128,11 @@ class SACAgent(nn.Module):
         self.alpha_opt = adam([self.log_alpha], cfg.alpha_lr)
         self._by_hand = None
         if cfg.hand_gradients and sac_by_hand.supported(self) is None:
-            self._by_hand = sac_by_hand.HandWrittenUpdate(self)
+            compiled = cfg.compile and sac_compiled.supported(self) is None
+            self._by_hand = (sac_compiled.CompiledUpdate if compiled else sac_by_hand.HandWrittenUpdate)(self)
+        if cfg.compile and not isinstance(self._by_hand, sac_compiled.CompiledUpdate):
+            reason = sac_compiled.supported(self) if cfg.hand_gradients else "hand_gradients is off"
+            warnings.warn(f"sac.compile has no effect here: {reason}; the update runs eager", stacklevel=2)
 
     @property
     def alpha(self) -> torch.Tensor:

@@ -108,19 +108,33 @@ class HandWrittenUpdate:
         if self._modules_now() != self._layout:
             raise RuntimeError("a network's layers changed after the SAC agent was built (adapters are injected "
                                "before SACAgent is made); build the agent again, or pass hand_gradients=False")
+        obs = batch["obs"]
+        b = obs.shape[0]
+        actor_turn = (agent.n_updates + 1) % cfg.actor_update_interval == 0 and agent.n_updates + 1 > cfg.actor_delay
+        noise = torch.empty(2 * b if actor_turn else b, self.act_dim, dtype=obs.dtype)
+        noise[:b].normal_()  # the order of the autograd path's draws: next action first, then the actor loss's
+        if actor_turn:
+            noise[b:].normal_()
+        agent.n_updates += 1  # the actor step (and the anchor's decay) sees the count after the critic's step
+        anchor = agent.anchor_weight_now() if agent.anchor_actor is not None and actor_turn else None
+        return self._run(batch, noise, actor_turn, anchor)
+
+    def _run(self, batch, noise, actor_turn: bool, anchor: float | None) -> dict[str, torch.Tensor]:
+        """Runs ``_arithmetic`` (``genrob.rl.sac_compiled`` runs it compiled)."""
+        return self._arithmetic(batch, noise, actor_turn, anchor)
+
+    def _arithmetic(self, batch: dict[str, torch.Tensor], noise: torch.Tensor, actor_turn: bool,
+                    anchor: float | torch.Tensor | None) -> dict[str, torch.Tensor]:
+        """The update proper, from the batch and its noise to stepped weights: tensors in, tensors out, no
+        Python state read that changes between updates (``genrob.rl.sac_compiled`` compiles it as it stands)."""
+        agent, cfg = self.agent, self.agent.cfg
         obs, act, rew, next_obs, term = batch["obs"], batch["act"], batch["rew"], batch["next_obs"], batch["term"]
         steps = batch.get("steps")
         b = obs.shape[0]
         alpha = agent.alpha
-        actor_turn = (agent.n_updates + 1) % cfg.actor_update_interval == 0 and agent.n_updates + 1 > cfg.actor_delay
 
         # Actor on next_obs (the target's next action) and, on its turn, obs (the actor loss) in one pass.
         actor_w = self.actor_w.cast()
-        rows = 2 * b if actor_turn else b
-        noise = torch.empty(rows, self.act_dim, dtype=obs.dtype)
-        noise[:b].normal_()  # the order of the autograd path's draws: next action first, then the actor loss's
-        if actor_turn:
-            noise[b:].normal_()
         actor_in = torch.cat([next_obs, obs]) if actor_turn else next_obs
         actor_out, actor_pass = mlp.forward(actor_w, actor_in)
         drawn = self._sample(actor_out, noise)
@@ -134,26 +148,30 @@ class HandWrittenUpdate:
         target = rew + discount * (1.0 - term) * q_next
         critic_in = torch.cat([obs, act], dim=-1).to(critic_dtype)
         qf_loss = torch.zeros((), dtype=obs.dtype)
-        for weights, params in zip(self.critic_w, self.critic_params):
+        critic_grads = []
+        for weights in self.critic_w:
             w = weights.cast()
             q, cache = mlp.forward(w, critic_in)
             err = q.squeeze(-1) - target
             qf_loss = qf_loss + err.pow(2).mean()
-            grads, _ = mlp.backward(w, cache, (err * (2.0 / b)).unsqueeze(-1))
-            for p, g in zip(params, grads):
-                p.grad = g
-        _step(agent.critic_opt)
+            critic_grads += mlp.backward(w, cache, (err * (2.0 / b)).unsqueeze(-1))[0]
+        self._apply(agent.critic_opt, [p for params in self.critic_params for p in params], critic_grads)
         metrics = {"losses/qf_loss": qf_loss}
 
-        agent.n_updates += 1
         if actor_turn:
-            metrics.update(self._actor_step(obs, drawn, actor_w, actor_pass, alpha, b, critic_dtype))
+            metrics.update(self._actor_step(obs, drawn, actor_w, actor_pass, alpha, b, critic_dtype, anchor))
         metrics["losses/alpha"] = agent.alpha
         if agent._target_params:
             torch._foreach_lerp_(agent._target_params, agent._online_params, cfg.tau)
         return metrics
 
-    def _actor_step(self, obs, drawn, actor_w, actor_pass, alpha, b, critic_dtype) -> dict[str, torch.Tensor]:
+    def _apply(self, opt: torch.optim.Optimizer, params: list[torch.Tensor], grads: list[torch.Tensor]) -> None:
+        """One step of ``opt`` (which trains exactly ``params``) on their gradients ``grads``."""
+        for p, g in zip(params, grads, strict=True):
+            p.grad = g
+        _step(opt)
+
+    def _actor_step(self, obs, drawn, actor_w, actor_pass, alpha, b, critic_dtype, anchor) -> dict[str, torch.Tensor]:
         """Actor step on the updated critic (as the autograd path orders it), then the temperature's."""
         agent = self.agent
         mine = {k: v[b:] for k, v in drawn.items()}
@@ -170,24 +188,21 @@ class HandWrittenUpdate:
             _, g = mlp.backward(w, cache, g_q, weights=False, input_columns=slice(self.obs_dim, None))
             g_act = g if g_act is None else g_act + g
         g_mean = None
-        if agent.anchor_actor is not None:  # + w * mean|Q| * mean ||tanh(mu) - tanh(mu_base)||^2, the scale held fixed
+        if anchor is not None:  # + w * mean|Q| * mean ||tanh(mu) - tanh(mu_base)||^2, the scale held fixed
             base_mean = agent.anchor_actor(obs)[0]
-            scale, weight = q.abs().mean(), agent.anchor_weight_now()
+            scale = q.abs().mean()
             tanh_mean, tanh_base = torch.tanh(mine["mean"]), torch.tanh(base_mean)
             diff = tanh_mean - tanh_base
-            pi_loss = pi_loss + weight * scale * diff.pow(2).sum(-1).mean()
-            g_mean = (weight * scale * 2.0 / b) * diff * (1 - tanh_mean * tanh_mean)
+            pi_loss = pi_loss + anchor * scale * diff.pow(2).sum(-1).mean()
+            g_mean = (anchor * scale * 2.0 / b) * diff * (1 - tanh_mean * tanh_mean)
         g_out = self._sample_backward(mine, g_act, (alpha / b).expand(b), g_mean)
-        grads, _ = mlp.backward(actor_w, actor_pass.rows(b), g_out)
-        for p, g in zip(self.actor_params, grads):
-            p.grad = g
-        _step(agent.actor_opt)
+        self._apply(agent.actor_opt, self.actor_params, mlp.backward(actor_w, actor_pass.rows(b), g_out)[0])
         out = {"losses/actor_loss": pi_loss, "losses/entropy": -log_prob.mean()}
         if agent.alpha_opt is not None:
             log_alpha = agent.log_alpha
             out["losses/alpha_loss"] = -(log_alpha * (log_prob + agent.target_entropy)).mean()
-            log_alpha.grad = -(log_prob + agent.target_entropy).mean().to(log_alpha.dtype)  # d/d log_alpha of the above
-            _step(agent.alpha_opt)
+            # d/d log_alpha of the above
+            self._apply(agent.alpha_opt, [log_alpha], [-(log_prob + agent.target_entropy).mean().to(log_alpha.dtype)])
         return out
 
 

@@ -1,0 +1,113 @@
+"""The hand-written SAC update compiled into one graph: ``torch.compile`` with inductor's C++ backend.
+
+Why: written out by hand (``genrob.rl.sac_by_hand``), an update is still ~250 small operations of a few us each
+between its matrix products (docs/benchmarks.md § SAC updates), and the time goes to their dispatch, not their
+arithmetic. Inductor fuses those element-wise chains (ReLU masks, bias sums, casts, the squashed Gaussian and its
+derivative) into a few C++ loops and leaves the products to the BLAS; compiled with them are the three Adam steps
+and the Polyak average, so an update is one call. The graph is ``HandWrittenUpdate._arithmetic`` as it stands:
+one arithmetic, run eager or compiled.
+
+What differs from the eager update:
+
+* **Adam's step.** PyTorch's fused Adam kernel cannot be traced, so inside the graph the step is Adam's update
+  rule written with tensor operations (``_adam``), on the very state tensors ``FastAdam`` keeps: ``state_dict``,
+  checkpoints and resuming are unchanged, and the first step of each optimizer (which makes that state) runs eager.
+* **Rounding.** Inductor evaluates a chain of bf16 element-wise operations in fp32 and rounds once, where eager
+  rounds after each, so a compiled run is not bit-equal to an eager one (tests/rl/test_sac_compiled.py holds it to
+  the eager update in float64).
+* **Cost.** A C++ compiler at run time, and ~10-20 s of compiling at the first updates (one graph; two with a
+  delayed actor); inductor caches what it compiled on disk. If compiling fails, the update warns once and stays
+  eager.
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import TYPE_CHECKING
+
+import torch
+
+from genrob.rl.optim import FastAdam
+from genrob.rl.sac_by_hand import HandWrittenUpdate
+
+if TYPE_CHECKING:
+    from genrob.rl.sac import SACAgent
+
+
+def supported(agent: "SACAgent") -> str | None:
+    """None if ``CompiledUpdate`` can run ``agent``'s updates (the hand-written update applies, and every optimizer
+    is a plain ``FastAdam`` whose step the graph can write out), else the reason it cannot."""
+    from genrob.rl import sac_by_hand
+
+    reason = sac_by_hand.supported(agent)
+    if reason is not None:
+        return reason
+    for opt in (agent.critic_opt, agent.actor_opt, agent.alpha_opt):
+        if opt is None:
+            continue
+        if type(opt) is not FastAdam:
+            return "an optimizer is not FastAdam (fused_adam=False)"
+        group = opt.param_groups[0]
+        if group["weight_decay"] or group["amsgrad"] or group["maximize"]:
+            return "an optimizer uses weight decay, AMSGrad or maximize"
+    return None
+
+
+class CompiledUpdate(HandWrittenUpdate):
+    """``HandWrittenUpdate`` whose arithmetic runs as one compiled graph once every optimizer has its state."""
+
+    def __init__(self, agent: "SACAgent"):
+        reason = supported(agent)
+        if reason is not None:
+            raise ValueError(f"the compiled SAC update does not apply: {reason}")
+        super().__init__(agent)
+        opts = [(agent.critic_opt, [p for ps in self.critic_params for p in ps]), (agent.actor_opt, self.actor_params)]
+        if agent.alpha_opt is not None:
+            opts.append((agent.alpha_opt, [agent.log_alpha]))
+        for opt, params in opts:  # the graph hands each optimizer its gradients in this order
+            if [id(p) for p in opt.param_groups[0]["params"]] != [id(p) for p in params]:
+                raise ValueError("an optimizer's parameters are not in the order the update computes their gradients")
+        self._compiled = torch.compile(self._arithmetic, fullgraph=True, dynamic=False)
+
+    def _ready(self, actor_turn: bool) -> bool:
+        """Whether every optimizer this update steps has made its state (its first step runs eager)."""
+        agent = self.agent
+        opts = [agent.critic_opt] + ([agent.actor_opt, agent.alpha_opt] if actor_turn else [])
+        return all(opt is None or opt._lists is not None for opt in opts)
+
+    def _run(self, batch, noise, actor_turn: bool, anchor: float | None) -> dict[str, torch.Tensor]:
+        if self._compiled is None or not self._ready(actor_turn):
+            return self._arithmetic(batch, noise, actor_turn, anchor)
+        if anchor is not None:  # a tensor, so its decay does not make a new graph each update
+            anchor = torch.tensor(anchor, dtype=batch["obs"].dtype)
+        try:
+            return self._compiled(batch, noise, actor_turn, anchor)
+        except Exception as err:  # noqa: BLE001 - no compiler, or inductor cannot lower something: run eager
+            warnings.warn(f"compiling the SAC update failed, so it runs eager from here on ({type(err).__name__}: "
+                          f"{str(err).strip().splitlines()[0] if str(err).strip() else ''})", stacklevel=2)
+            self._compiled = None
+            return self._arithmetic(batch, noise, actor_turn, anchor)
+
+    def _apply(self, opt: torch.optim.Optimizer, params: list[torch.Tensor], grads: list[torch.Tensor]) -> None:
+        if torch.compiler.is_compiling():
+            _adam(opt, params, grads)
+        else:
+            super()._apply(opt, params, grads)
+
+
+def _adam(opt: FastAdam, params: list[torch.Tensor], grads: list[torch.Tensor]) -> None:
+    """Adam's step (Kingma & Ba 2015, as ``torch.optim.Adam`` states it) on ``opt``'s own state tensors, in
+    traceable operations. Written here because the fused kernel ``FastAdam`` calls cannot be traced, and
+    torch.optim's functional ``adam`` fails to trace on CPU step counters in this torch (2.13)."""
+    group = opt.param_groups[0]
+    beta1, beta2 = group["betas"]
+    lr, eps = group["lr"], group["eps"]
+    exp_avgs, exp_avg_sqs, steps = opt._lists
+    for p, g, m, v, step in zip(params, grads, exp_avgs, exp_avg_sqs, steps, strict=True):
+        step.add_(1)
+        m.lerp_(g, 1 - beta1)
+        v.mul_(beta2).addcmul_(g, g, value=1 - beta2)
+        t = step.double()  # the bias corrections in double, as the fused kernel computes them
+        step_size = (lr / (1 - beta1 ** t)).to(p.dtype)
+        bias_correction2_sqrt = (1 - beta2 ** t).sqrt().to(p.dtype)
+        p.sub_(step_size * m / (v.sqrt() / bias_correction2_sqrt + eps))

@@ -1,0 +1,144 @@
+"""The compiled SAC update against the eager hand-written one: the same steps, to float64 rounding.
+
+Two agents start from the same weights and draw the same random numbers; one runs ``HandWrittenUpdate`` eager,
+the other ``CompiledUpdate`` (``compile=True``). After several updates every parameter, Adam moment and step
+counter must agree in float64, which checks the graph's own Adam step against the fused kernel, and that the
+graph really ran (dynamo's counters). Each case compiles its graphs once (~10 s each), so the cases are few and
+each covers several settings.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import pytest
+import torch
+from torch._dynamo.utils import counters
+
+from genrob.nn.networks import Actor, NetConfig, TwinCritic
+from genrob.rl import sac_by_hand, sac_compiled
+from genrob.rl.sac import SACAgent, SACConfig
+
+OBS, ACT, B = 7, 3, 16
+
+
+def _pair(layer_norm=False, **cfg):
+    torch.manual_seed(0)
+    net = NetConfig(hidden=(24, 20), bf16=False, critic_layer_norm=layer_norm)
+    low, high = torch.tensor([-1.0, -2.0, 0.0]), torch.tensor([1.0, 0.5, 3.0])
+    agents = []
+    for compiled in (False, True):
+        actor = Actor(OBS, ACT, net, low, high).double()
+        critic = TwinCritic(OBS, ACT, net).double()
+        if agents:
+            actor.load_state_dict(agents[0].actor.state_dict())
+            critic.load_state_dict(agents[0].critic.state_dict())
+        agents.append(SACAgent(actor, critic, SACConfig(batch_size=B, compile=compiled, **cfg)))
+    eager, compiled = agents
+    assert type(eager._by_hand) is sac_by_hand.HandWrittenUpdate
+    assert type(compiled._by_hand) is sac_compiled.CompiledUpdate
+    return eager, compiled
+
+
+def _batch(seed, steps=False):
+    g = torch.Generator().manual_seed(seed)
+    batch = {"obs": torch.randn(B, OBS, generator=g), "act": torch.rand(B, ACT, generator=g) * 2 - 1,
+             "rew": torch.randn(B, generator=g) * 3, "next_obs": torch.randn(B, OBS, generator=g),
+             "term": (torch.rand(B, generator=g) < 0.25).float()}
+    if steps:
+        batch["steps"] = torch.randint(1, 4, (B,), generator=g).float()
+    return {k: v.double() for k, v in batch.items()}
+
+
+def _assert_same(a: SACAgent, b: SACAgent):
+    for (name, p), q in zip(a.state_dict().items(), b.state_dict().values()):
+        assert torch.allclose(p, q, rtol=1e-9, atol=1e-12), name
+    for key, opt in a.optimizers().items():
+        other = b.optimizers()[key]
+        for pa, pb in zip(opt.param_groups[0]["params"], other.param_groups[0]["params"]):
+            for moment in ("exp_avg", "exp_avg_sq", "step"):
+                assert torch.allclose(opt.state[pa][moment], other.state[pb][moment], rtol=1e-8, atol=1e-14), key
+
+
+def _run(eager, compiled, updates, batch_kw, start=0):
+    for i in range(start, start + updates):
+        batch = _batch(i, **batch_kw)
+        torch.manual_seed(100 + i)
+        m_eager = eager.update(batch)
+        torch.manual_seed(100 + i)
+        m_compiled = compiled.update(batch)
+        assert m_eager.keys() == m_compiled.keys()
+        for k in m_eager:
+            assert torch.allclose(m_eager[k], m_compiled[k], rtol=1e-9, atol=1e-12), (i, k)
+
+
+CASES = {
+    "defaults": ({}, {}),
+    "layer norm, delayed and late actor, n-step": (
+        {"layer_norm": True, "actor_update_interval": 2, "actor_delay": 1, "gamma": 0.9}, {"steps": True}),
+    "anchor, fixed temperature": ({"anchor_weight": 0.7, "anchor_decay": 6, "autotune_alpha": False,
+                                   "init_alpha": 0.3}, {}),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_the_compiled_update_follows_the_eager_one(case):
+    settings, batch_kw = CASES[case]
+    eager, compiled = _pair(**settings)
+    if case.startswith("anchor"):  # the anchor only pulls once the actor has moved away from it
+        with torch.no_grad():
+            for agent in (eager, compiled):
+                for p in agent.actor.parameters():
+                    p.add_(0.05)
+    counters.clear()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        _run(eager, compiled, 6, batch_kw)
+    assert not [w for w in caught if "runs eager" in str(w.message)]  # no fallback
+    assert counters["stats"]["unique_graphs"] >= 1  # the graph was compiled, not skipped
+    assert compiled._by_hand._compiled is not None
+    assert eager.n_updates == compiled.n_updates == 6
+    _assert_same(eager, compiled)
+
+
+def test_a_loaded_optimizer_state_carries_on_in_the_graph():
+    """Resuming replaces the optimizers' state tensors: the next step makes FastAdam's lists anew (eager), and the
+    graph then steps the loaded tensors, not the replaced ones."""
+    eager, compiled = _pair()
+    _run(eager, compiled, 3, {})
+    for agent in (eager, compiled):
+        for opt in agent.optimizers().values():
+            opt.load_state_dict(opt.state_dict() | {})  # a checkpoint round trip
+            assert opt._lists is None
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        _run(eager, compiled, 3, {}, start=3)
+    assert not [w for w in caught if "runs eager" in str(w.message)]
+    _assert_same(eager, compiled)
+
+
+def test_a_graph_that_fails_to_compile_warns_and_runs_eager():
+    eager, compiled = _pair()
+    _run(eager, compiled, 1, {})  # first steps (eager: the optimizers make their state)
+
+    def no_compiler(*args):
+        raise RuntimeError("no C++ compiler\nmore detail")
+    compiled._by_hand._compiled = no_compiler
+    with pytest.warns(UserWarning, match="runs eager from here on .RuntimeError: no C.. compiler."):
+        _run(eager, compiled, 2, {}, start=1)
+    assert compiled._by_hand._compiled is None
+    _assert_same(eager, compiled)
+
+
+def test_where_it_cannot_compile_it_says_so_and_stays_eager():
+    net = NetConfig(hidden=(16, 16), bf16=False)
+    with pytest.warns(UserWarning, match="no effect here: an optimizer is not FastAdam"):
+        agent = SACAgent(Actor(OBS, ACT, net), TwinCritic(OBS, ACT, net), SACConfig(compile=True, fused_adam=False))
+    assert type(agent._by_hand) is sac_by_hand.HandWrittenUpdate
+    actor = Actor(OBS, ACT, net)
+    actor.net.body[0] = torch.nn.Sequential(actor.net.body[0])  # an injected layer: autograd
+    with pytest.warns(UserWarning, match="no effect here: a layer is not a plain"):
+        agent = SACAgent(actor, TwinCritic(OBS, ACT, net), SACConfig(compile=True))
+    assert agent._by_hand is None
+    with pytest.raises(ValueError, match="compiled SAC update does not apply"):
+        sac_compiled.CompiledUpdate(agent)
