@@ -142,3 +142,25 @@ def test_where_it_cannot_compile_it_says_so_and_stays_eager():
     assert agent._by_hand is None
     with pytest.raises(ValueError, match="compiled SAC update does not apply"):
         sac_compiled.CompiledUpdate(agent)
+
+
+def test_bf16_networks_follow_the_eager_update_to_bf16_rounding():
+    """The networks as trained (bf16 hidden layers): inductor rounds a bf16 chain once where eager rounds each
+    step, so the two agree to bf16 rounding, not bit for bit."""
+    net = NetConfig(hidden=(64, 64))
+    agents = []
+    for compiled in (False, True):
+        torch.manual_seed(0)
+        agents.append(SACAgent(Actor(OBS, ACT, net), TwinCritic(OBS, ACT, net),
+                               SACConfig(batch_size=B, compile=compiled)))
+    for i in range(3):
+        batch = {k: v.float() for k, v in _batch(i).items()}
+        metrics = []
+        for agent in agents:
+            torch.manual_seed(5 + i)
+            metrics.append(agent.update(batch))
+        for k in metrics[0]:
+            assert torch.allclose(metrics[0][k], metrics[1][k], rtol=2e-2, atol=1e-3), (i, k)
+    assert agents[1]._by_hand._compiled is not None
+    for p, q in zip(agents[0].parameters(), agents[1].parameters()):
+        assert torch.allclose(p, q, rtol=0, atol=1e-6)  # measured 3e-8; 3 Adam steps move a weight up to 9e-4
