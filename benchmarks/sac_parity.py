@@ -12,7 +12,8 @@ seeded 10000, 10001, ... The table prints mean +- std over seeds of that final r
 Learners: ``genrob`` (defaults: bf16 hidden layers, fused MLP node, FastAdam), ``genrob-fp32`` (the same with
 ``NetConfig(bf16=False)``: the speed levers' cost in return is the difference of these two rows), ``genrob-b512``
 (batch 512 at half the updates, UTD 0.5: the same transitions per env step, the "larger batch, fewer updates"
-lever of ``sac_updates.py --work-rows``), ``sb3``.
+lever of ``sac_updates.py --work-rows``), ``genrob-compile`` (the defaults with ``SACConfig(compile=True)``: the
+update as one compiled graph, ``genrob.rl.sac_compiled``), ``sb3``.
 Results are appended one line per (learner, env, seed) to ``--out`` (JSON lines) as soon as a run ends, and runs
 already there are skipped, so a killed sweep continues where it stopped.
 """
@@ -32,7 +33,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-LEARNERS = ("genrob", "genrob-fp32", "genrob-b512", "sb3")
+LEARNERS = ("genrob", "genrob-fp32", "genrob-b512", "genrob-compile", "sb3")
 
 
 def evaluate(act, env_id: str, episodes: int) -> float:
@@ -109,6 +110,8 @@ def main() -> None:
                 elif learner == "genrob-b512":
                     act = run_genrob(args.env, args.steps, seed, args.learning_starts, bf16=True, utd=0.5,
                                      batch_size=512)
+                elif learner == "genrob-compile":
+                    act = run_genrob(args.env, args.steps, seed, args.learning_starts, bf16=True, compile=True)
                 else:
                     act = run_genrob(args.env, args.steps, seed, args.learning_starts, bf16=learner == "genrob")
                 ret = evaluate(act, args.env, args.eval_episodes)
