@@ -7,7 +7,8 @@ All three use the same problem: batch 256, obs 53, action 8 (the drawer task), a
     python benchmarks/sac_updates.py --thread-rows   # genrob's learner with 1 and 2 threads, wall clock
 
 The reference is written here on purpose (not imported from genrob) so it stays a fixed yardstick: fp32, eager,
-default Adam, actor and temperature updated every step, two separate critic networks.
+default Adam, actor and temperature updated every step, two separate critic networks. genrob's rows include its
+update compiled into one graph (``--sac.compile``); compiling falls in the untimed warm-up.
 """
 
 from __future__ import annotations
@@ -216,6 +217,8 @@ def main():
         runners["genrob, fp32, actor every update"] = genrob_runner(bf16=False)
         runners["genrob, autograd update (no hand gradients)"] = genrob_runner(hand_gradients=False)
     runners["genrob SAC (defaults: bf16, hand gradients, actor every update)"] = genrob_runner()
+    # The same update compiled into one graph (inductor; compiling happens in interleaved()'s untimed warm-up).
+    runners["genrob, compiled update (--sac.compile), actor every update"] = genrob_runner(compile=True)
     if args.levers:
         runners["less work: genrob, unfused Adam, actor/2"] = genrob_runner(fused_adam=False, actor_update_interval=2)
     runners["less work: genrob, actor/2"] = genrob_runner(actor_update_interval=2)
@@ -223,6 +226,7 @@ def main():
         runners["genrob, LayerNorm critic, actor every update"] = genrob_runner(critic_layer_norm=True)
         runners["genrob, LayerNorm critic, autograd update"] = genrob_runner(critic_layer_norm=True,
                                                                             hand_gradients=False)
+        runners["genrob, LayerNorm critic, compiled update"] = genrob_runner(critic_layer_norm=True, compile=True)
     rates = interleaved(runners, args.rounds, args.chunk)
     (ref, ref_best), (sb3, sb3_best) = rates["plain eager fp32 reference"], rates["stable-baselines3 SAC"]
     print(f"{'updates per CPU-second':<66} {'median chunk':>31}   {'best chunk':>31}")
