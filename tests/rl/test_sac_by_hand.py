@@ -16,53 +16,13 @@ from genrob.nn.networks import Actor, NetConfig, TwinCritic
 from genrob.rl import sac_by_hand
 from genrob.rl.sac import SACAgent, SACConfig
 
-OBS, ACT, B = 7, 3, 16
+from .sac_pairs import ACT, B, OBS, assert_same as _assert_same, batch as _batch, twin_agents
 
 
 def _pair(layer_norm=False, **cfg):
-    torch.manual_seed(0)
-    net = NetConfig(hidden=(24, 20), bf16=False, critic_layer_norm=layer_norm)
-    low, high = torch.tensor([-1.0, -2.0, 0.0]), torch.tensor([1.0, 0.5, 3.0])  # scale and bias matter
-    agents = []
-    for hand in (False, True):
-        actor = Actor(OBS, ACT, net, low, high).double()
-        critic = TwinCritic(OBS, ACT, net).double()
-        if agents:
-            actor.load_state_dict(agents[0].actor.state_dict())
-            critic.load_state_dict(agents[0].critic.state_dict())
-        agents.append(SACAgent(actor, critic, SACConfig(batch_size=B, hand_gradients=hand, **cfg)))
-    if layer_norm:  # move the LayerNorms off scale 1 / shift 0 in both, identically
-        for agent in agents:
-            torch.manual_seed(1)
-            with torch.no_grad():
-                for q in (*agent.critic.qs, *agent.critic_target.qs):
-                    for m in q.body:
-                        if isinstance(m, nn.LayerNorm):
-                            m.weight.uniform_(0.5, 1.5)
-                            m.bias.uniform_(-0.3, 0.3)
-    autograd, by_hand = agents
+    autograd, by_hand = twin_agents({"hand_gradients": False}, {"hand_gradients": True}, layer_norm, **cfg)
     assert autograd._by_hand is None and by_hand._by_hand is not None
     return autograd, by_hand
-
-
-def _batch(seed, steps=False):
-    g = torch.Generator().manual_seed(seed)
-    batch = {"obs": torch.randn(B, OBS, generator=g), "act": torch.rand(B, ACT, generator=g) * 2 - 1,
-             "rew": torch.randn(B, generator=g) * 3, "next_obs": torch.randn(B, OBS, generator=g),
-             "term": (torch.rand(B, generator=g) < 0.25).float()}
-    if steps:
-        batch["steps"] = torch.randint(1, 4, (B,), generator=g).float()
-    return {k: v.double() for k, v in batch.items()}
-
-
-def _assert_same(a: SACAgent, b: SACAgent):
-    for (name, p), q in zip(a.state_dict().items(), b.state_dict().values()):
-        assert torch.allclose(p, q, rtol=1e-9, atol=1e-11), name
-    for key, opt in a.optimizers().items():
-        other = b.optimizers()[key]
-        for pa, pb in zip(opt.param_groups[0]["params"], other.param_groups[0]["params"]):
-            for moment in ("exp_avg", "exp_avg_sq"):
-                assert torch.allclose(opt.state[pa][moment], other.state[pb][moment], rtol=1e-8, atol=1e-14), key
 
 
 CASES = {

@@ -2,8 +2,8 @@
 
 Two agents start from the same weights and draw the same random numbers; one runs ``HandWrittenUpdate`` eager,
 the other ``CompiledUpdate`` (``compile=True``). After several updates every parameter, Adam moment and step
-counter must agree in float64, which checks the graph's own Adam step against the fused kernel, and that the
-graph really ran (dynamo's counters). Each case compiles its graphs once (~10 s each), so the cases are few and
+counter must agree in float64 (the log-temperature, float32 in any agent, to float32 rounding), which checks the
+graph's own Adam step against the fused kernel, and that the graph really ran (dynamo's counters). Each case compiles its graphs once (~10 s each), so the cases are few and
 each covers several settings.
 """
 
@@ -19,45 +19,19 @@ from genrob.nn.networks import Actor, NetConfig, TwinCritic
 from genrob.rl import sac_by_hand, sac_compiled
 from genrob.rl.sac import SACAgent, SACConfig
 
-OBS, ACT, B = 7, 3, 16
+from .sac_pairs import ACT, B, OBS, batch as _batch, twin_agents
+from .sac_pairs import assert_same, close
 
 
 def _pair(layer_norm=False, **cfg):
-    torch.manual_seed(0)
-    net = NetConfig(hidden=(24, 20), bf16=False, critic_layer_norm=layer_norm)
-    low, high = torch.tensor([-1.0, -2.0, 0.0]), torch.tensor([1.0, 0.5, 3.0])
-    agents = []
-    for compiled in (False, True):
-        actor = Actor(OBS, ACT, net, low, high).double()
-        critic = TwinCritic(OBS, ACT, net).double()
-        if agents:
-            actor.load_state_dict(agents[0].actor.state_dict())
-            critic.load_state_dict(agents[0].critic.state_dict())
-        agents.append(SACAgent(actor, critic, SACConfig(batch_size=B, compile=compiled, **cfg)))
-    eager, compiled = agents
+    eager, compiled = twin_agents({"compile": False}, {"compile": True}, layer_norm, **cfg)
     assert type(eager._by_hand) is sac_by_hand.HandWrittenUpdate
     assert type(compiled._by_hand) is sac_compiled.CompiledUpdate
     return eager, compiled
 
 
-def _batch(seed, steps=False):
-    g = torch.Generator().manual_seed(seed)
-    batch = {"obs": torch.randn(B, OBS, generator=g), "act": torch.rand(B, ACT, generator=g) * 2 - 1,
-             "rew": torch.randn(B, generator=g) * 3, "next_obs": torch.randn(B, OBS, generator=g),
-             "term": (torch.rand(B, generator=g) < 0.25).float()}
-    if steps:
-        batch["steps"] = torch.randint(1, 4, (B,), generator=g).float()
-    return {k: v.double() for k, v in batch.items()}
-
-
-def _assert_same(a: SACAgent, b: SACAgent):
-    for (name, p), q in zip(a.state_dict().items(), b.state_dict().values()):
-        assert torch.allclose(p, q, rtol=1e-9, atol=1e-12), name
-    for key, opt in a.optimizers().items():
-        other = b.optimizers()[key]
-        for pa, pb in zip(opt.param_groups[0]["params"], other.param_groups[0]["params"]):
-            for moment in ("exp_avg", "exp_avg_sq", "step"):
-                assert torch.allclose(opt.state[pa][moment], other.state[pb][moment], rtol=1e-8, atol=1e-14), key
+def _assert_same(a, b):
+    assert_same(a, b, moments=("exp_avg", "exp_avg_sq", "step"))
 
 
 def _run(eager, compiled, updates, batch_kw, start=0):
@@ -68,8 +42,8 @@ def _run(eager, compiled, updates, batch_kw, start=0):
         torch.manual_seed(100 + i)
         m_compiled = compiled.update(batch)
         assert m_eager.keys() == m_compiled.keys()
-        for k in m_eager:
-            assert torch.allclose(m_eager[k], m_compiled[k], rtol=1e-9, atol=1e-12), (i, k)
+        for k in m_eager:  # the temperature's metrics carry its float32 rounding (fma there, not in eager)
+            assert close(m_eager[k], m_compiled[k], float32_ok=k.startswith("losses/alpha")), (i, k)
 
 
 CASES = {
@@ -164,3 +138,31 @@ def test_bf16_networks_follow_the_eager_update_to_bf16_rounding():
     assert agents[1]._by_hand._compiled is not None
     for p, q in zip(agents[0].parameters(), agents[1].parameters()):
         assert torch.allclose(p, q, rtol=0, atol=1e-6)  # measured 3e-8; 3 Adam steps move a weight up to 9e-4
+
+
+def test_the_graphs_adam_step_is_fused_adams_on_every_shape():
+    """``_adam`` compiled against FastAdam's fused kernel, float64, three steps. The 0-d parameter (the
+    temperature) is the case inductor once got wrong: it dropped in-place updates of a 0-d tensor's moments."""
+    from genrob.rl.optim import FastAdam
+
+    shapes, lr = [(), (3,), (4, 5)], 3e-4
+    g = torch.Generator().manual_seed(0)
+    grads = [[torch.randn(s, generator=g, dtype=torch.float64) for s in shapes] for _ in range(3)]
+    params = [[torch.nn.Parameter(torch.full(s, 0.1 * i, dtype=torch.float64)) for i, s in enumerate(shapes)]
+              for _ in range(2)]
+    opts = [FastAdam(ps, lr=lr) for ps in params]
+    for ps, opt in zip(params, opts):  # the first step makes the state, eager in both
+        for p, gr in zip(ps, grads[0]):
+            p.grad = gr.clone()
+        opt.step()
+    step = torch.compile(sac_compiled._adam, fullgraph=True)
+    with torch.no_grad():
+        for gs in grads[1:]:
+            for p, gr in zip(params[0], gs):
+                p.grad = gr.clone()
+            opts[0].step()
+            step(opts[1], params[1], gs)
+    for a, b in zip(params[0], params[1]):
+        assert torch.allclose(a, b, rtol=1e-12, atol=1e-15), a.shape
+        for moment in ("exp_avg", "exp_avg_sq", "step"):
+            assert torch.allclose(opts[0].state[a][moment], opts[1].state[b][moment], rtol=1e-12, atol=1e-18)

@@ -104,6 +104,9 @@ def _adam(opt: FastAdam, params: list[torch.Tensor], grads: list[torch.Tensor]) 
     lr, eps = group["lr"], group["eps"]
     exp_avgs, exp_avg_sqs, steps = opt._lists
     for p, g, m, v, step in zip(params, grads, exp_avgs, exp_avg_sqs, steps, strict=True):
+        # Flat views: inductor (torch 2.13) drops in-place updates of a 0-d tensor by another 0-d tensor (the
+        # temperature's moments kept their old values: tests/rl/test_sac_compiled.py), and 1-d views are exact.
+        p, m, v, g = p.view(-1), m.view(-1), v.view(-1), g.reshape(-1)
         step.add_(1)
         m.lerp_(g, 1 - beta1)
         v.mul_(beta2).addcmul_(g, g, value=1 - beta2)
