@@ -67,7 +67,8 @@ class CompiledUpdate(HandWrittenUpdate):
         for opt, params in opts:  # the graph hands each optimizer its gradients in this order
             if [id(p) for p in opt.param_groups[0]["params"]] != [id(p) for p in params]:
                 raise ValueError("an optimizer's parameters are not in the order the update computes their gradients")
-        self._compiled = torch.compile(self._arithmetic, fullgraph=True, dynamic=False)
+        # cpp_wrapper: the calls between kernels from generated C++ rather than Python (~3 % of an update here).
+        self._compiled = torch.compile(self._arithmetic, fullgraph=True, dynamic=False, options={"cpp_wrapper": True})
 
     def _ready(self, actor_turn: bool) -> bool:
         """Whether every optimizer this update steps has made its state (its first step runs eager)."""
