@@ -227,6 +227,11 @@ def main():
         runners["genrob, LayerNorm critic, autograd update"] = genrob_runner(critic_layer_norm=True,
                                                                             hand_gradients=False)
         runners["genrob, LayerNorm critic, compiled update"] = genrob_runner(critic_layer_norm=True, compile=True)
+    for name, runner in runners.items():  # compiling happens in the first updates: its wall-clock, once
+        if "compiled" in name:
+            t0 = time.perf_counter()
+            runner(3)
+            print(f"{name}: first 3 updates (compiling, or inductor's on-disk cache) {time.perf_counter() - t0:.1f} s")
     rates = interleaved(runners, args.rounds, args.chunk)
     (ref, ref_best), (sb3, sb3_best) = rates["plain eager fp32 reference"], rates["stable-baselines3 SAC"]
     print(f"{'updates per CPU-second':<66} {'median chunk':>31}   {'best chunk':>31}")
