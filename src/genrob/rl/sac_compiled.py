@@ -5,7 +5,9 @@ between its matrix products (docs/benchmarks.md § SAC updates), and the time go
 arithmetic. Inductor fuses those element-wise chains (ReLU masks, bias sums, casts, the squashed Gaussian and its
 derivative) into a few C++ loops and leaves the products to the BLAS; compiled with them are the three Adam steps
 and the Polyak average, so an update is one call. The graph is ``HandWrittenUpdate._arithmetic`` as it stands:
-one arithmetic, run eager or compiled.
+one arithmetic, run eager or compiled. Measured (``benchmarks/sac_updates.py``, commit ec72c3f, idle machine, median
+chunk): 224 vs 201 updates per CPU-second eager (1.12x; 3.16x the plain fp32 reference at equal work), and with the
+LayerNorm critic 204 vs 159 (1.29x).
 
 What differs from the eager update:
 
@@ -15,8 +17,8 @@ What differs from the eager update:
 * **Rounding.** Inductor evaluates a chain of bf16 element-wise operations in fp32 and rounds once, where eager
   rounds after each, so a compiled run is not bit-equal to an eager one (tests/rl/test_sac_compiled.py holds it to
   the eager update in float64).
-* **Cost.** A C++ compiler at run time, and ~10-20 s of compiling at the first updates (one graph; two with a
-  delayed actor); inductor caches what it compiled on disk. If compiling fails, the update warns once and stays
+* **Cost.** A C++ compiler at run time, and ~30 s of compiling at the first updates (one graph; two with a
+  delayed actor); inductor caches what it compiled on disk (a few seconds the next time). If compiling fails, the update warns once and stays
   eager.
 """
 
