@@ -166,3 +166,15 @@ def test_the_graphs_adam_step_is_fused_adams_on_every_shape():
         assert torch.allclose(a, b, rtol=1e-12, atol=1e-15), a.shape
         for moment in ("exp_avg", "exp_avg_sq", "step"):
             assert torch.allclose(opts[0].state[a][moment], opts[1].state[b][moment], rtol=1e-12, atol=1e-18)
+
+
+def test_a_changed_learning_rate_reaches_the_graph():
+    """Calls like an earlier one skip dynamo's full guard check; a changed learning rate (a constant inside the
+    graph) must not run the graph built for the old one. A fixed temperature: the float32 one's rounding would blur
+    the float64 comparison over these updates."""
+    eager, compiled = _pair(autotune_alpha=False, init_alpha=0.3)
+    _run(eager, compiled, 4, {})
+    for agent in (eager, compiled):
+        agent.critic_opt.param_groups[0]["lr"] = 1e-2
+    _run(eager, compiled, 2, {}, start=4)
+    _assert_same(eager, compiled)

@@ -160,6 +160,16 @@ class Weights:
         """The current weights, cast once for the passes that follow (recast after every optimizer step)."""
         return CastMLP.of(self.linears, self.norms, self.head, self.dtype)
 
+    def params(self) -> list[torch.Tensor]:
+        """The parameters in ``parameters()`` order, read from this object's own lists (a compiled graph that
+        reaches each tensor by one path only checks it once: genrob.rl.sac_compiled)."""
+        out: list[torch.Tensor] = []
+        for i, (w, b) in enumerate(self.linears):
+            out += [w, b]
+            if self.norms is not None:
+                out += list(self.norms[i][:2])
+        return out + list(self.head)
+
 
 def cast(mlp: MLP) -> CastMLP:
     """``mlp``'s current weights, cast for a pass (``Weights(mlp).cast()``)."""

@@ -66,6 +66,13 @@ class HandWrittenUpdate:
         self.actor_w = mlp.Weights(actor.net)
         self.critic_w = [mlp.Weights(q) for q in agent.critic.qs]
         self.target_w = [mlp.Weights(q) for q in agent.critic_target.qs]
+        # The update reaches every parameter through these Weights only (their params() equal the lists above).
+        if [id(p) for p in self.actor_w.params()] != [id(p) for p in self.actor_params] or any(
+                [id(p) for p in w.params()] != [id(p) for p in ps] for w, ps in zip(self.critic_w, self.critic_params)):
+            raise ValueError("the networks' parameters are not in the order the update computes their gradients")
+        if [id(p) for w in self.target_w for p in w.params()] != [id(p) for p in agent._target_params] or \
+                [id(p) for w in self.critic_w for p in w.params()] != [id(p) for p in agent._online_params]:
+            raise ValueError("the target critic does not average every critic weight")
         self.act_dim, self.obs_dim = actor.act_dim, actor.obs_dim
         self.log_std_min, self.log_std_max = actor.log_std_min, actor.log_std_max
         self._layout = self._modules_now()
@@ -155,14 +162,14 @@ class HandWrittenUpdate:
             err = q.squeeze(-1) - target
             qf_loss = qf_loss + err.pow(2).mean()
             critic_grads += mlp.backward(w, cache, (err * (2.0 / b)).unsqueeze(-1))[0]
-        self._apply(agent.critic_opt, [p for params in self.critic_params for p in params], critic_grads)
+        self._apply(agent.critic_opt, [p for w in self.critic_w for p in w.params()], critic_grads)
         metrics = {"losses/qf_loss": qf_loss}
 
         if actor_turn:
             metrics.update(self._actor_step(obs, drawn, actor_w, actor_pass, alpha, b, critic_dtype, anchor))
         metrics["losses/alpha"] = agent.alpha
-        if agent._target_params:
-            torch._foreach_lerp_(agent._target_params, agent._online_params, cfg.tau)
+        torch._foreach_lerp_([p for w in self.target_w for p in w.params()],
+                             [p for w in self.critic_w for p in w.params()], cfg.tau)
         return metrics
 
     def _apply(self, opt: torch.optim.Optimizer, params: list[torch.Tensor], grads: list[torch.Tensor]) -> None:
@@ -196,7 +203,7 @@ class HandWrittenUpdate:
             pi_loss = pi_loss + anchor * scale * diff.pow(2).sum(-1).mean()
             g_mean = (anchor * scale * 2.0 / b) * diff * (1 - tanh_mean * tanh_mean)
         g_out = self._sample_backward(mine, g_act, (alpha / b).expand(b), g_mean)
-        self._apply(agent.actor_opt, self.actor_params, mlp.backward(actor_w, actor_pass.rows(b), g_out)[0])
+        self._apply(agent.actor_opt, self.actor_w.params(), mlp.backward(actor_w, actor_pass.rows(b), g_out)[0])
         out = {"losses/actor_loss": pi_loss, "losses/entropy": -log_prob.mean()}
         if agent.alpha_opt is not None:
             log_alpha = agent.log_alpha

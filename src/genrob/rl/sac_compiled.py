@@ -71,6 +71,20 @@ class CompiledUpdate(HandWrittenUpdate):
                 raise ValueError("an optimizer's parameters are not in the order the update computes their gradients")
         # cpp_wrapper: the calls between kernels from generated C++ rather than Python (~3 % of an update here).
         self._compiled = torch.compile(self._arithmetic, fullgraph=True, dynamic=False, options={"cpp_wrapper": True})
+        self._checked: set[tuple] = set()
+
+    def _signature(self, batch, noise, actor_turn: bool, anchor) -> tuple:
+        """Everything a graph of this update is specialised on that can differ between calls: which branches run,
+        the shapes and dtypes of what comes in, and the Python numbers the graph holds as constants (discount,
+        Polyak factor, entropy target, each optimizer's hyper-parameters). A changed learning rate does reach an
+        old graph otherwise (tested); changed batch shapes and keys were seen caught by the guards dynamo still
+        runs, and are kept here so as not to depend on that."""
+        agent, cfg = self.agent, self.agent.cfg
+        opts = tuple((o.param_groups[0]["lr"], o.param_groups[0]["betas"], o.param_groups[0]["eps"])
+                     for o in (agent.critic_opt, agent.actor_opt, agent.alpha_opt) if o is not None)
+        return (actor_turn, anchor is None, tuple((k, v.shape, v.dtype) for k, v in batch.items()), noise.shape,
+                self.actor_w.head[0].dtype, self.critic_w[0].head[0].dtype, cfg.gamma, cfg.tau,
+                agent.target_entropy, opts)
 
     def _ready(self, actor_turn: bool) -> bool:
         """Whether every optimizer this update steps has made its state (its first step runs eager)."""
@@ -84,7 +98,17 @@ class CompiledUpdate(HandWrittenUpdate):
         if anchor is not None:  # a tensor, so its decay does not make a new graph each update
             anchor = torch.tensor(anchor, dtype=batch["obs"].dtype)
         try:
-            return self._compiled(batch, noise, actor_turn, anchor)
+            signature = self._signature(batch, noise, actor_turn, anchor)
+            if signature in self._checked:
+                # A call like one that already passed every guard: only the guards that tell this update's graphs
+                # apart run. Dynamo's full check walks every tensor and module the update reads, ~6 % of an update
+                # here; what could make an old graph wrong for this call is in the signature above (the tensors
+                # the graph reads are fetched afresh each call, and their layout is checked in __call__).
+                with torch.compiler.set_stance("default", skip_guard_eval_unsafe=True):
+                    return self._compiled(batch, noise, actor_turn, anchor)
+            out = self._compiled(batch, noise, actor_turn, anchor)  # every guard: compiles or picks the graph
+            self._checked.add(signature)
+            return out
         except Exception as err:  # noqa: BLE001 - no compiler, or inductor cannot lower something: run eager
             warnings.warn(f"compiling the SAC update failed, so it runs eager from here on ({type(err).__name__}: "
                           f"{str(err).strip().splitlines()[0] if str(err).strip() else ''})", stacklevel=2)
