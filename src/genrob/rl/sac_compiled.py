@@ -5,9 +5,9 @@ between its matrix products (docs/benchmarks.md § SAC updates), and the time go
 arithmetic. Inductor fuses those element-wise chains (ReLU masks, bias sums, casts, the squashed Gaussian and its
 derivative) into a few C++ loops and leaves the products to the BLAS; compiled with them are the three Adam steps
 and the Polyak average, so an update is one call. The graph is ``HandWrittenUpdate._arithmetic`` as it stands:
-one arithmetic, run eager or compiled. Measured (``benchmarks/sac_updates.py``, commit ec72c3f, idle machine, median
-chunk): 224 vs 201 updates per CPU-second eager (1.12x; 3.16x the plain fp32 reference at equal work), and with the
-LayerNorm critic 204 vs 159 (1.29x).
+one arithmetic, run eager or compiled. Measured (``benchmarks/sac_updates.py``, commit 2f51df4, idle machine, median
+chunk): 208.5 vs 162.9 updates per CPU-second eager (1.28x; 3.21x the plain fp32 reference at equal work), and with
+the LayerNorm critic 181.2 vs 134.9 (1.34x).
 
 What differs from the eager update:
 
