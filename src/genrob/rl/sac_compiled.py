@@ -17,6 +17,9 @@ What differs from the eager update:
 * **Rounding.** Inductor evaluates a chain of bf16 element-wise operations in fp32 and rounds once, where eager
   rounds after each, so a compiled run is not bit-equal to an eager one (tests/rl/test_sac_compiled.py holds it to
   the eager update in float64).
+* **Guards.** A call whose signature (``_signature``) equals one that already passed dynamo's full check runs with
+  only the guards that tell this update's graphs apart: the full walk over every tensor and module the update reads
+  was ~6 % of an update.
 * **Cost.** A C++ compiler at run time, and ~30 s of compiling at the first updates (one graph; two with a
   delayed actor); inductor caches what it compiled on disk (a few seconds the next time). If compiling fails, the update warns once and stays
   eager.
