@@ -39,6 +39,15 @@ def twin_agents(first: dict, second: dict, layer_norm: bool = False, **cfg) -> t
     return agents[0], agents[1]
 
 
+def move_actors(*agents: SACAgent) -> None:
+    """Shift every actor weight by 0.05, identically: the fine-tuning anchor only pulls once the actor has moved
+    away from it (its copy of the starting weights)."""
+    with torch.no_grad():
+        for agent in agents:
+            for p in agent.actor.parameters():
+                p.add_(0.05)
+
+
 def batch(seed: int, steps: bool = False) -> dict[str, torch.Tensor]:
     """A float64 batch of B transitions (with n-step ``steps`` of 1-3 if asked)."""
     g = torch.Generator().manual_seed(seed)
@@ -50,21 +59,41 @@ def batch(seed: int, steps: bool = False) -> dict[str, torch.Tensor]:
     return {k: v.double() for k, v in out.items()}
 
 
-def close(x: torch.Tensor, y: torch.Tensor, float32_ok: bool = False) -> bool:
-    """Equal to float64 rounding; to float32 rounding where ``float32_ok`` or the tensor is float32 (the
-    log-temperature stays float32 in a float64 agent, and so does its optimizer state)."""
-    if float32_ok or x.dtype == torch.float32:
+def close(x: torch.Tensor, y: torch.Tensor, loose: bool = False) -> bool:
+    """Equal to float64 rounding, or to float32 rounding where ``loose``."""
+    if loose:
         return torch.allclose(x, y, rtol=1e-6, atol=1e-9)
     return torch.allclose(x, y, rtol=1e-9, atol=1e-12)
 
 
-def assert_same(a: SACAgent, b: SACAgent, moments: tuple[str, ...] = ("exp_avg", "exp_avg_sq")) -> None:
-    """Every parameter and buffer, and the named Adam state of every optimizer, equal to rounding (``close``)."""
+def step_both(a: SACAgent, b: SACAgent, updates: int, batch_kw: dict, start: int = 0,
+              loose_temperature: bool = False) -> None:
+    """``updates`` updates of both agents on the same batches and random draws, their metrics compared each time.
+    ``loose_temperature``: the temperature's metrics to float32 rounding (the log-temperature is float32 in any
+    agent, and two paths that round it differently part there)."""
+    for i in range(start, start + updates):
+        batch_i = batch(i, **batch_kw)
+        torch.manual_seed(100 + i)
+        m_a = a.update(batch_i)
+        torch.manual_seed(100 + i)
+        m_b = b.update(batch_i)
+        assert m_a.keys() == m_b.keys()
+        for k in m_a:
+            assert close(m_a[k], m_b[k], loose_temperature and k.startswith("losses/alpha")), (i, k)
+
+
+def assert_same(a: SACAgent, b: SACAgent, moments: tuple[str, ...] = ("exp_avg", "exp_avg_sq"),
+                loose_temperature: bool = False) -> None:
+    """Every parameter and buffer, and the named Adam state of every optimizer, equal to float64 rounding (the
+    log-temperature and its optimizer's state to float32 rounding where ``loose_temperature``)."""
     for (name, p), q in zip(a.state_dict().items(), b.state_dict().values(), strict=True):
-        assert close(p, q), name
+        assert close(p, q, loose_temperature and name == "log_alpha"), name
     for key, opt in a.optimizers().items():
         other = b.optimizers()[key]
         for pa, pb in zip(opt.param_groups[0]["params"], other.param_groups[0]["params"], strict=True):
             for moment in moments:
                 x, y = opt.state[pa][moment], other.state[pb][moment]
-                assert close(x, y) if x.dtype == torch.float32 else torch.allclose(x, y, rtol=1e-8, atol=1e-14), key
+                if loose_temperature and key == "alpha":
+                    assert close(x, y, loose=True), key
+                else:
+                    assert torch.allclose(x, y, rtol=1e-8, atol=1e-14), key

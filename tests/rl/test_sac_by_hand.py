@@ -16,7 +16,7 @@ from genrob.nn.networks import Actor, NetConfig, TwinCritic
 from genrob.rl import sac_by_hand
 from genrob.rl.sac import SACAgent, SACConfig
 
-from .sac_pairs import ACT, B, OBS, assert_same as _assert_same, batch as _batch, twin_agents
+from .sac_pairs import ACT, B, OBS, assert_same as _assert_same, batch as _batch, move_actors, step_both, twin_agents
 
 
 def _pair(layer_norm=False, **cfg):
@@ -40,20 +40,9 @@ CASES = {
 def test_every_parameter_follows_the_autograd_update(case):
     settings, batch_kw = CASES[case]
     autograd, by_hand = _pair(**settings)
-    if case.startswith("anchor"):  # the anchor only pulls once the actor has moved away from it
-        with torch.no_grad():
-            for agent in (autograd, by_hand):
-                for p in agent.actor.parameters():
-                    p.add_(0.05)
-    for i in range(6):
-        batch = _batch(i, **batch_kw)
-        torch.manual_seed(100 + i)
-        m_auto = autograd.update(batch)
-        torch.manual_seed(100 + i)
-        m_hand = by_hand.update(batch)
-        assert m_auto.keys() == m_hand.keys()
-        for k in m_auto:
-            assert torch.allclose(m_auto[k], m_hand[k], rtol=1e-9, atol=1e-12), (i, k)
+    if case.startswith("anchor"):
+        move_actors(autograd, by_hand)
+    step_both(autograd, by_hand, 6, batch_kw)
     assert autograd.n_updates == by_hand.n_updates == 6
     _assert_same(autograd, by_hand)
 

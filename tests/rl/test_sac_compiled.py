@@ -19,8 +19,7 @@ from genrob.nn.networks import Actor, NetConfig, TwinCritic
 from genrob.rl import sac_by_hand, sac_compiled
 from genrob.rl.sac import SACAgent, SACConfig
 
-from .sac_pairs import ACT, B, OBS, batch as _batch, twin_agents
-from .sac_pairs import assert_same, close
+from .sac_pairs import ACT, B, OBS, assert_same, batch as _batch, move_actors, step_both, twin_agents
 
 
 def _pair(layer_norm=False, **cfg):
@@ -31,19 +30,11 @@ def _pair(layer_norm=False, **cfg):
 
 
 def _assert_same(a, b):
-    assert_same(a, b, moments=("exp_avg", "exp_avg_sq", "step"))
+    assert_same(a, b, moments=("exp_avg", "exp_avg_sq", "step"), loose_temperature=True)
 
 
 def _run(eager, compiled, updates, batch_kw, start=0):
-    for i in range(start, start + updates):
-        batch = _batch(i, **batch_kw)
-        torch.manual_seed(100 + i)
-        m_eager = eager.update(batch)
-        torch.manual_seed(100 + i)
-        m_compiled = compiled.update(batch)
-        assert m_eager.keys() == m_compiled.keys()
-        for k in m_eager:  # the temperature's metrics carry its float32 rounding (fma there, not in eager)
-            assert close(m_eager[k], m_compiled[k], float32_ok=k.startswith("losses/alpha")), (i, k)
+    step_both(eager, compiled, updates, batch_kw, start, loose_temperature=True)  # fma there, not in eager
 
 
 CASES = {
@@ -59,11 +50,8 @@ CASES = {
 def test_the_compiled_update_follows_the_eager_one(case):
     settings, batch_kw = CASES[case]
     eager, compiled = _pair(**settings)
-    if case.startswith("anchor"):  # the anchor only pulls once the actor has moved away from it
-        with torch.no_grad():
-            for agent in (eager, compiled):
-                for p in agent.actor.parameters():
-                    p.add_(0.05)
+    if case.startswith("anchor"):
+        move_actors(eager, compiled)
     counters.clear()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
