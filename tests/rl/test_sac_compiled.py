@@ -1,10 +1,10 @@
 """The compiled SAC update against the eager hand-written one: the same steps, to float64 rounding.
 
-Two agents start from the same weights and draw the same random numbers; one runs ``HandWrittenUpdate`` eager,
-the other ``CompiledUpdate`` (``compile=True``). After several updates every parameter, Adam moment and step
-counter must agree in float64 (the log-temperature, float32 in any agent, to float32 rounding), which checks the
-graph's own Adam step against the fused kernel, and that the graph really ran (dynamo's counters). Each case compiles its graphs once (~10 s each), so the cases are few and
-each covers several settings.
+Two agents start from the same weights and draw the same random numbers; one runs ``HandWrittenUpdate`` eager, the
+other ``CompiledUpdate`` (``compile=True``). After several updates every parameter, Adam moment and step counter
+must agree in float64 (the log-temperature, float32 in any agent, to float32 rounding), which checks the graph's own
+Adam step against the fused kernel, and that the graph really ran (dynamo's counters). Each case compiles its graphs
+once (~10 s each), so the cases are few and each covers several settings.
 """
 
 from __future__ import annotations

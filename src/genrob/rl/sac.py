@@ -80,8 +80,9 @@ class SACConfig:
     compile: bool = False
     """Run the hand-written update as one compiled graph (``genrob.rl.sac_compiled``: torch.compile, inductor),
     ~1.2x its eager speed (1.3x with a LayerNorm critic; docs/benchmarks.md § SAC updates). Needs a C++ compiler;
-    costs ~30 s of compiling at the first updates (a few s from inductor's disk cache); rounds differently from the eager update, so its runs are not
-    bit-equal to eager ones. Where the hand-written update does not apply it has no effect (a warning says so)."""
+    costs ~30 s of compiling at the first updates (a few s from inductor's disk cache); rounds differently from the
+    eager update, so its runs are not bit-equal to eager ones. Where the hand-written update does not apply it has
+    no effect (a warning says so)."""
 
 
 class SACAgent(nn.Module):

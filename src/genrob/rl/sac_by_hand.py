@@ -156,20 +156,20 @@ class HandWrittenUpdate:
         critic_in = torch.cat([obs, act], dim=-1).to(critic_dtype)
         qf_loss = torch.zeros((), dtype=obs.dtype)
         critic_grads = []
+        critic_params = [p for w in self.critic_w for p in w.params()]
         for weights in self.critic_w:
             w = weights.cast()
             q, cache = mlp.forward(w, critic_in)
             err = q.squeeze(-1) - target
             qf_loss = qf_loss + err.pow(2).mean()
             critic_grads += mlp.backward(w, cache, (err * (2.0 / b)).unsqueeze(-1))[0]
-        self._apply(agent.critic_opt, [p for w in self.critic_w for p in w.params()], critic_grads)
+        self._apply(agent.critic_opt, critic_params, critic_grads)
         metrics = {"losses/qf_loss": qf_loss}
 
         if actor_turn:
             metrics.update(self._actor_step(obs, drawn, actor_w, actor_pass, alpha, b, critic_dtype, anchor))
         metrics["losses/alpha"] = agent.alpha
-        torch._foreach_lerp_([p for w in self.target_w for p in w.params()],
-                             [p for w in self.critic_w for p in w.params()], cfg.tau)
+        torch._foreach_lerp_([p for w in self.target_w for p in w.params()], critic_params, cfg.tau)
         return metrics
 
     def _apply(self, opt: torch.optim.Optimizer, params: list[torch.Tensor], grads: list[torch.Tensor]) -> None:

@@ -4,8 +4,8 @@ Why: written out by hand (``genrob.rl.sac_by_hand``), an update is still ~250 sm
 between its matrix products (docs/benchmarks.md § SAC updates), and the time goes to their dispatch, not their
 arithmetic. Inductor fuses those element-wise chains (ReLU masks, bias sums, casts, the squashed Gaussian and its
 derivative) into a few C++ loops and leaves the products to the BLAS; compiled with them are the three Adam steps
-and the Polyak average, so an update is one call. The graph is ``HandWrittenUpdate._arithmetic`` as it stands:
-one arithmetic, run eager or compiled. Measured (``benchmarks/sac_updates.py``, commit 2f51df4, idle machine, median
+and the Polyak average, so an update is one call. The graph is ``HandWrittenUpdate._arithmetic`` as it stands: one
+arithmetic, run eager or compiled. Measured (``benchmarks/sac_updates.py``, commit 2f51df4, idle machine, median
 chunk): 208.5 vs 162.9 updates per CPU-second eager (1.28x; 3.21x the plain fp32 reference at equal work), and with
 the LayerNorm critic 181.2 vs 134.9 (1.34x).
 
@@ -21,8 +21,8 @@ What differs from the eager update:
   only the guards that tell this update's graphs apart: the full walk over every tensor and module the update reads
   was ~6 % of an update.
 * **Cost.** A C++ compiler at run time, and ~30 s of compiling at the first updates (one graph; two with a
-  delayed actor); inductor caches what it compiled on disk (a few seconds the next time). If compiling fails, the update warns once and stays
-  eager.
+  delayed actor); inductor caches what it compiled on disk (a few seconds the next time). If compiling fails, the
+  update warns once and stays eager.
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING
 
 import torch
 
+from genrob.rl import sac_by_hand
 from genrob.rl.optim import FastAdam
 from genrob.rl.sac_by_hand import HandWrittenUpdate
 
@@ -42,8 +43,6 @@ if TYPE_CHECKING:
 def supported(agent: "SACAgent") -> str | None:
     """None if ``CompiledUpdate`` can run ``agent``'s updates (the hand-written update applies, and every optimizer
     is a plain ``FastAdam`` whose step the graph can write out), else the reason it cannot."""
-    from genrob.rl import sac_by_hand
-
     reason = sac_by_hand.supported(agent)
     if reason is not None:
         return reason
