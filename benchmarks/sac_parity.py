@@ -9,10 +9,11 @@ seeded 10000, 10001, ... The table prints mean +- std over seeds of that final r
     python benchmarks/sac_parity.py --env Pendulum-v1 --steps 15000 --seeds 0 1 2
     python benchmarks/sac_parity.py --env Hopper-v5 --steps 30000 --seeds 0 1 2 --learners genrob sb3
 
-Learners: ``genrob`` (defaults: bf16 hidden layers, fused MLP node, FastAdam), ``genrob-fp32`` (the same with
-``NetConfig(bf16=False)``: the speed levers' cost in return is the difference of these two rows), ``genrob-b512``
+Learners: ``genrob`` (defaults: dtype and compiled update by capability (``genrob.compute``), fused MLP node,
+FastAdam; rows recorded before the dtype became ``auto`` ran bf16), ``genrob-fp32`` and ``genrob-bf16`` (the
+same in one dtype, eager: the bf16 lever's cost in return is the difference of these two rows), ``genrob-b512``
 (batch 512 at half the updates, UTD 0.5: the same transitions per env step, the "larger batch, fewer updates"
-lever of ``sac_updates.py --work-rows``), ``genrob-compile`` (the defaults with ``SACConfig(compile=True)``: the
+lever of ``sac_updates.py --work-rows``), ``genrob-compile`` (the defaults with ``SACConfig(compile="on")``: the
 update as one compiled graph, ``genrob.rl.sac_compiled``), ``sb3``.
 Results are appended one line per (learner, env, seed) to ``--out`` (JSON lines) as soon as a run ends, and runs
 already there are skipped, so a killed sweep continues where it stopped.
@@ -33,7 +34,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-LEARNERS = ("genrob", "genrob-fp32", "genrob-b512", "genrob-compile", "sb3")
+LEARNERS = ("genrob", "genrob-fp32", "genrob-bf16", "genrob-b512", "genrob-compile", "sb3")
 
 
 def evaluate(act, env_id: str, episodes: int) -> float:
@@ -52,7 +53,7 @@ def evaluate(act, env_id: str, episodes: int) -> float:
     return float(np.mean(returns))
 
 
-def run_genrob(env_id: str, steps: int, seed: int, learning_starts: int, bf16: bool, utd: float = 1.0,
+def run_genrob(env_id: str, steps: int, seed: int, learning_starts: int, dtype: str = "auto", utd: float = 1.0,
                **sac_overrides) -> object:
     from genrob.nn.networks import NetConfig
     from genrob.rl.config import EnvConfig, RunConfig, TrainConfig
@@ -63,7 +64,7 @@ def run_genrob(env_id: str, steps: int, seed: int, learning_starts: int, bf16: b
     with tempfile.TemporaryDirectory() as tmp:
         cfg = PretrainConfig(
             env=EnvConfig(task=env_id, num_envs=1, eval_num_envs=1),
-            net=dataclasses.replace(NetConfig(), bf16=bf16),
+            net=dataclasses.replace(NetConfig(), dtype=dtype),
             sac=SACConfig(**sac_overrides),
             train=TrainConfig(total_steps=steps, learning_starts=learning_starts, utd=utd, seed=seed,
                               buffer_size=max(steps, 1)),
@@ -108,12 +109,14 @@ def main() -> None:
                 if learner == "sb3":
                     act = run_sb3(args.env, args.steps, seed, args.learning_starts)
                 elif learner == "genrob-b512":
-                    act = run_genrob(args.env, args.steps, seed, args.learning_starts, bf16=True, utd=0.5,
-                                     batch_size=512)
+                    act = run_genrob(args.env, args.steps, seed, args.learning_starts, utd=0.5, batch_size=512)
                 elif learner == "genrob-compile":
-                    act = run_genrob(args.env, args.steps, seed, args.learning_starts, bf16=True, compile=True)
+                    act = run_genrob(args.env, args.steps, seed, args.learning_starts, compile="on")
+                elif learner in ("genrob-fp32", "genrob-bf16"):
+                    act = run_genrob(args.env, args.steps, seed, args.learning_starts, dtype=learner[-4:],
+                                     compile="off")
                 else:
-                    act = run_genrob(args.env, args.steps, seed, args.learning_starts, bf16=learner == "genrob")
+                    act = run_genrob(args.env, args.steps, seed, args.learning_starts)
                 ret = evaluate(act, args.env, args.eval_episodes)
                 row = {"learner": learner, "env": args.env, "steps": args.steps, "seed": seed, "return": ret,
                        "eval_episodes": args.eval_episodes, "learning_starts": args.learning_starts,

@@ -147,14 +147,31 @@ def genrob_runner(**overrides):
     return updater(agent.update, agent.cfg.batch_size)
 
 
+#: Gradient updates a default pre-training run plans (what ``--sac.compile auto`` decides on).
+RUN_UPDATES = 200_000
+
+
 def genrob_agent(**overrides):
-    """genrob's SAC agent on this problem; ``overrides``: ``bf16``, ``critic_layer_norm`` and SACConfig fields."""
+    """genrob's SAC agent on this problem as a training run builds it; ``overrides``: ``dtype`` (default auto),
+    ``critic_layer_norm`` and SACConfig fields (``compile`` defaults to auto, decided for a run of RUN_UPDATES)."""
     from genrob.nn.networks import Actor, NetConfig, TwinCritic
     from genrob.rl.sac import SACAgent, SACConfig
 
-    net = NetConfig(hidden=(HID, HID), bf16=overrides.pop("bf16", True),
+    net = NetConfig(hidden=(HID, HID), dtype=overrides.pop("dtype", "auto"),
                     critic_layer_norm=overrides.pop("critic_layer_norm", False))
-    return SACAgent(Actor(OBS, ACT, net), TwinCritic(OBS, ACT, net), SACConfig(**overrides))
+    return SACAgent(Actor(OBS, ACT, net), TwinCritic(OBS, ACT, net), SACConfig(**overrides),
+                    planned_updates=RUN_UPDATES)
+
+
+def cpu_line() -> str:
+    """The CPU, its flags that matter and genrob's picks on it (every published row names its CPU)."""
+    from genrob import compute
+
+    info, dtype = compute.cpu_info(), compute.dtype_for("auto")
+    compiled = compute.choose_compile("auto", None, RUN_UPDATES)
+    return (f"CPU {info.model} [{' '.join(info.flags) or 'no avx2/bf16 flags'}], native bf16 "
+            f"{'yes' if info.native_bf16 else 'no'}; auto picks {dtype.dtype}, "
+            f"{'compiled' if compiled.compiled else 'eager'} update")
 
 
 def sb3_runner():
@@ -209,26 +226,28 @@ def main():
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
     print(f"torch {torch.__version__}, {args.threads} thread(s), batch {BATCH}, {HID}x{HID}, commit {commit}, "
           f"{args.rounds} interleaved rounds of {args.chunk} updates")
+    print(cpu_line())
     # Equal work first: reference, SB3 and the headline genrob row all update actor and alpha on every update.
     # Rows marked "less work" skip half of the actor/alpha steps (--sac.actor-update-interval 2): faster, but not
     # the same computation, so they are never the headline.
     runners = {"plain eager fp32 reference": reference_runner(), "stable-baselines3 SAC": sb3_runner()}
+    runners["genrob SAC (defaults: dtype auto, compile auto, actor every update)"] = genrob_runner()
     if args.levers:
-        runners["genrob, fp32, actor every update"] = genrob_runner(bf16=False)
+        runners["genrob, fp32, eager"] = genrob_runner(dtype="fp32", compile="off")
+        runners["genrob, fp32, compiled"] = genrob_runner(dtype="fp32", compile="on")
+        runners["genrob, bf16, eager"] = genrob_runner(dtype="bf16", compile="off")
+        runners["genrob, bf16, compiled"] = genrob_runner(dtype="bf16", compile="on")
         runners["genrob, autograd update (no hand gradients)"] = genrob_runner(hand_gradients=False)
-    runners["genrob SAC (defaults: bf16, hand gradients, actor every update)"] = genrob_runner()
-    # The same update compiled into one graph (inductor; compiling happens in interleaved()'s untimed warm-up).
-    runners["genrob, compiled update (--sac.compile), actor every update"] = genrob_runner(compile=True)
-    if args.levers:
-        runners["less work: genrob, unfused Adam, actor/2"] = genrob_runner(fused_adam=False, actor_update_interval=2)
+        runners["less work: genrob, unfused Adam, actor/2"] = genrob_runner(fused_adam=False, actor_update_interval=2,
+                                                                           compile="off")
     runners["less work: genrob, actor/2"] = genrob_runner(actor_update_interval=2)
     if args.layer_norm_rows:
         runners["genrob, LayerNorm critic, actor every update"] = genrob_runner(critic_layer_norm=True)
         runners["genrob, LayerNorm critic, autograd update"] = genrob_runner(critic_layer_norm=True,
                                                                             hand_gradients=False)
-        runners["genrob, LayerNorm critic, compiled update"] = genrob_runner(critic_layer_norm=True, compile=True)
+        runners["genrob, LayerNorm critic, eager update"] = genrob_runner(critic_layer_norm=True, compile="off")
     for name, runner in runners.items():  # compiling happens in the first updates: its wall-clock, once
-        if "compiled" in name:
+        if "compiled" in name or "defaults" in name:
             t0 = time.perf_counter()
             runner(3)
             print(f"{name}: first 3 updates (compiling, or inductor's on-disk cache) {time.perf_counter() - t0:.1f} s")

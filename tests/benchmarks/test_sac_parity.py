@@ -25,7 +25,7 @@ def _check(parity, act):
 
 
 def test_genrob_learner_trains_and_evaluates(parity):
-    _check(parity, parity.run_genrob("Pendulum-v1", steps=300, seed=0, learning_starts=200, bf16=True))
+    _check(parity, parity.run_genrob("Pendulum-v1", steps=300, seed=0, learning_starts=200))
 
 
 def test_sb3_learner_trains_and_evaluates(parity):

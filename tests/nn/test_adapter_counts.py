@@ -27,7 +27,7 @@ TABLE = {
 
 @pytest.mark.parametrize("method", list(TABLE))
 def test_trainable_and_total_parameters_are_the_documented_ones(method):
-    net = NetConfig(hidden=(256, 256), bf16=False)
+    net = NetConfig(hidden=(256, 256), dtype="fp32")
     container = ActorCritic(Actor(OBS, ACT, net), TwinCritic(OBS, ACT, net))
     assert adapters.count_parameters(container)["total"] == 247_570
     adapters.inject(container, method, AdapterConfig(), "a")

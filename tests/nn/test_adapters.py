@@ -19,7 +19,7 @@ CFG = AdapterConfig(rank=4, alpha=8, bottleneck=8, extra_obs_dim=2, gate_column=
 
 def _base(hidden=(16, 16), seed=0) -> ActorCritic:
     torch.manual_seed(seed)
-    net = NetConfig(hidden=hidden, bf16=False)
+    net = NetConfig(hidden=hidden, dtype="fp32")
     return ActorCritic(Actor(OBS, ACT, net), TwinCritic(OBS, ACT, net))
 
 

@@ -17,7 +17,7 @@ def twin_agents(first: dict, second: dict, layer_norm: bool = False, **cfg) -> t
     first's weights; float64, an action range off [-1, 1] so scale and bias matter, LayerNorms (if any) moved off
     scale 1 / shift 0 identically in both."""
     torch.manual_seed(0)
-    net = NetConfig(hidden=(24, 20), bf16=False, critic_layer_norm=layer_norm)
+    net = NetConfig(hidden=(24, 20), dtype="fp32", critic_layer_norm=layer_norm)
     low, high = torch.tensor([-1.0, -2.0, 0.0]), torch.tensor([1.0, 0.5, 3.0])
     agents = []
     for which in (first, second):

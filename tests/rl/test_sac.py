@@ -61,7 +61,7 @@ def test_log_prob_matches_torch_distributions():
     from torch.distributions import AffineTransform, Normal, TanhTransform, TransformedDistribution
 
     torch.manual_seed(0)
-    actor = Actor(3, 2, NetConfig(hidden=(8,), bf16=False), action_low=[-2.0, 0.0], action_high=[2.0, 1.0])
+    actor = Actor(3, 2, NetConfig(hidden=(8,), dtype="fp32"), action_low=[-2.0, 0.0], action_high=[2.0, 1.0])
     obs = torch.randn(500, 3)
     with torch.no_grad():
         act, logp = actor.sample(obs)

@@ -58,7 +58,7 @@ def test_the_update_is_not_a_copy_of_the_previous_weights():
 
 def test_bf16_networks_follow_autograd_to_bf16_rounding():
     torch.manual_seed(0)
-    net = NetConfig(hidden=(64, 64))
+    net = NetConfig(hidden=(64, 64), dtype="bf16")
     agents = []
     for hand in (False, True):
         torch.manual_seed(0)
@@ -75,7 +75,7 @@ def test_bf16_networks_follow_autograd_to_bf16_rounding():
 
 
 def _adapted_agent():
-    net = NetConfig(hidden=(16, 16), bf16=False)
+    net = NetConfig(hidden=(16, 16), dtype="fp32")
     actor, critic = Actor(OBS, ACT, net), TwinCritic(OBS, ACT, net)
     return actor, critic
 

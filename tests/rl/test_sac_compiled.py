@@ -93,7 +93,7 @@ def test_a_graph_that_fails_to_compile_warns_and_runs_eager():
 
 
 def test_where_it_cannot_compile_it_says_so_and_stays_eager():
-    net = NetConfig(hidden=(16, 16), bf16=False)
+    net = NetConfig(hidden=(16, 16), dtype="fp32")
     with pytest.warns(UserWarning, match="no effect here: an optimizer is not FastAdam"):
         agent = SACAgent(Actor(OBS, ACT, net), TwinCritic(OBS, ACT, net), SACConfig(compile=True, fused_adam=False))
     assert type(agent._by_hand) is sac_by_hand.HandWrittenUpdate
@@ -109,7 +109,7 @@ def test_where_it_cannot_compile_it_says_so_and_stays_eager():
 def test_bf16_networks_follow_the_eager_update_to_bf16_rounding():
     """The networks as trained (bf16 hidden layers): inductor rounds a bf16 chain once where eager rounds each
     step, so the two agree to bf16 rounding, not bit for bit."""
-    net = NetConfig(hidden=(64, 64))
+    net = NetConfig(hidden=(64, 64), dtype="bf16")
     agents = []
     for compiled in (False, True):
         torch.manual_seed(0)

@@ -25,6 +25,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "robots": ("genrob.cli.robots", "list, show and check robot models (built-in or your own URDF)"),
     "export": ("genrob.cli.export", "export base + adapter as policy.onnx + policy.json for the torch-free runtime"),
     "deploy": ("genrob.cli.deploy", "run an export with the torch-free runtime on a simulated robot"),
+    "doctor": ("genrob.cli.doctor", "this machine's CPU, versions, rendering and compute path, for a bug report"),
 }
 
 

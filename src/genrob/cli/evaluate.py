@@ -38,6 +38,9 @@ class EvaluateArgs:
     """Write the results here as JSON."""
     per_object: bool = False
     """Also print each object's (cabinet, door or chair id) success rate: which objects a policy fails on."""
+    dtype: str = "auto"
+    """The networks' arithmetic: 'auto' (bf16 only where the CPU multiplies it natively and it measured faster),
+    'fp32' or 'bf16' (``genrob.compute``; ``genrob doctor`` shows the pick)."""
 
 
 def main(argv: list[str], prog: str = "genrob evaluate") -> int:
@@ -53,7 +56,13 @@ def main(argv: list[str], prog: str = "genrob evaluate") -> int:
     from genrob.rl.policy import load_policy
     from genrob.rl.policy_env import make_policy_envs
 
-    base = load_policy(args.base)
+    import sys
+
+    from genrob.compute import check_dtype, describe, dtype_for, record
+
+    check_dtype(args.dtype)
+    print(describe(record(dtype_for(args.dtype))), file=sys.stderr)
+    base = load_policy(args.base, dtype=args.dtype)
     task = args.task or base.meta["task"]
     kwargs = json_object(args.env_kwargs, "env_kwargs")
     if not task.startswith("genrob/") and args.env_kwargs == EvaluateArgs.env_kwargs:
@@ -65,11 +74,11 @@ def main(argv: list[str], prog: str = "genrob evaluate") -> int:
     jobs = [(str(a), adapters.read_adapter_info(a)) for a in args.adapter] or [("base", None)]
     for i, (label, info) in enumerate(jobs):
         if info is None:
-            policy = load_policy(args.base, task=task)
+            policy = load_policy(args.base, task=task, dtype=args.dtype)
         else:
             own = info.get("train_base") or not adapters.family_of(info["method"]).adds_layers
             key = info["method"] + (f":{label}" if own else "")
-            policy = load_policy(args.base, label, container=shared.get(key), adapter_name=f"a{i}")
+            policy = load_policy(args.base, label, container=shared.get(key), adapter_name=f"a{i}", dtype=args.dtype)
             shared[key] = policy.container
         robot = policy.robot or args.robot
         embodiment = policy.embodiment or args.embodiment

@@ -3,8 +3,9 @@
 Every layer is a plain ``nn.Linear`` inside ``body`` (an ``nn.Sequential``) or ``head``, so adapter injectors
 (PEFT's and ours) find them by name: ``body.0``, ``body.2``, ..., ``head``.
 
-Speed on CPU: the hidden layers may run under bf16 autocast (AMX matmuls are ~3x faster than fp32 here, see
-docs/benchmarks.md), but each ``head`` always runs in fp32. Q-values reach hundreds; in bf16 their resolution
+Speed on CPU: the hidden layers run in bf16 where the CPU multiplies bf16 natively and it measured faster
+(``NetConfig.dtype``, decided by ``genrob.compute``; docs/benchmarks.md § CPUs), else in fp32; each ``head`` always
+runs in fp32. Q-values reach hundreds; in bf16 their resolution
 would be ~1, far coarser than a TD error, while bf16 hidden activations only add ~0.4 % noise per unit.
 We measured that evaluating both critics as one ``bmm`` network is no faster than two ``mm`` networks at
 batch 256 (the stacking costs what the fused call saves), so the critics stay two ordinary MLPs, which is also
@@ -20,6 +21,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from genrob import compute
 from genrob.nn import mlp_by_hand
 
 
@@ -31,8 +33,16 @@ class NetConfig:
     """Hidden layer widths, shared by the actor and both critics."""
     critic_layer_norm: bool = False
     """LayerNorm after each hidden linear of the critics (ManiSkill3's SAC uses it)."""
-    bf16: bool = True
-    """Run hidden layers under bf16 autocast (heads, losses and optimizer state stay fp32)."""
+    dtype: compute.DtypeRequest = "auto"
+    """Arithmetic of the hidden layers: 'bf16' (heads, losses and optimizer state stay fp32), 'fp32', or 'auto':
+    bf16 only where the CPU multiplies bf16 natively (AMX, AVX-512 BF16, ARM bf16) and a short probe measured it
+    faster, fp32 elsewhere (``genrob.compute``; ``genrob doctor`` shows the pick). A compute path, not part of the
+    model: a policy trained in one dtype loads and runs in the other."""
+
+    @property
+    def bf16(self) -> bool:
+        """True if this machine runs the hidden layers in bf16 for this config (``dtype`` resolved)."""
+        return compute.dtype_for(self.dtype).bf16
     log_std_min: float = -5.0
     """Lower bound of the actor's log standard deviation."""
     log_std_max: float = 2.0
@@ -193,3 +203,10 @@ class TwinCritic(nn.Module):
 def linear_names(module: nn.Module) -> list[str]:
     """Qualified names of every ``nn.Linear`` in ``module`` (the adapter targets)."""
     return [name for name, m in module.named_modules() if isinstance(m, nn.Linear)]
+
+
+def set_bf16(module: nn.Module, bf16: bool) -> None:
+    """Run every ``MLP`` inside ``module`` with bf16 (True) or fp32 (False) hidden layers; weights are unchanged."""
+    for m in module.modules():
+        if isinstance(m, MLP):
+            m.bf16 = bf16

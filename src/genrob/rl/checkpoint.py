@@ -46,8 +46,9 @@ def save_base(directory: str | Path, actor, critic, log_alpha: torch.Tensor, met
     atomic_write_json(directory / "config.json", {"format": FORMAT, **meta})
 
 
-def load_base(directory: str | Path):
-    """Rebuild (actor, critic, log_alpha, meta) from a base folder; every mismatch is a ValueError."""
+def load_base(directory: str | Path, dtype: str = "auto"):
+    """Rebuild (actor, critic, log_alpha, meta) from a base folder; every mismatch is a ValueError. ``dtype``: the
+    networks' arithmetic here (``NetConfig.dtype``), whatever the base was trained in (recorded in its meta)."""
     from genrob.nn.networks import Actor, NetConfig, TwinCritic
 
     directory = Path(directory)
@@ -58,6 +59,8 @@ def load_base(directory: str | Path):
         raise ValueError(f"{directory} is not a genrob base policy (format {meta.get('format')!r}, expected {FORMAT!r})")
     net_fields = dict(meta["net"])
     net_fields["hidden"] = tuple(net_fields["hidden"])
+    net_fields.pop("bf16", None)  # how older bases recorded their training dtype
+    net_fields["dtype"] = dtype
     net = NetConfig(**net_fields)
     actor = Actor(meta["obs_dim"], meta["act_dim"], net, meta.get("action_low"), meta.get("action_high"))
     critic = TwinCritic(meta["obs_dim"], meta["act_dim"], net)

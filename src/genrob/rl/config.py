@@ -62,11 +62,10 @@ class TrainConfig:
     """Replay buffer capacity in transitions (preallocated)."""
     seed: int = 0
     """Seeds python, numpy, torch, the replay sampler and the environments."""
-    threads: int = 1
-    """torch intra-op threads for the learner. 1 on a shared machine: two threads wait on each other when the cores
-    are busy (8 instead of 170 updates/s measured). 2 on an idle 2-core machine with async envs, whose workers use
-    only a few % of the second core: ~1.1x (batch 256) to 1.3x (batch 512) the update
-    (``benchmarks/sac_updates.py --thread-rows``; docs/results.md §1)."""
+    threads: int = 0
+    """torch intra-op threads for the learner; 0 = auto (``genrob.compute.choose_threads``): 1 on machines of up to
+    two cores, where the envs need the other core and two learner threads on a busy core wait on each other, 2
+    above that. 2 on an idle 2-core machine with async envs is a little faster (docs/benchmarks.md)."""
 
 
 @dataclass

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import torch
 
+from genrob import compute
 from genrob.assets import resolve_base
 from genrob.io import json_safe
 from genrob.nn import adapters
@@ -26,7 +27,17 @@ from genrob.rl.policy_env import default_factory
 from genrob.rl.evaluate import EvalProgress, evaluate_policy
 from genrob.rl.sac import DEFAULT_GAMMA, SACAgent, SACConfig
 from genrob.rl.provenance import git_commit
+from genrob.rl.run_compute import compute_record, planned_updates, run_dtype
 from genrob.rl.trainer import Trainer
+
+
+@dataclass
+class NetDtype:
+    """The networks' arithmetic (the architecture is the base's)."""
+
+    dtype: compute.DtypeRequest = "auto"
+    """'auto' (bf16 only where the CPU multiplies it natively and it measured faster, else fp32), 'fp32' or
+    'bf16'; as ``genrob pretrain --net.dtype`` (``genrob.compute``)."""
 
 
 def _finetune_train() -> TrainConfig:
@@ -58,6 +69,7 @@ class FinetuneConfig:
     ('handle_distance',), its gate signal)."""
     reset_alpha: bool = False
     """Start the temperature at ``sac.init_alpha`` instead of the base's learned value."""
+    net: NetDtype = field(default_factory=lambda: NetDtype())
     env: EnvConfig = field(default_factory=EnvConfig)
     sac: SACConfig = field(default_factory=SACConfig)
     train: TrainConfig = field(default_factory=_finetune_train)
@@ -91,10 +103,11 @@ def with_base_gamma(cfg: FinetuneConfig, meta: dict | None = None) -> FinetuneCo
     return dataclasses.replace(cfg, sac=dataclasses.replace(cfg.sac, gamma=gamma))
 
 
-def build_agent(cfg: FinetuneConfig, obs_dim: int | None = None):
-    """Load the base, inject the adapter into actor and critic, then build SAC (targets + optimizers) on top."""
+def build_agent(cfg: FinetuneConfig, obs_dim: int | None = None, dtype: str | None = None):
+    """Load the base, inject the adapter into actor and critic, then build SAC (targets + optimizers) on top.
+    ``dtype``: the networks' arithmetic (default ``cfg.net.dtype``)."""
     adapters.check_method(cfg.method)
-    base = load_policy(cfg.base)
+    base = load_policy(cfg.base, dtype=dtype or cfg.net.dtype)
     meta, container = base.meta, base.container
     cfg = with_base_gamma(cfg, meta)
     if obs_dim is not None:
@@ -106,7 +119,8 @@ def build_agent(cfg: FinetuneConfig, obs_dim: int | None = None):
     torch.manual_seed(cfg.train.seed)  # adapter initialisation is part of the seeded run
     mcfg = adapters.inject(container, cfg.method, cfg.adapter, name)
     agent = SACAgent(container.actor, container.critic, cfg.sac,
-                     log_alpha=None if cfg.reset_alpha else float(base.log_alpha))
+                     log_alpha=None if cfg.reset_alpha else float(base.log_alpha),
+                     planned_updates=planned_updates(cfg.train) if adapters.trains(cfg.method) else 0)
     return agent, container, mcfg, name, meta
 
 
@@ -142,13 +156,14 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
     probe = make_vector_env(env_cfg.task, 1, train_kwargs, "sync", factory, extra)
     obs_dim = int(probe.single_observation_space.shape[0])
     probe.close()
-    agent, container, mcfg, name, meta = build_agent(cfg, obs_dim)
-    counts = adapters.count_parameters(container)
     from genrob.embodiment import robot_label
 
     label = robot_label(cfg.robot, cfg.embodiment)
     run_dir = Path(cfg.run.runs_dir) / (cfg.run.name or
                                          f"{task_short_name(env_cfg.task)}__{label}__{cfg.method}__s{cfg.train.seed}")
+    dtype = run_dtype(run_dir, cfg.net.dtype, cfg.run.resume)
+    agent, container, mcfg, name, meta = build_agent(cfg, obs_dim, dtype.dtype)
+    counts = adapters.count_parameters(container)
     info = {"robot": cfg.robot, "embodiment": cfg.embodiment, "task": env_cfg.task, "adapter_name": name,
             "base": str(cfg.base),
             "base_sha256": adapters.base_fingerprint(resolve_base(cfg.base)), "obs_dim": obs_dim, "parameters": counts,
@@ -161,7 +176,7 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
 
     config = {"command": "finetune", **dataclasses.asdict(cfg), "obs_dim": obs_dim, "alignment": alignment,
               "parameters": counts,
-              "commit": git_commit(), "argv": sys.argv}
+              "commit": git_commit(), "argv": sys.argv, "compute": compute_record(dtype, agent, cfg.train.threads)}
     if not adapters.trains(cfg.method):  # Direct-Transfer / -Align: nothing to train, evaluate the base as it is
         return run_dir, _evaluate_only(run_dir, agent, make_eval_envs, cfg, config, save_policy)
     trainer = Trainer(agent, make_envs, make_eval_envs, cfg.train, cfg.run, run_dir, save_policy, config)

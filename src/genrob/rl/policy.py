@@ -68,9 +68,10 @@ def base_alignment(task: str, meta: dict) -> str:
 
 
 def load_policy(base: str | Path, adapter: str | Path | None = None, task: str | None = None,
-                container: nn.Module | None = None, adapter_name: str = "policy") -> LoadedPolicy:
+                container: nn.Module | None = None, adapter_name: str = "policy", dtype: str = "auto") -> LoadedPolicy:
     """``base`` (a base folder or ``shipped``) with the adapter folder ``adapter`` loaded onto it.
 
+    ``dtype``: the networks' arithmetic (``NetConfig.dtype``: auto, fp32 or bf16), whatever the base trained in.
     ``container``: load into this copy of the base instead of a fresh one (adapters of one family share a copy
     and are switched by name). ``task``: where a base alone will run (for its alignment); default its own.
     """
@@ -79,7 +80,7 @@ def load_policy(base: str | Path, adapter: str | Path | None = None, task: str |
     from genrob.rl import checkpoint as ckpt
 
     base_dir = resolve_base(base)
-    actor, critic, log_alpha, meta = ckpt.load_base(base_dir)
+    actor, critic, log_alpha, meta = ckpt.load_base(base_dir, dtype)
     if container is None:
         container = adapters.ActorCritic(actor, critic)
     info = None

@@ -14,6 +14,7 @@ from genrob.rl import checkpoint as ckpt
 from genrob.rl.config import EnvConfig, RunConfig, TrainConfig
 from genrob.rl.envs import make_vector_env, task_short_name
 from genrob.rl.provenance import git_commit
+from genrob.rl.run_compute import compute_record, planned_updates, run_dtype
 from genrob.rl.sac import DEFAULT_GAMMA, SACAgent, SACConfig
 from genrob.rl.trainer import Trainer
 
@@ -61,19 +62,22 @@ def pretrain(cfg: PretrainConfig) -> tuple[Path, dict | None]:
 
     import torch
 
-    torch.manual_seed(cfg.train.seed)  # network initialisation is part of the seeded run
-    actor = Actor(obs_dim, act_dim, cfg.net, act_space.low, act_space.high)
-    critic = TwinCritic(obs_dim, act_dim, cfg.net)
-    agent = SACAgent(actor, critic, cfg.sac)
-
     name = cfg.run.name or f"{task_short_name(env_cfg.task)}__hand__sac__s{cfg.train.seed}"
     run_dir = Path(cfg.run.runs_dir) / name
-    meta = base_meta(actor, cfg.net, env_cfg.task, cfg.sac.gamma)
+    dtype = run_dtype(run_dir, cfg.net.dtype, cfg.run.resume)
+    net = dataclasses.replace(cfg.net, dtype=dtype.dtype)  # the networks compute in the dtype chosen for the run
+
+    torch.manual_seed(cfg.train.seed)  # network initialisation is part of the seeded run
+    actor = Actor(obs_dim, act_dim, net, act_space.low, act_space.high)
+    critic = TwinCritic(obs_dim, act_dim, net)
+    agent = SACAgent(actor, critic, cfg.sac, planned_updates=planned_updates(cfg.train))
+    meta = base_meta(actor, net, env_cfg.task, cfg.sac.gamma)
 
     def save_policy(directory: Path) -> None:
         ckpt.save_base(directory, agent.actor, agent.critic, agent.log_alpha, meta)
 
     config = {"command": "pretrain", "method": "sac", "robot": "hand", **dataclasses.asdict(cfg),
-              "obs_dim": obs_dim, "act_dim": act_dim, "commit": git_commit(), "argv": sys.argv}
+              "obs_dim": obs_dim, "act_dim": act_dim, "commit": git_commit(), "argv": sys.argv,
+              "compute": compute_record(dtype, agent, cfg.train.threads)}
     trainer = Trainer(agent, make_envs, make_eval_envs, cfg.train, cfg.run, run_dir, save_policy, config)
     return run_dir, trainer.run()

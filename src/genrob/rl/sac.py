@@ -23,6 +23,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from genrob import compute
 from genrob.nn.networks import Actor, TwinCritic
 from genrob.rl import sac_by_hand, sac_compiled
 from genrob.rl.optim import FastAdam
@@ -77,18 +78,20 @@ class SACConfig:
     """Run the update with its gradients written out (``genrob.rl.sac_by_hand``: no autograd graph, same losses)
     wherever it applies: plain networks, every weight trained (pre-training, full fine-tuning). Adapters, hooks
     or frozen weights keep the autograd path. False: always autograd."""
-    compile: bool = False
-    """Run the hand-written update as one compiled graph (``genrob.rl.sac_compiled``: torch.compile, inductor),
-    ~1.2x its eager speed (1.3x with a LayerNorm critic; docs/benchmarks.md § SAC updates). Needs a C++ compiler;
-    costs ~30 s of compiling at the first updates (a few s from inductor's disk cache); rounds differently from the
-    eager update, so its runs are not bit-equal to eager ones. Where the hand-written update does not apply it has
-    no effect (a warning says so)."""
+    compile: compute.CompileRequest = "auto"
+    """Run the hand-written update as one compiled graph (``genrob.rl.sac_compiled``: torch.compile, inductor):
+    'on', 'off', or 'auto': on where a C++ compiler is found and the run plans enough updates to pay for the
+    compiling (``genrob.compute.choose_compile``). Compiling takes tens of seconds at the first updates (less from
+    inductor's disk cache); a compiled run rounds differently from an eager one, so the two are not bit-equal.
+    Where the hand-written update does not apply (adapters, frozen weights) the update runs eager ('on' warns)."""
 
 
 class SACAgent(nn.Module):
     """Actor, twin critic, target critic and temperature, with their optimizers."""
 
-    def __init__(self, actor: Actor, critic: TwinCritic, cfg: SACConfig, log_alpha: float | None = None):
+    def __init__(self, actor: Actor, critic: TwinCritic, cfg: SACConfig, log_alpha: float | None = None,
+                 planned_updates: int | None = None):
+        """``planned_updates``: gradient updates the run plans, for ``compile='auto'`` (None: unknown, eager)."""
         super().__init__()
         if cfg.gamma is None:  # pretrain/finetune resolve it first; a bare agent gets the usual default
             cfg = dataclasses.replace(cfg, gamma=DEFAULT_GAMMA)
@@ -128,12 +131,15 @@ class SACAgent(nn.Module):
         self.critic_opt = adam(critic.parameters(), cfg.critic_lr)
         self.alpha_opt = adam([self.log_alpha], cfg.alpha_lr)
         self._by_hand = None
-        if cfg.hand_gradients and sac_by_hand.supported(self) is None:
-            compiled = cfg.compile and sac_compiled.supported(self) is None
+        by_hand = cfg.hand_gradients and sac_by_hand.supported(self) is None
+        unsupported = sac_compiled.supported(self) if cfg.hand_gradients else "hand_gradients is off"
+        self.compile_choice = compute.choose_compile(cfg.compile, unsupported, planned_updates)
+        compute.warn_if_no_compiler(self.compile_choice)
+        if by_hand:
+            compiled = self.compile_choice.compiled
             self._by_hand = (sac_compiled.CompiledUpdate if compiled else sac_by_hand.HandWrittenUpdate)(self)
-        if cfg.compile and not isinstance(self._by_hand, sac_compiled.CompiledUpdate):
-            reason = sac_compiled.supported(self) if cfg.hand_gradients else "hand_gradients is off"
-            warnings.warn(f"sac.compile has no effect here: {reason}; the update runs eager", stacklevel=2)
+        if self.compile_choice.request == "on" and not self.compile_choice.compiled:
+            warnings.warn(f"sac.compile has no effect here: {unsupported}; the update runs eager", stacklevel=2)
 
     @property
     def alpha(self) -> torch.Tensor:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import random
+import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -21,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from genrob import compute
 from genrob.io import json_safe
 from genrob.rl import checkpoint as ckpt
 from genrob.rl.buffer import ReplayBuffer
@@ -59,7 +61,9 @@ class Trainer:
     def run(self) -> dict | None:
         """Train to ``total_steps`` (or ``stop_after``); returns the final evaluation, or None when stopped early."""
         tc, rc, agent = self.train_cfg, self.run_cfg, self.agent
-        torch.set_num_threads(tc.threads)
+        torch.set_num_threads(compute.choose_threads(tc.threads, compute.cpu_info()))
+        if "compute" in self.config and rc.progress:
+            print(compute.describe(self.config["compute"]), file=sys.stderr)
         set_seed(tc.seed)
         self.np_rng = np.random.default_rng(tc.seed)
         envs = self.make_envs()
@@ -286,7 +290,9 @@ def _next_multiple(step: int, every: int) -> int:
 
 
 #: Run-control fields that may change between a run and its resume.
-_RESUME_FREE = {"run.stop_after", "run.progress", "run.max_hours", "run.resume_any_config", "commit", "argv"}
+_RESUME_FREE = {"run.stop_after", "run.progress", "run.max_hours", "run.resume_any_config", "commit", "argv",
+                # the compute path (genrob.rl.run_compute keeps a resumed run's dtype unless told otherwise)
+                "net.dtype", "sac.compile", "compute"}
 
 
 def _config_diff(saved: dict, current: dict, prefix: str = "") -> list[str]:
