@@ -61,7 +61,6 @@ def main(argv: list[str], prog: str = "genrob evaluate") -> int:
     from genrob.compute import check_dtype, describe, dtype_for, record
 
     check_dtype(args.dtype)
-    print(describe(record(dtype_for(args.dtype))), file=sys.stderr)
     base = load_policy(args.base, dtype=args.dtype)
     task = args.task or base.meta["task"]
     kwargs = json_object(args.env_kwargs, "env_kwargs")
@@ -94,4 +93,5 @@ def main(argv: list[str], prog: str = "genrob evaluate") -> int:
                 print(f"  {oid}: {row['success_rate']:.0%} of {row['episodes']} episodes")
     if args.out is not None:
         atomic_write_json(args.out, json_safe(results))
+    print(describe(record(dtype_for(args.dtype))), file=sys.stderr)  # how these numbers were computed
     return 0
