@@ -6,7 +6,8 @@ compare against values recorded once: a fixed-seed pre-training run and fine-tun
 one rendered episode's frames through ``genrob render`` and a report built from fixture runs.
 
 Pins live in ``tests/pins/``: ``portable.json`` for the values that came out the same on every machine recorded so
-far (the render and the report), and one file per kind of CPU for the rest, named by ``machine_kind()``. Floating
+far (the report), and one file per kind of CPU for the rest, named by ``machine_kind()``. The rendered episode is
+per CPU too: its policy computes in the dtype ``genrob.compute`` picks there (bf16 or fp32), and frame 40 differs. Floating
 point is what makes them machine-specific: with one torch thread (tests/conftest.py) a run is bit-reproducible on
 one CPU, but oneDNN and MKL pick other kernels on another (AMX on the Intel machines, AVX-512 BF16 on the AMD ones),
 and the last bits move (the shipped policy's 2-episode reward: -380.1498 vs -380.1417). On a CPU with no file the
