@@ -16,6 +16,7 @@ import torch
 from genrob.deploy.export import fp32_actor, load_adapted_actor
 from genrob.deploy.runtime import OnnxPolicy
 from genrob.deploy.sim import run_sim_episodes
+from genrob.embodiment.joint_control import robot_joint_positions
 from tests.deploy.conftest import ROBOT, TASK
 
 
@@ -86,7 +87,7 @@ def test_simulated_robot_reports_joint_velocities_or_none(live):
     _, sim = live
     scene = sim.env.unwrapped.scene
     state = sim.read_joints()
-    np.testing.assert_array_equal(state.q, sim.env.unwrapped.robot_joint_positions())
+    np.testing.assert_array_equal(state.q, robot_joint_positions(sim.env))
     np.testing.assert_array_equal(state.dq, scene.qvel[scene.agent.qvel])
     sim.report_velocities = False
     assert sim.read_joints().dq is None and sim.read_joints().finger_velocities is None

@@ -9,6 +9,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from genrob.embodiment.joint_control import robot_joint_positions, step_joint_targets
 from genrob.embodiment.physical import PhysicalRobot
 from genrob.policies import ScriptedPolicy
 from genrob.robots.registry import ROBOTS
@@ -34,11 +35,11 @@ def test_robot_stands_still_at_zero_action(robot):
     env = physical_drawer(robot, randomize=False)
     obs, info = env.reset(seed=0)
     assert obs.shape == (OBS_DIM,) and info["ik_feasible"]
-    tcp0, q0 = env.tcp_pose(), env.robot_joint_positions()
+    tcp0, q0 = env.tcp_pose(), robot_joint_positions(env)
     for _ in range(40):  # 2 s at 20 Hz
         obs, _, _, _, info = env.step(np.zeros(8, np.float32))
     assert np.linalg.norm(env.tcp_pose()[:3] - tcp0[:3]) < 1e-3
-    assert np.abs(env.robot_joint_positions() - q0).max() < 2e-3
+    assert np.abs(robot_joint_positions(env) - q0).max() < 2e-3
     assert not info["sim_unstable"] and info["robot_contacts"] == 0
 
 
@@ -48,16 +49,16 @@ def test_a_joint_step_target_is_tracked(robot):
     env = physical_drawer(robot, randomize=False)
     env.reset(seed=0)
     r = env.embodiment.robot
-    q0 = env.robot_joint_positions()
+    q0 = robot_joint_positions(env)
     j = r.n_base + 1  # the second arm joint: one that carries most of the arm
     goal = q0.copy()
     goal[j] += 0.1 if q0[j] + 0.1 <= r.upper[j] else -0.1
     errs, lag = [], []
     for _ in range(30):  # 1.5 s: the ramp takes 0.1 / v_max (<= 0.1 s for these joints), the rest is settling
-        _, _, _, _, info = env.step_joint_targets(goal, np.full(2, 0.04))
+        _, _, _, _, info = step_joint_targets(env, goal, np.full(2, 0.04))
         errs.append(info["tracking_error"])
-        lag.append(abs(env.robot_joint_positions()[j] - goal[j]))
-    q = env.robot_joint_positions()
+        lag.append(abs(robot_joint_positions(env)[j] - goal[j]))
+    q = robot_joint_positions(env)
     # Tolerance: within 5 mrad of the step 0.5 s after it was commanded (the joint's torque limit bounds how fast
     # the arm accelerates), within 2 mrad and the TCP within 1 mm of the targets' TCP after 1.5 s.
     assert max(lag[10:]) < 5e-3 and lag[-1] < 2e-3
@@ -79,10 +80,10 @@ def test_a_pose_commanded_through_the_cabinet_is_blocked_by_contact(robot):
 
     goal = env.tcp_pose()
     goal[0] = front_x - 0.15
-    q_target = env.robot_joint_positions()
+    q_target = robot_joint_positions(env)
     for _ in range(60):
         q_target = solve_nearby(r, q_target[None], goal[None], r.velocity * env.dt, 1e-3, 100).q[0]
-        _, _, _, _, info = env.step_joint_targets(q_target, np.zeros(2))
+        _, _, _, _, info = step_joint_targets(env, q_target, np.zeros(2))
     assert r.fk(q_target[None])[0, 0] < front_x - 0.14  # the kinematic targets went through the front...
     assert env.tcp_pose()[0] > goal[0] + 0.09  # ...the robot's hand stayed at least 9 cm short of them
     assert info["tracking_error"] > 0.09  # the servos report the lag the contact forces on them
@@ -196,13 +197,13 @@ def test_joint_level_interface_checks_its_input_and_needs_a_robot():
     env = physical_drawer("hsr")
     env.reset(seed=0)
     with pytest.raises(ValueError, match="8 finite joint positions"):
-        env.step_joint_targets(np.zeros(3), np.zeros(2))
+        step_joint_targets(env, np.zeros(3), np.zeros(2))
     with pytest.raises(ValueError, match="finger_target"):
-        env.step_joint_targets(env.robot_joint_positions(), np.zeros(3))
+        step_joint_targets(env, robot_joint_positions(env), np.zeros(3))
     hand = OpenDrawerEnv()
     hand.reset(seed=0)
     with pytest.raises(TypeError, match="embodiment='physical'"):
-        hand.robot_joint_positions()
+        robot_joint_positions(hand)
     with pytest.raises(ValueError, match="needs robot"):
         OpenDrawerEnv(embodiment="physical")
     with pytest.raises(ValueError, match="unknown embodiment"):
@@ -210,10 +211,11 @@ def test_joint_level_interface_checks_its_input_and_needs_a_robot():
 
 
 def test_physical_robot_is_an_embodiment():
-    from genrob.embodiment.base import Embodiment
+    from genrob.embodiment.base import Embodiment, JointControl
     from genrob.embodiment.hand import FreeHand
 
     assert isinstance(PhysicalRobot("hsr"), Embodiment) and isinstance(FreeHand(), Embodiment)
+    assert isinstance(PhysicalRobot("hsr"), JointControl) and not isinstance(FreeHand(), JointControl)
 
 
 @pytest.mark.parametrize("task", ["genrob/OpenDoor-v0", "genrob/PushChair-v0"])

@@ -33,7 +33,7 @@ def test_a_spec_file_robot_runs_kinematically_and_physically(user_robot):
     robot = load_robot(user_robot)
     assert robot.name == "my_robot" and robot.dof == 8
     assert robot_label(user_robot, "physical") == "my_robot-physical"
-    kin = make_follower_env("drawer", str(user_robot))
+    kin = make_follower_env("genrob/OpenDrawer-v0", str(user_robot))
     _, info = kin.reset(seed=0)
     assert info["ik_feasible"]
     env = OpenDrawerEnv(embodiment="physical", robot=str(user_robot))

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from genrob.embodiment.joint_control import robot_joint_positions
 from genrob.robots.registry import ROBOTS
 from genrob.robots.transforms import quat_to_matrix, rotation_log
 from genrob.scenes.mjcf import TCP_OFFSET
@@ -56,7 +57,7 @@ def test_measured_tcp_after_a_step_is_fk_of_the_measured_joints(robot):
     action = np.array([0.6, -0.5, 0.5, 0.4, -0.4, 0.5, 1.0, 1.0], np.float32)
     for _ in range(6):
         env.step(action)
-        q, dq = env.robot_joint_positions(), scene.qvel[scene.agent.qvel].copy()
+        q, dq = robot_joint_positions(env), scene.qvel[scene.agent.qvel].copy()
         pos_err, rot_err = _pose_error(env.tcp_pose(), r.fk(q[None])[0])
         assert pos_err <= TOL and rot_err <= TOL, (pos_err, rot_err)
         _, tcp, jac = (x[0] for x in r.kin.fk_jacobian(q[None]))

@@ -187,5 +187,5 @@ def test_media_rejects_an_embodiment_it_cannot_show(tmp_path):
     with pytest.raises(ValueError, match="hand run; only a whole-body robot can be shown physical"):
         write_media(tmp_path, embodiment="physical")
     layout.write_json(tmp_path / "config.json", {"robot": "hsr"})
-    with pytest.raises(ValueError, match="embodiment must be 'kinematic' or 'physical', got 'ghost'"):
+    with pytest.raises(ValueError, match="embodiment must be one of kinematic, physical, got 'ghost'"):
         write_media(tmp_path, embodiment="ghost")

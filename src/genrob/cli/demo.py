@@ -107,13 +107,9 @@ def build_grid(args: DemoArgs):
                 extra += ["--run.max-hours", f"{args.minutes / 60:.6g}"]
     for method in grid.methods:  # after the grid's own per-method arguments, so they take precedence
         grid.method_args.setdefault(method, []).extend(extra_args)
-    if args.embodiment != "kinematic":
-        from genrob.cli.experiment import with_embodiment
-        from genrob.embodiment import EMBODIMENTS
+    from genrob.cli.experiment import with_embodiment
 
-        if args.embodiment not in EMBODIMENTS:
-            raise ValueError(f"--embodiment must be one of {', '.join(EMBODIMENTS)}, got {args.embodiment!r}")
-        grid = with_embodiment(grid, args.embodiment, keep_runs_dir=args.runs_dir is not None)
+    grid = with_embodiment(grid, args.embodiment, keep_runs_dir=args.runs_dir is not None)
     return grid
 
 

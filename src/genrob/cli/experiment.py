@@ -58,12 +58,7 @@ def main(argv: list[str], prog: str = "genrob experiment") -> int:
     grid = grids.load_grid(args.grid, runs_dir=args.runs_dir, base=args.base, budget=args.budget,
                            eval_episodes=args.eval_episodes, seeds=args.seeds,
                            media=None if args.media else False)
-    if args.embodiment != "kinematic":
-        from genrob.embodiment import EMBODIMENTS
-
-        if args.embodiment not in EMBODIMENTS:
-            raise ValueError(f"--embodiment must be one of {', '.join(EMBODIMENTS)}, got {args.embodiment!r}")
-        grid = with_embodiment(grid, args.embodiment, keep_runs_dir=args.runs_dir is not None)
+    grid = with_embodiment(grid, args.embodiment, keep_runs_dir=args.runs_dir is not None)
     specs = grid.expand()
     if args.dry_run:
         return _dry_run(grid, specs, args.run_fn)
@@ -91,10 +86,14 @@ def main(argv: list[str], prog: str = "genrob experiment") -> int:
 
 
 def with_embodiment(grid, embodiment: str, keep_runs_dir: bool = False):
-    """The grid with ``--embodiment`` passed to every robot's runs (the hand's pre-training runs have none)."""
+    """The grid with ``--embodiment`` (a registered name, ``genrob.embodiment.registry``) passed to every robot's
+    runs (the hand's pre-training runs have none); the default embodiment leaves the grid as it is."""
     import dataclasses
 
-    if embodiment == "kinematic":
+    from genrob.embodiment.registry import DEFAULT, canonical
+
+    embodiment = canonical(embodiment)
+    if embodiment == DEFAULT:
         return grid
     method_args = {m: list(a) for m, a in grid.method_args.items()}
     for m in grid.methods:

@@ -131,8 +131,7 @@ def _hand_section(task: str) -> tuple[dict, dict]:
     import gymnasium as gym
 
     import genrob  # noqa: F401
-    from genrob.scenes.mjcf import FINGER_MAX, TCP_OFFSET
-    from genrob.tasks.hand_task import HAND_MOUNT, MAX_VEL, TARGET_BAND
+    from genrob.hand_model import FINGER_MAX, HAND_MOUNT, MAX_VEL, TARGET_BAND, TCP_OFFSET
 
     env = gym.make(task, split="test")
     env.reset(seed=0)
@@ -146,14 +145,13 @@ def _hand_section(task: str) -> tuple[dict, dict]:
 
 
 def _ik_section(robot, follower_kwargs: dict, period: float) -> dict:
-    from genrob.embodiment.follower import FollowerConfig, FollowerCore
+    from genrob.embodiment.ik_config import FollowerConfig, ik_box
     from genrob.robots.ik import resolve_backend
 
     cfg = FollowerConfig(**follower_kwargs)
-    core = FollowerCore(robot, cfg, 1, period)  # the follower's own box rule (velocity x period)
     tol = cfg.tol if isinstance(cfg.tol, (tuple, list)) else (cfg.tol, cfg.tol)
     return {"backend": resolve_backend(cfg.backend) if cfg.backend == "auto" else cfg.backend,
-            "tol": [float(t) for t in tol], "max_iters": int(cfg.max_iters), "max_dev": core.max_dev.tolist(),
+            "tol": [float(t) for t in tol], "max_iters": int(cfg.max_iters), "max_dev": ik_box(robot, cfg, period).tolist(),
             "placement_candidates": int(cfg.placement_candidates)}
 
 

@@ -1,10 +1,12 @@
 """Simulated robots behind :class:`genrob.deploy.interface.RobotInterface`, so the runtime drives in simulation
 the loop it drives on hardware.
 
-A *robot env* exposes on ``env.unwrapped`` ``robot_joint_positions() -> q`` and ``step_joint_targets(q_target,
-finger_target) -> (obs, reward, terminated, truncated, info)``, with ``obs`` in the task's observation layout and
-``info["success"]``: the tasks do with ``embodiment="physical"`` (``genrob.embodiment.physical``: the robot's
-links, servos and fingers simulated in the scene), and :func:`make_physical_robot_env` builds one.
+A *robot env* is a task env whose agent has joint-level control (:class:`genrob.embodiment.base.JointControl`):
+``genrob.embodiment.joint_control`` reads its joints (``robot_joint_positions(env) -> q``) and steps it
+(``step_joint_targets(env, q_target, finger_target) -> (obs, reward, terminated, truncated, info)``, ``obs`` in the
+task's observation layout, ``info["success"]``). The tasks are with ``embodiment="physical"``
+(``genrob.embodiment.physical``: the robot's links, servos and fingers simulated in the scene), and
+:func:`make_physical_robot_env` builds one.
 :class:`SimulatedRobot` adapts a robot env to ``RobotInterface``: joint positions from the env, joint velocities
 from the simulator (as encoders report them; optional, the runtime differentiates positions without them), fingers
 and the object blocks from the observation (the task's own observation code, so the estimate is ground truth), a
@@ -27,6 +29,7 @@ import gymnasium as gym
 import numpy as np
 
 from genrob.deploy.interface import JointState, ObjectEstimate
+from genrob.embodiment.joint_control import robot_joint_positions, step_joint_targets
 
 
 class SimulatedRobot:
@@ -36,9 +39,9 @@ class SimulatedRobot:
         self.env = env
         self.report_velocities = report_velocities
         self.target = env.unwrapped
-        if not hasattr(self.target, "step_joint_targets"):
-            raise TypeError(f"{type(self.target).__name__} has no step_joint_targets(q_target, finger_target): "
-                            "make it with embodiment='physical' (make_physical_robot_env)")
+        if not hasattr(self.target, "embodiment"):
+            raise TypeError(f"{type(self.target).__name__} is not a task env with an embodiment: make it with "
+                            "embodiment='physical' (make_physical_robot_env)")
         self.blocks = {k: tuple(v) for k, v in observation["blocks"].items()}
         self.object_blocks = list(observation["object_blocks"])
         self.extra = list(observation.get("extra", ()))
@@ -50,14 +53,14 @@ class SimulatedRobot:
     def reset(self, seed: int | None = None) -> dict:
         self.obs, self.info = self.env.reset(seed=seed)
         self.t, self.terminated, self.truncated = 0.0, False, False
-        self.target.robot_joint_positions()  # a robot env without joints says so here (TypeError), not mid-episode
+        robot_joint_positions(self.env)  # a robot env without joints says so here (TypeError), not mid-episode
         return self.info
 
     def now(self) -> float:
         return self.t
 
     def read_joints(self) -> JointState:
-        """Positions from ``robot_joint_positions``; velocities (joints and fingers) as encoders would report them,
+        """Positions from ``robot_joint_positions(env)``; velocities (joints and fingers) as encoders would report them,
         the simulator's own joint velocities (``scene.qvel`` at the robot's ids), unless ``report_velocities`` is
         off (then the runtime differentiates positions)."""
         a = self.blocks["ee_qpos"][0]
@@ -66,7 +69,7 @@ class SimulatedRobot:
             scene = self.target.scene
             dq = np.asarray(scene.qvel[scene.agent.qvel], dtype=float).copy()
             fv = np.asarray(scene.qvel[scene.agent.finger_qvel], dtype=float).copy()
-        return JointState(np.asarray(self.target.robot_joint_positions(), dtype=float),
+        return JointState(np.asarray(robot_joint_positions(self.env), dtype=float),
                           np.asarray(self.obs[a + 6: a + 8], dtype=float), self.t, dq, fv)
 
     def read_object(self) -> ObjectEstimate:
@@ -75,7 +78,7 @@ class SimulatedRobot:
         return ObjectEstimate(blocks, self.t)
 
     def send(self, q_target, finger_target) -> None:
-        step = self.target.step_joint_targets(q_target, finger_target)
+        step = step_joint_targets(self.env, q_target, finger_target)
         self.obs, _, self.terminated, self.truncated, self.info = step
         self.t += self.period
 

@@ -1,55 +1,46 @@
 """genrob.embodiment: what acts in a task's scene (:mod:`genrob.embodiment.base`): the free hand, a physically
 simulated robot, and the kinematic follower (a robot shadowing the hand by IK, paper §III-C, eqs. 3-9).
 
-``EMBODIMENTS`` are the names the command line takes (``--embodiment``): ``kinematic`` (default, the follower) and
-``physical``.
+The names ``embodiment=`` and ``--embodiment`` take live in :mod:`genrob.embodiment.registry` (``kinematic``, the
+default, and ``physical``; ``registry.names()`` lists them). Importing this package imports nothing heavy: the
+names below load their modules on first use.
 """
 
-from pathlib import Path
+from __future__ import annotations
 
-from genrob.embodiment.follower import (
-    FollowerConfig,
-    FollowerCore,
-    RobotFollower,
-    VecRobotFollower,
-    make_follower_env,
-    make_follower_vec_env,
-)
-from genrob.embodiment.placement import PlacementError, place_base
+import importlib
 
-EMBODIMENTS = ("kinematic", "physical")
-
-
-def make_physical_env(task: str, robot, config: FollowerConfig | None = None, **env_kwargs):
-    """``gym.make(task)`` with ``robot`` physically simulated in the scene (:mod:`genrob.embodiment.physical`)."""
-    import gymnasium as gym
-
-    from genrob.tasks.registry import register_all, resolve_task
-
-    register_all()
-    env_kwargs.pop("visualize", None)  # the robot is in the scene: nothing extra to draw
-    return gym.make(resolve_task(task), embodiment="physical", robot=robot, robot_config=config, **env_kwargs)
+#: public name -> the module that defines it
+_EXPORTS = {
+    "FollowerConfig": "genrob.embodiment.ik_config",
+    "FollowerCore": "genrob.embodiment.follower",
+    "RobotFollower": "genrob.embodiment.follower",
+    "VecRobotFollower": "genrob.embodiment.follower",
+    "make_follower_env": "genrob.embodiment.follower",
+    "make_follower_vec_env": "genrob.embodiment.follower",
+    "PlacementError": "genrob.embodiment.placement",
+    "place_base": "genrob.embodiment.placement",
+    "robot_label": "genrob.embodiment.registry",
+    "make_env": "genrob.embodiment.registry",
+}
 
 
-def robot_label(robot, embodiment: str = "kinematic") -> str:
-    """The robot's name in run folders: a spec file's robot by its name, ``-physical`` appended in that mode."""
-    name = str(robot)
-    if name.lower().endswith(".json"):
-        from genrob.robots.spec import load_robot
+def make_physical_env(task: str, robot, config=None, **env_kwargs):
+    """``gym.make(task)`` (a Gymnasium id) with ``robot`` physically simulated in the scene
+    (:mod:`genrob.embodiment.physical`)."""
+    from genrob.embodiment.registry import make_env
 
-        name = load_robot(Path(name)).name
-    return name + ("-physical" if embodiment == "physical" else "")
+    return make_env("physical", task, robot, config, **env_kwargs)
 
-__all__ = [
-    "FollowerConfig",
-    "FollowerCore",
-    "PlacementError",
-    "RobotFollower",
-    "VecRobotFollower",
-    "make_follower_env",
-    "make_follower_vec_env",
-    "make_physical_env",
-    "robot_label",
-    "EMBODIMENTS",
-    "place_base",
-]
+
+def __getattr__(name: str):
+    if name == "EMBODIMENTS":  # the registered names, read when asked (a registered toy counts)
+        from genrob.embodiment.registry import names
+
+        return names()
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(_EXPORTS[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+__all__ = sorted([*_EXPORTS, "EMBODIMENTS", "make_physical_env"])

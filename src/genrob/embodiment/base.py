@@ -13,9 +13,11 @@ agent should start; it does not know what the agent is. An :class:`Embodiment` s
 
 Two implementations ship: :class:`genrob.embodiment.hand.FreeHand` (the disembodied hand of the paper) and
 :class:`genrob.embodiment.physical.PhysicalRobot` (a whole-body robot whose links, actuators and own fingers are
-simulated). The kinematic follower (:mod:`genrob.embodiment.follower`, the paper's parallel scheme) is not an
-embodiment: it wraps a free-hand env and shadows it with IK. A new robot needs no task edit: it is a URDF plus a
-base type (``Robot.from_urdf``) given to ``PhysicalRobot``.
+simulated); :mod:`genrob.embodiment.registry` names them. The kinematic follower (:mod:`genrob.embodiment.follower`,
+the paper's parallel scheme) is not an agent in the scene: it wraps a free-hand env and shadows it with IK. A new
+robot needs no task edit: it is a URDF plus a base type (``Robot.from_urdf``) given to ``PhysicalRobot``.
+
+An agent whose joints can be driven directly (deployment) also implements :class:`JointControl`.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ from genrob.scenes.mjcf import AgentMjcf
 class Embodiment(Protocol):
     """One agent in a task's scene. An instance belongs to one env (it may keep per-episode state)."""
 
-    #: Short name reported in ``info["embodiment"]`` and used by the CLI (``hand``, ``physical``).
+    #: The name it is registered under (``genrob.embodiment.registry``: ``kinematic``, ``physical``).
     name: str
 
     def mjcf(self) -> AgentMjcf:
@@ -62,3 +64,19 @@ class Embodiment(Protocol):
 
     def start_info(self) -> dict[str, Any] | None:
         """Keys the agent adds to the ``info`` of ``reset`` (the same keys ``act`` adds)."""
+
+
+@runtime_checkable
+class JointControl(Protocol):
+    """An agent with joint-level control: its measured joints read and its joints driven to targets for one
+    control period (``genrob.embodiment.joint_control`` calls these through a task env)."""
+
+    #: The robot model (``dof``, ``joint_names``, limits) the joint vectors are ordered by.
+    robot: Any
+
+    def joint_positions(self, scene) -> np.ndarray:
+        """(dof,) measured joint positions (m or rad), the robot's IK order."""
+
+    def drive_joint_targets(self, scene, q_target: np.ndarray, finger_target: np.ndarray) -> dict[str, Any]:
+        """Track ``q_target`` (dof,) and ``finger_target`` (2, m) for one control period (physics substeps
+        included); returns the same info keys :meth:`Embodiment.act` does."""

@@ -16,70 +16,14 @@ Keys added to ``info`` (vector envs: arrays):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import gymnasium as gym
 import numpy as np
 
-from genrob.embodiment.placement import PlacementError, place_base
+from genrob.embodiment.ik_config import FollowerConfig, ik_box
+from genrob.embodiment.placement import PlacementError, place_base, placement_rng
 from genrob.embodiment.visual import robot_drawing, update_mocap
 from genrob.robots.ik import solve_nearby
 from genrob.robots.robot import Robot
-
-#: Mixed into reset seeds so placement randomness is independent of the hand env's own stream.
-PLACEMENT_SALT = 0x6E6E
-
-
-@dataclass
-class FollowerConfig:
-    """How the robot follows the hand. Defaults: strict success as in the paper, box from velocity limits."""
-
-    w_ms: float = 1.0
-    """weight of the hand task's reward R_ms (eq. 9)"""
-    w_ik: float = 1.0
-    """weight of the feasibility reward R_ik (eq. 9)"""
-    r_feasible: float = 1.0
-    """R_ik of a feasible step (the paper's eq. 8: +1)"""
-    r_infeasible: float = -1.0
-    """R_ik of an infeasible step (the paper's eq. 8: -1). (0, -2) keeps the paper's spread between the two but
-    adds nothing to feasible steps, so a base critic's values stay right for feasible behaviour and finishing
-    the task early is never worth less than hovering feasibly (with +1, w_ms R_ms + w_ik can turn positive)"""
-    max_dev: float | str = "velocity"
-    """per-joint deviation box per step: a number (the paper's k_maxdev, same for every joint) or 'velocity'
-    (each joint's velocity limit x the control period; joints without a limit get 0.1)"""
-    tol: float | tuple[float, float] = 1e-3
-    """IK tolerance k_errtol: position (m) = rotation (rad), or (pos_tol, rot_tol)"""
-    max_iters: int = 100
-    """IK iteration budget k_maxiter"""
-    backend: str = "auto"
-    """IK backend: 'auto' (the compiled 'numba' DLS when numba is importable, else 'dls'), 'numba', 'dls' (batched
-    NumPy) or 'klampt' (reference)"""
-    on_infeasible: str = "best"
-    """what the robot does when IK fails: 'best' (move to the best-effort solution, inside limits and box) or
-    'hold' (stay where it is)"""
-    max_infeasible_steps: int = 0
-    """infeasible steps an episode may have and still count as robot success (0 = strict, as in the paper)"""
-    placement_candidates: int = 64
-    """base placements tried at reset"""
-    unreachable_start: str = "move_hand"
-    """when no base placement reaches the hand's sampled start pose: 'move_hand' (place the robot as close as it
-    gets and start the hand at the robot's actual TCP pose, as a real deployment would; PlacementError if that
-    is more than ``max_start_shift`` away), 'raise' (PlacementError) or 'nearest' (keep the hand's pose, count the
-    start as an infeasible step, so strict robot success is impossible)"""
-    max_start_shift: float = 0.35
-    """'move_hand' only: farthest (m) the hand's start may be moved to where the robot can reach"""
-
-    def __post_init__(self):
-        if self.on_infeasible not in ("best", "hold"):
-            raise ValueError(f"on_infeasible must be 'best' or 'hold', got {self.on_infeasible!r}")
-        if isinstance(self.max_dev, str) and self.max_dev != "velocity":
-            raise ValueError(f"max_dev must be a number or 'velocity', got {self.max_dev!r}")
-        if self.unreachable_start not in ("move_hand", "raise", "nearest"):
-            raise ValueError(f"unreachable_start must be 'move_hand', 'raise' or 'nearest', "
-                             f"got {self.unreachable_start!r}")
-        if self.max_infeasible_steps < 0:
-            raise ValueError("max_infeasible_steps must be >= 0")
-
 
 def _resolve_robot(robot: str | Robot) -> Robot:
     """A ``Robot``, a registered name or a robot spec file (``genrob.robots.spec``)."""
@@ -101,20 +45,13 @@ class FollowerCore:
 
     def __init__(self, robot: Robot, config: FollowerConfig, num_envs: int, dt: float):
         self.robot, self.cfg, self.n = robot, config, num_envs
-        if config.max_dev == "velocity":
-            vel = np.where(np.isfinite(robot.velocity), robot.velocity * dt, 0.1)
-            self.max_dev = vel
-        else:
-            self.max_dev = np.full(robot.dof, float(config.max_dev))
+        self.max_dev = ik_box(robot, config, dt)
         self.q = np.repeat(robot.home[None], num_envs, axis=0)
         self.infeasible = np.zeros(num_envs, dtype=int)
         self.rngs: list[np.random.Generator | None] = [None] * num_envs
 
     def seed(self, i: int, seed: int | None) -> None:
-        if seed is not None:
-            self.rngs[i] = np.random.default_rng([int(seed), PLACEMENT_SALT])
-        elif self.rngs[i] is None:
-            self.rngs[i] = np.random.default_rng()
+        self.rngs[i] = placement_rng(seed, self.rngs[i])
 
     def reset_env(self, i: int, tcp_pose: np.ndarray) -> bool:
         """Place robot ``i`` for a new episode; returns whether the start pose was reached."""
@@ -341,23 +278,18 @@ def _per_env_seeds(seed, n: int) -> list[int | None]:
 
 def make_follower_env(task: str, robot: str | Robot, config: FollowerConfig | None = None, visualize: bool = False,
                       **env_kwargs) -> RobotFollower:
-    """``gym.make(task)`` wrapped in a follower; ``visualize=True`` also draws the robot in rendered frames."""
-    from genrob.tasks.registry import register_all, resolve_task
-
-    register_all()
+    """``gym.make(task)`` (a Gymnasium id) wrapped in a follower; ``visualize=True`` also draws the robot in
+    rendered frames."""
     robot = _resolve_robot(robot)
     if visualize:
         bodies, assets = robot_drawing(robot)
         env_kwargs["extra_worldbody_xml"] = env_kwargs.get("extra_worldbody_xml", "") + bodies
         env_kwargs["extra_asset_xml"] = env_kwargs.get("extra_asset_xml", "") + assets
-    return RobotFollower(gym.make(resolve_task(task), **env_kwargs), robot, config, visualize=visualize)
+    return RobotFollower(gym.make(task, **env_kwargs), robot, config, visualize=visualize)
 
 
 def make_follower_vec_env(task: str, robot: str | Robot, num_envs: int, config: FollowerConfig | None = None,
                           **env_kwargs) -> VecRobotFollower:
-    """``gym.make_vec(task, num_envs)`` (sync) wrapped in a batched follower."""
-    from genrob.tasks.registry import register_all, resolve_task
-
-    register_all()
-    envs = gym.make_vec(resolve_task(task), num_envs=num_envs, vectorization_mode="sync", **env_kwargs)
+    """``gym.make_vec(task, num_envs)`` (a Gymnasium id; sync) wrapped in a batched follower."""
+    envs = gym.make_vec(task, num_envs=num_envs, vectorization_mode="sync", **env_kwargs)
     return VecRobotFollower(envs, robot, config)

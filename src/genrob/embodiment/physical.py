@@ -1,16 +1,16 @@
-"""A physically simulated whole-body robot as an embodiment (issue 12 §3-§4): the robot itself opens the drawer.
+"""A physically simulated whole-body robot as an embodiment: the robot itself opens the drawer.
 
 Each 20 Hz control step (:meth:`PhysicalRobot.act`):
 
 1. the policy's hand action moves a *commanded* hand pose exactly as it moves the free hand's servo targets
-   (velocity × dt, kept within :data:`genrob.embodiment.hand.TARGET_BAND` of the robot's actual hand pose, so a
-   blocked robot winds up no command), which gives the next TCP target;
+   (:func:`genrob.hand_model.servo_targets`: velocity × dt, kept within the band of the robot's actual hand pose,
+   so a blocked robot winds up no command), which gives the next TCP target;
 2. ``solve_nearby`` from the robot's measured configuration, box = velocity limit × dt per joint
-   (:class:`genrob.embodiment.follower.FollowerConfig` semantics: ``R_ik``, ``on_infeasible``, tolerances), gives
+   (:class:`genrob.embodiment.ik_config.FollowerConfig` semantics: ``R_ik``, ``on_infeasible``, tolerances), gives
    the joint targets;
 3. :meth:`PhysicalRobot.drive` spreads the step from the last target to the new one over :attr:`ServoConfig.chunks`
-   equal slices of the physics substeps and adds a small velocity feed-forward (DESIGN §9: one target per step
-   tracked at 21-25 mm; spread plus feed-forward at 1.8-4.3 mm); the fingers get the action's finger targets.
+   equal slices of the physics substeps and adds a small velocity feed-forward (the servos track a moving target
+   instead of stepping to it); the fingers get the action's finger targets (:func:`genrob.hand_model.finger_targets`).
 
 The observation's ``s_ee`` is the robot's actual TCP pose, velocity and finger state in the free hand's layout
 (virtual slides x, y, z of the hand base, hinges rx, ry, rz, two fingers; :meth:`ee_state`). ``info`` adds the
@@ -33,11 +33,11 @@ from typing import Any
 
 import numpy as np
 
-from genrob.embodiment.follower import PLACEMENT_SALT, FollowerConfig
-from genrob.embodiment.hand import HAND_MOUNT, MAX_VEL, TARGET_BAND, finger_targets, hand_base, hand_rotation
-from genrob.embodiment.placement import PlacementError, place_base
+from genrob.embodiment.ik_config import FollowerConfig, ik_box
+from genrob.embodiment.placement import PlacementError, place_base, placement_rng
 from genrob.embodiment.robot_mjcf import PREFIX, RobotMjcf, robot_mjcf
-from genrob.geometry import euler_xyz_from_mat, mat_to_quat
+from genrob.geometry import mat_to_quat
+from genrob.hand_model import MAX_VEL, finger_targets, hand_angles, hand_base, hand_rotation, servo_targets
 from genrob.robots.ik import solve_nearby
 from genrob.robots.robot import Robot
 from genrob.robots.transforms import matrix_to_quat
@@ -54,7 +54,7 @@ HAND_HI = np.array([2.5, 2.0, 2.0, math.pi, math.pi, math.pi])
 
 @dataclass
 class ServoConfig:
-    """How the joint servos track their targets (DESIGN §9)."""
+    """How the joint servos track their targets."""
 
     omega: float = 60.0
     """servo bandwidth (rad/s): kp = I·omega², kv = 2·zeta·I·omega per joint (I from the compiled model)"""
@@ -172,8 +172,7 @@ class PhysicalRobot:
         self.dt, self.n_substeps = float(dt), int(n_substeps)
         self._vel_step = MAX_VEL * self.dt
         r = self.robot
-        self._max_dev = np.where(np.isfinite(r.velocity), r.velocity * self.dt, 0.1) \
-            if self.config.max_dev == "velocity" else np.full(r.dof, float(self.config.max_dev))
+        self._max_dev = ik_box(r, self.config, self.dt)
         self._step_limit = np.where(np.isfinite(r.velocity), r.velocity * self.dt, np.inf)
         sizes = np.full(min(self.servo.chunks, self.n_substeps), self.n_substeps // min(self.servo.chunks,
                                                                                          self.n_substeps))
@@ -182,10 +181,7 @@ class PhysicalRobot:
         self._fractions = np.cumsum(sizes) / self.n_substeps
 
     def seed(self, seed: int | None) -> None:
-        if seed is not None:
-            self._rng = np.random.default_rng([int(seed), PLACEMENT_SALT])
-        elif self._rng is None:
-            self._rng = np.random.default_rng()
+        self._rng = placement_rng(seed, self._rng)
 
     # ---- episode start ------------------------------------------------------------------------------------
     def place(self, scene, tcp: np.ndarray, angles: np.ndarray, fingers: np.ndarray) -> None:
@@ -227,10 +223,7 @@ class PhysicalRobot:
     # ---- stepping -----------------------------------------------------------------------------------------
     def act(self, scene, action: np.ndarray) -> dict[str, Any]:
         """Hand action -> commanded hand pose -> TCP target -> IK -> :meth:`drive`."""
-        coords = self._coords
-        cmd = self._cmd + action[:6] * self._vel_step
-        cmd = np.minimum(np.maximum(cmd, coords - TARGET_BAND), coords + TARGET_BAND)
-        self._cmd = np.minimum(np.maximum(cmd, HAND_LO), HAND_HI)
+        self._cmd = servo_targets(self._cmd, action, self._vel_step, self._coords, HAND_LO, HAND_HI)
         rot = hand_rotation(self._cmd[3:])
         target = np.concatenate([self._cmd[:3] + rot[:, 2] * TCP_OFFSET, mat_to_quat(rot)])
         # measured q may sit a hair past a limit (contact with the limit is soft): IK needs a start inside them
@@ -335,7 +328,7 @@ class PhysicalRobot:
 
     def _measure_coords(self, scene, previous: np.ndarray | None) -> np.ndarray:
         rot = scene.site_xmat[scene.agent.tcp_site].reshape(3, 3)
-        angles = euler_xyz_from_mat(rot @ HAND_MOUNT.T)
+        angles = hand_angles(rot)
         if previous is not None:  # keep the angles continuous (no jumps of 2 pi in the observation)
             angles = previous[3:] + (angles - previous[3:] + math.pi) % (2 * math.pi) - math.pi
         return np.concatenate([hand_base(scene.site_xpos[scene.agent.tcp_site], rot), angles])

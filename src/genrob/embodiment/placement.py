@@ -16,9 +16,20 @@ from genrob.robots.ik import solve_nearby
 from genrob.robots.robot import Robot
 from genrob.robots.transforms import quat_to_matrix
 
+#: Mixed into reset seeds so placement randomness is independent of the hand env's own stream.
+PLACEMENT_SALT = 0x6E6E
+
 
 class PlacementError(RuntimeError):
     """No base placement lets the robot reach the hand's start pose."""
+
+
+def placement_rng(seed: int | None, current: np.random.Generator | None) -> np.random.Generator:
+    """The placement generator after ``reset(seed=seed)``: a fresh one from (seed, :data:`PLACEMENT_SALT`) when a
+    seed is given, else ``current`` continued (an unseeded one when there is none yet)."""
+    if seed is not None:
+        return np.random.default_rng([int(seed), PLACEMENT_SALT])
+    return current if current is not None else np.random.default_rng()
 
 
 def limit_margin(robot: Robot, q: np.ndarray) -> np.ndarray:

@@ -89,10 +89,12 @@ def write_media(run_dir: Path | str, width: int = WIDTH, height: int = HEIGHT, f
     config = layout.read_json(run_dir / layout.CONFIG)
     if config is None:
         raise FileNotFoundError(f"{run_dir} has no {layout.CONFIG}: not a run folder")
-    trained = config.get("embodiment", "kinematic")
+    from genrob.embodiment.registry import DEFAULT, names
+
+    trained = config.get("embodiment", DEFAULT)
     shown = embodiment or trained
-    if shown not in ("kinematic", "physical"):
-        raise ValueError(f"media: embodiment must be 'kinematic' or 'physical', got {shown!r}")
+    if shown not in names():
+        raise ValueError(f"media: embodiment must be one of {', '.join(names())}, got {shown!r}")
     if shown != trained and config.get("robot", "hand") == "hand":
         raise ValueError(f"media: {run_dir} is a hand run; only a whole-body robot can be shown {shown}")
     policy = load_run_policy(run_dir)

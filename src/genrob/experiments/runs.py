@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from genrob.embodiment.registry import DEFAULT, run_suffix
 from genrob.experiments import doc
 from genrob.io import json_object
 
@@ -47,8 +48,9 @@ class RunName:
 
 
 #: Appended to a run's robot when its config says ``embodiment: physical`` (the robot physically simulated):
-#: tables, figures and seeds then keep the two modes apart, even for run folders of the same name.
-PHYSICAL_SUFFIX = "-physical"
+#: tables, figures and seeds then keep the two modes apart, even for run folders of the same name (every
+#: embodiment but the default has its suffix, ``genrob.embodiment.registry.run_suffix``).
+PHYSICAL_SUFFIX = run_suffix("physical")
 
 
 def short_task(task: str) -> str:
@@ -235,8 +237,9 @@ def load_run(path: Path) -> Run | None:
     media_dir = path / MEDIA
     media = (sorted(p for p in media_dir.rglob("*") if doc.is_image(p.name) or doc.is_video(p.name))
              if media_dir.is_dir() else [])
-    if config.get("embodiment") == "physical" and not robot.endswith(PHYSICAL_SUFFIX):
-        robot += PHYSICAL_SUFFIX  # its own rows: a physical run is not one more seed of the kinematic one
+    suffix = run_suffix(config.get("embodiment", DEFAULT))
+    if not robot.endswith(suffix):
+        robot += suffix  # its own rows: a physical run is not one more seed of the kinematic one
     return Run(path=path, task=task, robot=robot, method=method, seed=int(seed), budget=budget, config=config,
                evaluation=read_json(path / EVAL), cross=read_json(path / EVAL_CROSS),
                metrics=read_metrics(path / METRICS), spec=spec, done=(path / DONE).exists(),

@@ -50,9 +50,9 @@ class FinetuneConfig:
     follower_kwargs: str = "{}"
     """JSON keyword arguments of ``genrob.embodiment.FollowerConfig`` (w_ms, w_ik, max_dev, tol, ...)."""
     embodiment: str = "kinematic"
-    """How the robot acts: 'kinematic' (the paper's follower: the hand acts, the robot shadows it by IK) or
-    'physical' (the robot itself is simulated and acts: genrob.embodiment.physical). ``--robot`` may also be a
-    robot spec file (genrob.robots.spec) in both."""
+    """How the robot acts, a name in genrob.embodiment.registry: 'kinematic' (the paper's follower: the hand acts,
+    the robot shadows it by IK) or 'physical' (the robot itself is simulated and acts: genrob.embodiment.physical).
+    ``--robot`` may also be a robot spec file (genrob.robots.spec) in both."""
     extra_obs: tuple[str, ...] = ()
     """Info keys appended to the observation as extra inputs; () = the method's default (gated_resadapter:
     ('handle_distance',), its gate signal)."""

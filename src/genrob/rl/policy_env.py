@@ -17,10 +17,11 @@ from genrob.rl.envs import EnvFactory, InfoToObservation, make_vector_env
 
 def default_factory(task: str, robot: str, follower_kwargs: str = "{}", alignment: str = "none",
                     embodiment: str = "kinematic") -> EnvFactory | None:
-    """The follower for a robot (None, the plain hand task, for ``hand``) or, with ``embodiment='physical'``, the
-    task with the robot physically simulated; observations aligned to the drawer's layout when ``alignment`` is
-    'obs' or 'obs+extra' (cross-task, ``genrob.tasks.alignment``)."""
-    from genrob.embodiment import EMBODIMENTS
+    """The env of ``embodiment`` (a name in ``genrob.embodiment.registry``; ``kinematic``: the follower for a robot,
+    ``physical``: the robot simulated) for ``robot`` (``hand``: none; None, the plain hand task, for the default
+    embodiment); observations aligned to the drawer's layout when ``alignment`` is 'obs' or 'obs+extra'
+    (cross-task, ``genrob.tasks.alignment``)."""
+    from genrob.embodiment.registry import DEFAULT, kind, make_env
     from genrob.io import json_object
     from genrob.tasks.alignment import ALIGNMENT_MODES
     from genrob.tasks.registry import resolve_task
@@ -28,17 +29,15 @@ def default_factory(task: str, robot: str, follower_kwargs: str = "{}", alignmen
     kwargs = json_object(follower_kwargs, "follower_kwargs")
     if alignment not in ALIGNMENT_MODES:
         raise ValueError(f"alignment must be one of {', '.join(ALIGNMENT_MODES)}, got {alignment!r}")
-    if embodiment not in EMBODIMENTS:
-        raise ValueError(f"embodiment must be one of {', '.join(EMBODIMENTS)}, got {embodiment!r}")
-    if robot == "hand" and embodiment == "physical":
-        raise ValueError("embodiment 'physical' needs a robot (--robot NAME or a spec file), not 'hand'")
+    embodiment = kind(embodiment).name
+    if robot == "hand" and kind(embodiment).needs_robot:
+        raise ValueError(f"embodiment {embodiment!r} needs a robot (--robot NAME or a spec file), not 'hand'")
     factory = None
-    if robot != "hand":
-        from genrob.embodiment import FollowerConfig, make_follower_env, make_physical_env
+    if robot != "hand" or embodiment != DEFAULT:
+        from genrob.embodiment import FollowerConfig
 
-        task = resolve_task(task)
-        make = make_physical_env if embodiment == "physical" else make_follower_env
-        factory = functools.partial(make, task, robot, FollowerConfig(**kwargs))
+        factory = functools.partial(make_env, embodiment, resolve_task(task), None if robot == "hand" else robot,
+                                    FollowerConfig(**kwargs))
     if alignment == "none":
         return factory
     return functools.partial(_aligned_env, resolve_task(task), factory, alignment)

@@ -4,7 +4,8 @@ the TCP pose, mocap bodies for videos and rendering.
 ``genrob/OpenDrawer-v0``, ``genrob/OpenDoor-v0`` and ``genrob/PushChair-v0`` all take the same 8-float hand action,
 so a policy (or the follower that turns the hand's TCP into robot IK targets) can move between them. What acts in
 the scene is an *embodiment* (:mod:`genrob.embodiment.base`): the free hand by default, or a physically simulated
-robot (``embodiment="physical", robot="hsr"``); tasks never touch its joints.
+robot (``embodiment="physical", robot="hsr"``); tasks never touch its joints and never import an embodiment: a
+name is turned into an agent by the factory the package root installs (:func:`install_agent_factory`).
 
 :meth:`HandTaskEnv.reset` does the shared steps (reset options, object choice, binding the scene, placing the
 agent, the first observation) and calls the task's hooks for what differs, in the spirit of ManiSkill3's
@@ -27,26 +28,37 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Callable
 
 import gymnasium as gym
 import numpy as np
 
-from genrob.embodiment.hand import (  # noqa: F401  (re-exported: the hand's names predate the embodiment seam)
+from genrob.geometry import quat_to_mat, rot_z
+from genrob.hand_model import (  # noqa: F401  (re-exported: the hand's names predate the hand model)
     ACT_DIM,
     HAND_MOUNT,
     MAX_VEL,
     TARGET_BAND,
-    FreeHand,
+    hand_angles,
     hand_rotation,
 )
-from genrob.geometry import euler_xyz_from_mat, quat_to_mat, rot_z
 from genrob.scenes.mjcf import FINGER_MAX
 
 REWARD_MODES = ("dense", "normalized_dense", "sparse")
 #: A joint speed (m/s or rad/s) no embodiment or object reaches unless the simulation has blown up.
 RUNAWAY_SPEED = 1.0e3
 log = logging.getLogger(__name__)
+
+#: ``(name, robot, config) -> Embodiment``: builds the agent for ``embodiment=NAME``. Tasks know no embodiment;
+#: the package root installs the embodiment registry's builder here (:func:`install_agent_factory`).
+AgentFactory = Callable[[str, Any, Any], Any]
+_agent_factory: AgentFactory | None = None
+
+
+def install_agent_factory(factory: AgentFactory) -> None:
+    """Set what turns ``embodiment=NAME`` into an agent (``genrob/__init__.py`` installs the registry's)."""
+    global _agent_factory
+    _agent_factory = factory
 
 
 @dataclass
@@ -92,7 +104,7 @@ class HandTaskEnv(gym.Env):
         camera: str = "front",
         extra_worldbody_xml: str = "",
         extra_asset_xml: str = "",
-        embodiment: Any = "hand",
+        embodiment: Any = "kinematic",
         robot: Any = None,
         robot_config: Any = None,
     ):
@@ -108,10 +120,11 @@ class HandTaskEnv(gym.Env):
             render_mode: None or 'rgb_array'; width, height, camera: the rendered view.
             extra_worldbody_xml: MJCF fragments added to the world (visual-only bodies for videos).
             extra_asset_xml: top-level MJCF sections those fragments need (``<asset>`` of their meshes).
-            embodiment: what acts in the scene: 'hand' (the free hand, default), 'physical' (a physically
-                simulated ``robot``) or an :class:`genrob.embodiment.base.Embodiment` instance (one per env).
-            robot: with 'physical': a robot name, a ``Robot`` or a robot spec file (``genrob.robots.spec``).
-            robot_config: with 'physical': a :class:`genrob.embodiment.FollowerConfig` (IK box, tolerance, R_ik).
+            embodiment: what acts in the scene: a registered name (``genrob.embodiment.registry``: 'kinematic',
+                the free hand, default; 'physical', a physically simulated ``robot``) or an
+                :class:`genrob.embodiment.base.Embodiment` instance (one per env).
+            robot: for an embodiment with a robot: a robot name, a ``Robot`` or a robot spec file.
+            robot_config: that embodiment's settings (for 'physical' a ``genrob.embodiment.FollowerConfig``).
         """
         if reward_mode not in REWARD_MODES:
             raise ValueError(f"unknown reward_mode {reward_mode!r}; expected one of {REWARD_MODES}")
@@ -135,7 +148,7 @@ class HandTaskEnv(gym.Env):
         self._extra_xml = extra_worldbody_xml
         self._extra_assets = extra_asset_xml
         self._renderers: dict[str, Any] = {}
-        self.embodiment = _make_embodiment(embodiment, robot, robot_config)
+        self.embodiment = _make_agent(embodiment, robot, robot_config)
         self.embodiment.configure(self.dt, self.n_substeps)
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (self.OBS_DIM,), np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (ACT_DIM,), np.float32)
@@ -226,43 +239,17 @@ class HandTaskEnv(gym.Env):
         if self.scene is None:
             raise RuntimeError("call reset() before step()")
         a = self._check_action(action)
-        return self._advance(self.embodiment.act, a)
+        return self.step_with(self.embodiment.act, a)
 
-    # ---- the physical robot's joint-level interface (for deployment) ----------------------------------------
-    def robot_joint_positions(self) -> np.ndarray:
-        """The physically simulated robot's measured joint positions (base then arm joints, the robot's IK order,
-        ``robot.joint_names``). Only with ``embodiment='physical'``."""
-        return self._physical("robot_joint_positions").joint_positions(self.scene)
-
-    def step_joint_targets(self, q_target, finger_target):
-        """One control period driving the robot's actuators to joint targets ``q_target`` (robot's IK order; each
-        joint moves at most its velocity limit × dt toward it) and the fingers to ``finger_target`` (2 openings,
-        m); returns ``(obs, reward, terminated, truncated, info)`` with the task's reward and success as in
-        :meth:`step` (``step(action)`` is: hand action -> TCP target -> IK -> this). Only with
-        ``embodiment='physical'``."""
-        emb = self._physical("step_joint_targets")
-        if self.scene is None:
-            raise RuntimeError("call reset() before step_joint_targets()")
-        q = np.asarray(q_target, dtype=float)
-        f = np.asarray(finger_target, dtype=float)
-        if q.shape != (emb.robot.dof,) or not np.isfinite(q).all():
-            raise ValueError(f"q_target must be {emb.robot.dof} finite joint positions "
-                             f"({', '.join(emb.robot.joint_names)}), got {q.tolist()}")
-        if f.shape != (2,) or not np.isfinite(f).all():
-            raise ValueError(f"finger_target must be 2 finite openings in [0, {FINGER_MAX}] m, got {f.tolist()}")
-        return self._advance(emb.drive_joint_targets, q, f)
-
-    def _physical(self, what: str):
-        if not hasattr(self.embodiment, "drive_joint_targets"):
-            raise TypeError(f"{what}() needs embodiment='physical' (this env's embodiment is "
-                            f"{self.embodiment.name!r})")
-        return self.embodiment
-
-    def _advance(self, drive, *args):
-        """One control period: ``drive(scene, *args)`` moves the agent (physics substeps included); then the
-        shared bookkeeping. A blown-up simulation (NaN/inf or a runaway joint speed) is rolled back to the state
+    def step_with(self, drive, *args):
+        """One control period in which ``drive(scene, *args) -> info keys or None`` moves the agent (physics
+        substeps included; :meth:`step` passes the embodiment's ``act`` and the checked action, joint-level control
+        its own drive, ``genrob.embodiment.joint_control``), then the bookkeeping every step shares; returns
+        ``(obs, reward, terminated, truncated, info)``. A blown-up simulation (NaN/inf or a runaway joint speed) is rolled back to the state
         before the step and ends the episode (``truncated``, ``info['sim_unstable']``) with a logged warning."""
         sc = self.scene
+        if sc is None:
+            raise RuntimeError("call reset() before stepping")
         before = sc.snapshot()
         extra = drive(sc, *args)
         unstable = self._blew_up(sc)
@@ -370,7 +357,7 @@ class HandTaskEnv(gym.Env):
         if abs(norm - 1.0) > 1e-3:
             raise ValueError(f"tcp_pose quaternion must be unit length, got norm {norm:.4f}")
         sc = self.scene
-        angles = euler_xyz_from_mat(quat_to_mat(pose[3:]) @ HAND_MOUNT.T)
+        angles = hand_angles(quat_to_mat(pose[3:]))
         fingers = np.array(self.embodiment.ee_state(sc)[0][6:], dtype=float)
         self.embodiment.place(sc, pose[:3], angles, fingers)
         sc.forward()
@@ -395,21 +382,14 @@ class HandTaskEnv(gym.Env):
         self._renderers.clear()
 
 
-def _make_embodiment(embodiment, robot, robot_config):
+def _make_agent(embodiment, robot, robot_config):
+    """The agent of ``embodiment``: an instance as it is, a name through the installed agent factory."""
     if not isinstance(embodiment, str):
         if robot is not None or robot_config is not None:
-            raise ValueError("robot / robot_config are options of embodiment='physical'; an embodiment instance "
+            raise ValueError("robot / robot_config are options of a named embodiment; an embodiment instance "
                              "carries its own")
         return embodiment
-    if embodiment == "hand":
-        if robot is not None:
-            raise ValueError(f"robot={robot!r} needs embodiment='physical' (the free hand has no robot); for the "
-                             "kinematic follower wrap the hand env (genrob.embodiment.make_follower_env)")
-        return FreeHand()
-    if embodiment == "physical":
-        if robot is None:
-            raise ValueError("embodiment='physical' needs robot=NAME (a registered robot, a Robot or a spec file)")
-        from genrob.embodiment.physical import PhysicalRobot
-
-        return PhysicalRobot(robot, robot_config)
-    raise ValueError(f"unknown embodiment {embodiment!r}; expected 'hand' or 'physical'")
+    if _agent_factory is None:
+        raise RuntimeError(f"embodiment={embodiment!r} names an embodiment, but no agent factory is installed "
+                           "(import genrob, or pass an Embodiment instance)")
+    return _agent_factory(embodiment, robot, robot_config)
