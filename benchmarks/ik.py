@@ -27,7 +27,7 @@ import numpy as np
 
 from genrob.robots.ik import solve_nearby
 from genrob.robots.registry import ROBOTS, make_robot
-from genrob.robots.transforms import matrix_to_quat, quat_to_matrix
+from genrob.geometry import matrix_to_quat, quat_to_matrix
 
 KINDS = {"small": ((0.005, 0.03), (0.01, 0.05)), "large": ((0.05, 0.15), (0.1, 0.3)),
          "hard": ((0.4, 0.6), (0.3, 0.6))}

@@ -15,10 +15,10 @@ from genrob.deploy.observation import (
     tcp_from_hand_joints,
     twist_from_hand_rates,
 )
-from genrob.deploy.observation import task_hand
-from genrob.robots.transforms import quat_to_matrix, rotation_log
+from genrob.hand_model import HAND_MOUNT, TCP_OFFSET
+from genrob.geometry import quat_to_matrix, rotation_log
 
-HAND = task_hand()
+HAND = {"tcp_offset": float(TCP_OFFSET), "mount": HAND_MOUNT.tolist()}  # policy.json's ``hand`` section
 
 
 @pytest.mark.parametrize("seed", range(4))

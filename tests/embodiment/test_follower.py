@@ -15,7 +15,7 @@ from genrob.embodiment import (
     make_follower_vec_env,
 )
 from genrob.robots.registry import ROBOTS, make_robot
-from genrob.robots.transforms import matrix_to_quat
+from genrob.geometry import matrix_to_quat
 
 # A hand pointing at -x (toward a cabinet front facing +x), fingers along z: the drawer task's start pose.
 _R = np.column_stack([np.cross([0, 0, 1], [-1, 0, 0]), [0, 0, 1], [-1, 0, 0]])

@@ -8,7 +8,7 @@ import pytest
 
 from genrob.embodiment.joint_control import robot_joint_positions
 from genrob.robots.registry import ROBOTS
-from genrob.robots.transforms import quat_to_matrix, rotation_log
+from genrob.geometry import quat_to_matrix, rotation_log
 from genrob.scenes.mjcf import TCP_OFFSET
 from genrob.tasks.drawer import OpenDrawerEnv
 

@@ -17,7 +17,7 @@ pytest.importorskip("numba")
 from genrob.robots import ik, ik_numba  # noqa: E402
 from genrob.robots.ik import judge, solve_nearby  # noqa: E402
 from genrob.robots.registry import make_robot  # noqa: E402
-from genrob.robots.transforms import matrix_to_quat, quat_to_matrix, rotation_angle  # noqa: E402
+from genrob.geometry import matrix_to_quat, quat_to_matrix, rotation_angle  # noqa: E402
 
 #: (TCP shift in m, turn in rad) ranges: the IK benchmark's three kinds of targets
 KINDS = {"small": ((0.005, 0.03), (0.01, 0.05)), "large": ((0.05, 0.15), (0.1, 0.3)), "hard": ((0.4, 0.6), (0.3, 0.6))}
@@ -120,7 +120,7 @@ def test_compiled_forward_kinematics_matches_numpy(robot_name):
 
 def test_rotation_log_branches_match_numpy():
     """Including the near-half-turn branch (quaternion path) and every largest-of-four case."""
-    from genrob.robots.transforms import rotation_log
+    from genrob.geometry import rotation_log
 
     rng = np.random.default_rng(0)
     axes = rng.normal(size=(400, 3))

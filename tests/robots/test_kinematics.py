@@ -7,7 +7,7 @@ import pytest
 
 from genrob.robots.registry import make_robot
 from genrob.robots.robot import Robot
-from genrob.robots.transforms import make_transform, rotation_log
+from genrob.geometry import make_transform, rotation_log
 
 from .conftest import upstream_urdf
 

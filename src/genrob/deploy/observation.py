@@ -3,7 +3,7 @@
 The policy was trained on the disembodied hand, whose observation ends with ``ee_qpos`` (the hand's three slides,
 three hinges and two fingers) and ``ee_qvel``. A robot has no such joints, but its TCP pose determines them: the
 hand task places its hand by ``base = tcp - R @ [0, 0, tcp_offset]`` with ``R = rot_x(a) rot_y(b) rot_z(c) @ mount``
-(``genrob.tasks.hand_task.HandTaskEnv._place_hand`` and ``move_hand``); :func:`hand_joints_from_tcp` inverts that,
+(the hand model, :mod:`genrob.hand_model`); :func:`hand_joints_from_tcp` inverts that,
 :func:`tcp_from_hand_joints` applies it. Velocities are finite differences over the measured interval (the hand
 starts every episode at rest, so the first step's are zero, as in the task).
 
@@ -16,7 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from genrob.geometry import euler_xyz_from_mat, mat_to_quat, quat_to_mat, rot_x, rot_y, rot_z
+from genrob.geometry import mat_to_quat, quat_to_mat, rot_x, rot_y
+from genrob.hand_model import hand_angles, hand_rotation
 
 
 def _wrap(x: np.ndarray) -> np.ndarray:
@@ -35,7 +36,7 @@ def hand_joints_from_tcp(tcp_pose: np.ndarray, hand: dict, near: np.ndarray | No
 
 def hand_joints_from_frame(pos: np.ndarray, rot: np.ndarray, hand: dict, near: np.ndarray | None = None) -> np.ndarray:
     """:func:`hand_joints_from_tcp` for a TCP given as position (3,) and rotation matrix (3, 3) (FK's own output)."""
-    angles = euler_xyz_from_mat(rot @ np.asarray(hand["mount"]).T)
+    angles = hand_angles(rot, np.asarray(hand["mount"]))
     if near is not None:
         ref = np.asarray(near, dtype=float)[-3:]
         alt = np.array([angles[0] + np.pi, np.pi - angles[1], angles[2] + np.pi])
@@ -48,7 +49,7 @@ def hand_joints_from_frame(pos: np.ndarray, rot: np.ndarray, hand: dict, near: n
 def tcp_from_hand_joints(joints: np.ndarray, hand: dict) -> np.ndarray:
     """(7,) TCP pose of the hand at slides + hinges ``joints`` (6,): the inverse of :func:`hand_joints_from_tcp`."""
     j = np.asarray(joints, dtype=float)
-    rot = rot_x(j[3]) @ rot_y(j[4]) @ rot_z(j[5]) @ np.asarray(hand["mount"])
+    rot = hand_rotation(j[3:], np.asarray(hand["mount"]))
     return np.concatenate([j[:3] + rot @ np.array([0.0, 0.0, hand["tcp_offset"]]), mat_to_quat(rot)])
 
 
@@ -66,7 +67,7 @@ def hand_rates_from_twist(joints: np.ndarray, twist: np.ndarray, hand: dict) -> 
     ``omega = sum rate_k axis_k`` over the three hinge axes."""
     j = np.asarray(joints, dtype=float)
     tw = np.asarray(twist, dtype=float)
-    rot = rot_x(j[3]) @ rot_y(j[4]) @ rot_z(j[5]) @ np.asarray(hand["mount"])
+    rot = hand_rotation(j[3:], np.asarray(hand["mount"]))
     r = rot @ np.array([0.0, 0.0, hand["tcp_offset"]])
     return np.concatenate([tw[:3] - np.cross(tw[3:], r), np.linalg.solve(_rate_axes(j), tw[3:])])
 
@@ -76,7 +77,7 @@ def twist_from_hand_rates(joints: np.ndarray, rates: np.ndarray, hand: dict) -> 
     j = np.asarray(joints, dtype=float)
     rt = np.asarray(rates, dtype=float)
     omega = _rate_axes(j) @ rt[3:]
-    rot = rot_x(j[3]) @ rot_y(j[4]) @ rot_z(j[5]) @ np.asarray(hand["mount"])
+    rot = hand_rotation(j[3:], np.asarray(hand["mount"]))
     return np.concatenate([rt[:3] + np.cross(omega, rot @ np.array([0.0, 0.0, hand["tcp_offset"]])), omega])
 
 
@@ -113,10 +114,3 @@ class ObservationBuilder:
             obs[a:b] = value
         return obs
 
-
-def task_hand() -> dict:
-    """The hand task's conventions (TCP offset, mount rotation), as ``policy.json``'s ``hand`` section holds them."""
-    from genrob.scenes.mjcf import TCP_OFFSET
-    from genrob.tasks.hand_task import HAND_MOUNT
-
-    return {"tcp_offset": float(TCP_OFFSET), "mount": HAND_MOUNT.tolist()}

@@ -9,8 +9,9 @@ One control step (:meth:`PolicyRuntime.step`), the loop the hand task runs, with
    joint velocities (or by finite difference where the robot reports none);
 2. the observation: object blocks from the estimate + those joints (:class:`ObservationBuilder`);
 3. the action from the ONNX graph;
-4. the hand task's servo law on a TCP target: ``target += a * max_vel * period``, kept within ``target_band`` of
-   the measured pose and the hand's joint range; fingers ``(a + 1) / 2 * finger_max``;
+4. the hand model's servo law on a TCP target (:func:`genrob.hand_model.servo_targets`, with ``policy.json``'s
+   numbers): ``target += a * max_vel * period``, kept within ``target_band`` of the measured pose and the hand's
+   joint range; fingers ``(a + 1) / 2 * finger_max`` (:func:`genrob.hand_model.finger_targets`);
 5. ``solve_nearby`` from the measured joints to that TCP target, within the IK box, the result limited to
    velocity x period from the last safe target (the physical robot's own controller, ``genrob.embodiment.physical``;
    a result farther than velocity x period from the measured joints is a jump, refused);
@@ -36,6 +37,7 @@ from genrob.deploy.observation import (
     tcp_from_hand_joints,
 )
 from genrob.deploy.safety import SafetyConfig, check_finite, check_fresh, check_ik, check_jump
+from genrob.hand_model import finger_targets, servo_targets
 
 log = logging.getLogger("genrob.deploy")
 
@@ -202,10 +204,8 @@ class PolicyRuntime:
         if reason:
             return self._refuse([reason], obs, action)
         a = np.clip(action.astype(float), -1.0, 1.0)
-        target = self.target + a[:6] * self.vel_step
-        target = np.clip(target, qpos[:6] - self.band, qpos[:6] + self.band)
-        target = np.clip(target, self.range_lo, self.range_hi)
-        finger_target = (a[6:] + 1.0) * (0.5 * self.finger_max)
+        target = servo_targets(self.target, a, self.vel_step, qpos[:6], self.range_lo, self.range_hi, self.band)
+        finger_target = finger_targets(a, self.finger_max)
         from genrob.robots.ik import solve_nearby  # looked up per call: numba loads on first use only
 
         # From the measured configuration (a hair past a limit after contact: clipped into them), as the physical

@@ -14,7 +14,7 @@ import numpy as np
 
 from genrob.robots.ik import solve_nearby
 from genrob.robots.robot import Robot
-from genrob.robots.transforms import quat_to_matrix
+from genrob.geometry import quat_to_matrix
 
 #: Mixed into reset seeds so placement randomness is independent of the hand env's own stream.
 PLACEMENT_SALT = 0x6E6E

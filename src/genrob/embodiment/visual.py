@@ -13,7 +13,7 @@ import numpy as np
 from genrob.embodiment.robot_mjcf import off_chain_links, visual_mesh_xml
 from genrob.robots.kinematics import LinkFrame
 from genrob.robots.robot import Robot
-from genrob.robots.transforms import matrix_to_quat
+from genrob.geometry import matrix_to_quat
 
 PREFIX = "genrob_robot_"
 COLOUR = "0.55 0.6 0.68 1"

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from genrob.robots.robot import Robot
-from genrob.robots.transforms import QUAT_NORM_TOL, check_poses, quat_to_matrix, rotation_angle, rotation_log
+from genrob.geometry import QUAT_NORM_TOL, check_poses, quat_to_matrix, rotation_angle, rotation_log
 
 EPS = 1e-9
 #: How far outside the joint limits a start configuration may be (it is then clipped onto them) before it is an error.

@@ -17,7 +17,7 @@ import tempfile
 import numpy as np
 
 from genrob.robots.robot import Robot
-from genrob.robots.transforms import quat_to_matrix
+from genrob.geometry import quat_to_matrix
 
 
 def _klampt():

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from genrob.robots.kinematics import ChainJoint, Kinematics, LinkFrame
-from genrob.robots.transforms import make_transform, matrix_to_pose, matrix_to_quat
+from genrob.geometry import make_transform, matrix_to_pose, matrix_to_quat
 from genrob.robots.urdf import MOVABLE, Shape, URDFError, URDFModel, parse_urdf
 
 BASE_TYPES = {

@@ -37,6 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
+from genrob.geometry import rodrigues
 from genrob.scenes.cabinet import PANEL
 from genrob.scenes.decompose import (
     FLAT_THICKNESS,
@@ -161,14 +162,8 @@ def _motion(j: Joint, q: float) -> np.ndarray:
     if j.type == "prismatic":
         m[:3, 3] = q * j.axis
     elif j.type in ("revolute", "continuous"):
-        m[:3, :3] = _rodrigues(j.axis, q)
+        m[:3, :3] = rodrigues(j.axis, q)
     return m
-
-
-def _rodrigues(axis: np.ndarray, angle: float) -> np.ndarray:
-    x, y, z = axis
-    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
 
 
 def link_poses_at_rest(model: UrdfModel) -> dict[str, np.ndarray]:

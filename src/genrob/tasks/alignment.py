@@ -37,7 +37,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from genrob.robots.transforms import quat_to_matrix
+from genrob.geometry import quat_to_matrix
 from genrob.scenes.door import SUCCESS_ANGLE
 from genrob.scenes.mjcf import TCP_OFFSET
 from genrob.tasks.chair import CHAIR_OBS_DIM, CHAIR_OBS_LAYOUT

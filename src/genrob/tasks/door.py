@@ -37,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from genrob.geometry import mat_to_quat, quat_from_yaw
+from genrob.geometry import mat_to_quat, quat_from_yaw, rodrigues
 from genrob.scenes.door import SUCCESS_ANGLE, DoorSpec
 from genrob.scenes.objects import door_objects
 from genrob.sim.task_scenes import DoorScene, build_door_scene
@@ -73,13 +73,6 @@ DOOR_OBS_DIM = 60
 #: grasp on a bar holds here, so doors get a lighter range (friction keeps ManiSkill's 0.05-0.15).
 HINGE_DAMPING = (0.5, 2.0)
 HINGE_FRICTION = (0.05, 0.15)
-
-
-def _rodrigues(axis: np.ndarray, angle: float) -> np.ndarray:
-    """Rotation matrix about a unit ``axis`` by ``angle``."""
-    x, y, z = axis
-    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
 
 
 class OpenDoorEnv(HandTaskEnv):
@@ -160,7 +153,7 @@ class OpenDoorEnv(HandTaskEnv):
         _, hi = sc.hinge_range
         delta = hi - float(sc.qpos[sc.hinge_qpos])
         anchor, axis = sc.xanchor[sc.hinge_joint].copy(), sc.xaxis[sc.hinge_joint].copy()
-        r = _rodrigues(axis, delta)
+        r = rodrigues(axis, delta)
         link = anchor + r @ (sc.xpos[sc.door_body] - anchor)
         handle = anchor + r @ (sc.site_xpos[sc.handle_site] - anchor)
         quat = mat_to_quat(r @ sc.xmat[sc.door_body].reshape(3, 3))

@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from genrob.geometry import rodrigues
 from genrob.scenes.door import SUCCESS_ANGLE
-from genrob.tasks.door import OpenDoorEnv, _rodrigues
+from genrob.tasks.door import OpenDoorEnv
 from genrob.tasks.expert import PRE_GRASP, DrawerExpert
 
 #: Door angular speed (rad/s) the swing aims at, and how far past pi/4 it opens before holding still.
@@ -60,7 +61,7 @@ class DoorExpert(DrawerExpert):
         if self.phase == "swing":
             fingers = -1.0
             anchor, axis = env.hinge_axis()
-            turn = _rodrigues(axis, SWING_SPEED * env.dt / self.gain)
+            turn = rodrigues(axis, SWING_SPEED * env.dt / self.gain)
             goal = anchor + turn @ (hpos + hrot @ self.grip_local - anchor)
             g_rot = turn @ g_rot
         if self.phase == "hold":
