@@ -37,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from genrob.geometry import mat_to_quat, quat_from_yaw, rodrigues
+from genrob.geometry import mat_to_quat, rodrigues
 from genrob.scenes.door import SUCCESS_ANGLE, DoorSpec
 from genrob.scenes.objects import door_objects
 from genrob.sim.task_scenes import DoorScene, build_door_scene
@@ -50,7 +50,8 @@ from genrob.tasks.cabinet_reward import (
     normalized_reward,
     stage_of,
 )
-from genrob.tasks.hand_task import AgentStart, HandTaskEnv
+from genrob.tasks.cabinet_task import CabinetTaskEnv
+from genrob.tasks.hand_task import AgentStart
 from genrob.tasks.handle_distance import handle_box_sdf
 
 DOOR_OBS_LAYOUT: dict[str, slice] = {
@@ -75,12 +76,15 @@ HINGE_DAMPING = (0.5, 2.0)
 HINGE_FRICTION = (0.05, 0.15)
 
 
-class OpenDoorEnv(HandTaskEnv):
+class OpenDoorEnv(CabinetTaskEnv):
     """Open a cabinet door by at least pi/4 with the floating hand. See the module docstring."""
 
     OBS_DIM = DOOR_OBS_DIM
     dense_reward_fn = staticmethod(dense_reward)
     normalized_reward_fn = staticmethod(normalized_reward)
+
+    DAMPING, FRICTION = HINGE_DAMPING, HINGE_FRICTION
+    FIXED_DAMPING, FIXED_FRICTION = float(np.mean(HINGE_DAMPING)), float(np.mean(HINGE_FRICTION))
 
     OBJECT_KEY = "door_id"
     OBJECT_KIND = "doors"
@@ -126,19 +130,9 @@ class OpenDoorEnv(HandTaskEnv):
         self._handle_half_t = tuple(spec.handle_half_extents())
         self._link_radius = spec.link_radius()
         self._grasps9 = self._grasps_local().reshape(-1, 9)  # fixed per door: the evaluate() hot path reuses it
-        ag = sc.agent
-        self._probe_sites = np.array([ag.left_tip, ag.right_tip, ag.grip_mid, ag.tcp_site])
-        if self.randomize:
-            xy = rng.uniform(-0.1, 0.1, 2)
-            yaw = rng.uniform(-0.15, 0.15)
-            sc.set_dof_resistance(sc.hinge_dof, rng.uniform(*HINGE_DAMPING), rng.uniform(*HINGE_FRICTION))
-        else:
-            xy, yaw = np.zeros(2), 0.0
-            sc.set_dof_resistance(sc.hinge_dof, float(np.mean(HINGE_DAMPING)), float(np.mean(HINGE_FRICTION)))
-        sc.set_body_pose(sc.cabinet_body, [xy[0], xy[1], 0.0], quat_from_yaw(yaw))
+        self._bind_probe_sites()
         # The agent starts in front of the handle, pointing at the door, a little perturbed (the drawer's ranges).
-        return AgentStart(origin=np.array([xy[0], xy[1], 0.0]), yaw=yaw, anchor=np.array(spec.handle_centre()),
-                          min_height=0.12)
+        return self._randomize_cabinet(rng, [sc.hinge_dof], spec.handle_centre())
 
     def _on_episode_start(self) -> None:
         self._full_poses = self._pose_at_full_open()
@@ -174,18 +168,8 @@ class OpenDoorEnv(HandTaskEnv):
         sc = self.scene
         return float(sc.qpos[sc.hinge_qpos]) - sc.hinge_range[0]
 
-    def grasp_rotations(self, r_handle: np.ndarray) -> list[np.ndarray]:
-        """World rotations a hand may hold this handle with: approach into the door, fingers across the bar."""
-        return [r_handle @ g for g in self._grasps_local()]
-
-    def _grasps_local(self) -> np.ndarray:
-        """Grasp rotations in the handle frame (k, 3, 3): approach along -x, the finger axis across the handle
-        (+-y for a vertical bar, +-z for a horizontal one, both for a knob)."""
-        kind = self.scene.spec.handle.kind
-        x, y, z = np.eye(3)
-        approach = -x
-        fingers = {"vbar": [y, -y], "hbar": [z, -z], "knob": [z, -z, y, -y]}[kind]
-        return np.stack([np.column_stack([np.cross(f, approach), f, approach]) for f in fingers])
+    def _handle_kind(self) -> str:
+        return self.scene.spec.handle.kind
 
     def evaluate(self) -> dict[str, Any]:
         """Measure the state once: the info dict that reward, success and observation all read."""

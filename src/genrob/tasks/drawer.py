@@ -34,7 +34,6 @@ from typing import Any
 
 import numpy as np
 
-from genrob.geometry import quat_from_yaw
 from genrob.scenes.cabinet import CabinetSpec, sample_cabinet
 from genrob.scenes.cabinet_jitter import perturb_cabinet
 from genrob.scenes.objects import drawer_objects
@@ -58,6 +57,7 @@ from genrob.tasks.hand_task import (  # noqa: F401  (re-exported: the drawer's n
     HandTaskEnv,
     hand_rotation,
 )
+from genrob.tasks.cabinet_task import CabinetTaskEnv
 from genrob.tasks.handle_distance import handle_box_sdf
 
 OBS_LAYOUT: dict[str, slice] = {
@@ -75,11 +75,13 @@ OBS_DIM = 53
 OPEN_FRACTION = 0.9
 
 
-class OpenDrawerEnv(HandTaskEnv):
+class OpenDrawerEnv(CabinetTaskEnv):
     """Open the target drawer with the floating hand. See the module docstring for spaces and rules.
 
     Action checking, the servo step, TCP pose, mocap bodies and rendering come from
-    :class:`genrob.tasks.hand_task.HandTaskEnv`; this class builds cabinets, starts episodes and measures them.
+    :class:`genrob.tasks.hand_task.HandTaskEnv`, the cabinet's randomisation, probe sites and grasps from
+    :class:`genrob.tasks.cabinet_task.CabinetTaskEnv`; this class builds cabinets, starts episodes and measures
+    them.
     """
 
     OBS_DIM = OBS_DIM
@@ -125,7 +127,6 @@ class OpenDrawerEnv(HandTaskEnv):
         self.geometry_jitter = float(geometry_jitter)
         if not (np.isfinite(self.geometry_jitter) and self.geometry_jitter >= 0):
             raise ValueError(f"geometry_jitter must be a finite number >= 0, got {geometry_jitter!r}")
-        self._grasp_cache: dict[str, np.ndarray] = {}
         self._handle_half_t = (0.0, 0.0, 0.0)
         self.scene: CabinetScene | None = None
         self.drawer = 0
@@ -163,24 +164,10 @@ class OpenDrawerEnv(HandTaskEnv):
                              "drawers")
         self.drawer = int(drawer)
         self._handle_half_t = tuple(sc.spec.handle_half_extents(self.drawer))
-        ag = sc.agent
-        # Points whose distance to the handle the reward needs: fingertips, grip midpoint, TCP.
-        self._probe_sites = np.array([ag.left_tip, ag.right_tip, ag.grip_mid, ag.tcp_site])
-
-        # Cabinet pose, joint friction and damping (ManiSkill: friction 0.05-0.15, damping 5-20).
-        if self.randomize:
-            xy = rng.uniform(-0.1, 0.1, 2)
-            yaw = rng.uniform(-0.15, 0.15)
-            for dr in sc.drawers:
-                sc.set_dof_resistance(dr.dof, rng.uniform(5.0, 20.0), rng.uniform(0.05, 0.15))
-        else:
-            xy, yaw = np.zeros(2), 0.0
-            for dr in sc.drawers:
-                sc.set_dof_resistance(dr.dof, 10.0, 0.1)
-        sc.set_body_pose(sc.cabinet_body, [xy[0], xy[1], 0.0], quat_from_yaw(yaw))
-        # The agent starts in front of the target handle, pointing at the cabinet, a little perturbed.
-        return AgentStart(origin=np.array([xy[0], xy[1], 0.0]), yaw=yaw,
-                          anchor=np.array(sc.spec.handle_centre(self.drawer)), min_height=0.12)
+        self._bind_probe_sites()
+        # Cabinet pose, joint friction and damping (ManiSkill's ranges: CabinetTaskEnv.DAMPING, FRICTION); the
+        # agent starts in front of the target handle, pointing at the cabinet, a little perturbed.
+        return self._randomize_cabinet(rng, [dr.dof for dr in sc.drawers], sc.spec.handle_centre(self.drawer))
 
     def _on_episode_start(self) -> None:
         sc = self.scene
@@ -194,20 +181,8 @@ class OpenDrawerEnv(HandTaskEnv):
         dr = sc.drawers[self.drawer]
         return sc.data.site_xpos[dr.handle_site].copy(), sc.data.site_xmat[dr.handle_site].reshape(3, 3).copy()
 
-    def grasp_rotations(self, r_handle: np.ndarray) -> list[np.ndarray]:
-        """World rotations a hand may hold this handle with: approach into the front, fingers across the handle."""
-        return [r_handle @ g for g in self._grasps_local()]
-
-    def _grasps_local(self) -> np.ndarray:
-        """Grasp rotations in the handle frame (k, 3, 3): approach along -x, finger axis along +-z (+-y for knobs and
-        vertical bars, which imported cabinets have)."""
-        kind = self.scene.spec.handle_kind(self.drawer)
-        if kind not in self._grasp_cache:
-            x, y, z = np.eye(3)
-            approach = -x
-            fingers = {"knob": [z, -z, y, -y], "vbar": [y, -y]}.get(kind, [z, -z])
-            self._grasp_cache[kind] = np.stack([np.column_stack([np.cross(f, approach), f, approach]) for f in fingers])
-        return self._grasp_cache[kind]
+    def _handle_kind(self) -> str:
+        return self.scene.spec.handle_kind(self.drawer)
 
     def evaluate(self) -> dict[str, Any]:
         """Measure the state once: the info dict that reward, success and observation all read."""
