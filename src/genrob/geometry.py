@@ -6,7 +6,7 @@ Two kinds of helper:
 - single rotations (:func:`mat_to_quat`, :func:`quat_to_mat`, :func:`rot_x` ..., :func:`euler_xyz_from_mat`,
   :func:`rodrigues`), what the tasks and embodiments call on one frame at a time;
 - batched ones with a leading batch dimension (:func:`quat_to_matrix`, :func:`matrix_to_quat`,
-  :func:`rotation_log`, :func:`rotation_angle`, :func:`pose_to_matrix`, :func:`check_poses`, URDF's
+  :func:`rotation_log`, :func:`rotation_angle`, :func:`check_poses`, URDF's
   :func:`rpy_to_matrix` / :func:`make_transform`), what the IK and the follower call on many envs at once.
 
 Hand-written rather than SciPy's ``Rotation``, whose per-call object overhead matters at one frame a call.
@@ -84,21 +84,6 @@ def rodrigues(axis: np.ndarray, angle: float) -> np.ndarray:
     with ``K`` = :func:`skew` of the axis."""
     k = skew(axis)
     return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
-
-
-def angle_between_rotations(r_a: np.ndarray, r_b: np.ndarray) -> float:
-    """Angle (rad) of the rotation taking frame ``r_a`` to ``r_b`` (:func:`rotation_angle` is the batched angle of
-    one rotation)."""
-    cos = (np.trace(r_a.T @ r_b) - 1.0) / 2.0
-    return float(np.arccos(np.clip(cos, -1.0, 1.0)))
-
-
-def box_signed_distance(p_local: np.ndarray, half: np.ndarray) -> float:
-    """Signed distance from a point (in the box frame) to an axis-aligned box: < 0 inside."""
-    q = np.abs(p_local) - half
-    outside = np.linalg.norm(np.maximum(q, 0.0))
-    inside = min(float(np.max(q)), 0.0)
-    return float(outside + inside)
 
 
 # ---- batched ------------------------------------------------------------------------------------------------
@@ -214,15 +199,6 @@ def rotation_angle(r: np.ndarray) -> np.ndarray:
     """(..., 3, 3) rotations -> (...,) rotation angles in [0, pi] (atan2 form: accurate at 0 and at pi)."""
     v, c = _vee_cos(np.asarray(r, dtype=float))
     return np.arctan2(np.linalg.norm(v, axis=-1), c)
-
-
-def pose_to_matrix(pose: np.ndarray) -> np.ndarray:
-    pose = np.asarray(pose, dtype=float)
-    out = np.zeros(pose.shape[:-1] + (4, 4))
-    out[..., :3, :3] = quat_to_matrix(pose[..., 3:7])
-    out[..., :3, 3] = pose[..., :3]
-    out[..., 3, 3] = 1.0
-    return out
 
 
 def matrix_to_pose(mat: np.ndarray) -> np.ndarray:

@@ -10,7 +10,6 @@ from genrob.geometry import (  # noqa: F401
     make_transform,
     matrix_to_pose,
     matrix_to_quat,
-    pose_to_matrix,
     quat_to_matrix,
     rotation_angle,
     rotation_log,

@@ -11,8 +11,6 @@ TASKS: dict[str, str] = {
     "genrob/PushChair-v0": "genrob.tasks.chair:PushChairEnv",
 }
 
-MAX_EPISODE_STEPS = 200
-
 
 def register_all() -> None:
     for task_id, entry_point in TASKS.items():
