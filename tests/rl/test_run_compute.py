@@ -126,8 +126,9 @@ def test_auto_is_silent_where_compiling_does_not_apply():
     assert agent._by_hand is None and agent.compile_choice.reason.startswith("not applicable")
 
 
-#: fp32 and bf16 hidden layers on the same weights and inputs: actions within this (of a [-1, 1] action box).
-ACTION_TOLERANCE = 0.03
+#: fp32 and bf16 hidden layers on the same weights and inputs: actions within this (of a [-1, 1] action box;
+#: measured 0.0015 on this problem).
+ACTION_TOLERANCE = 0.005
 
 
 def test_fp32_and_bf16_actors_agree_to_bf16_rounding():
@@ -142,3 +143,21 @@ def test_fp32_and_bf16_actors_agree_to_bf16_rounding():
         a16 = actor.act(obs, deterministic=True)
     diff = float((a32 - a16).abs().max())
     assert 0 < diff <= ACTION_TOLERANCE  # bf16 really ran (not bit-equal), and stays within rounding
+
+
+def test_the_shipped_policy_evaluates_alike_in_fp32_and_bf16(tmp_path):
+    """The same 4 test episodes (same seed) in either dtype: the same successes, lengths within one step and
+    episode rewards within 3 % (measured: <= 2.7 %, lengths equal but one), whichever the CPU would pick."""
+    from genrob.cli import main
+
+    runs = {}
+    for dtype in ("fp32", "bf16"):
+        out = tmp_path / f"{dtype}.json"
+        assert main(["evaluate", "--base", "shipped", "--episodes", "4", "--num-envs", "1", "--dtype", dtype,
+                     "--out", str(out)]) == 0
+        runs[dtype] = json.loads(out.read_text())["base"]["per_episode"]
+    a, b = runs["fp32"], runs["bf16"]
+    assert a["object"] == b["object"] and a["success"] == b["success"]
+    assert all(abs(x - y) <= 1 for x, y in zip(a["length"], b["length"]))
+    assert all(abs(x - y) <= 0.03 * abs(x) for x, y in zip(a["reward"], b["reward"]))
+    assert a["reward"] != b["reward"]  # two arithmetics really ran
