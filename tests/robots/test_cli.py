@@ -45,3 +45,17 @@ def test_errors_are_one_line(capsys, tmp_path):
     bad.write_text("<robot name='x'><link name='a'/>")
     assert main(["robots", "check", str(bad)]) == 2
     assert "malformed XML" in capsys.readouterr().err
+
+
+def test_check_lists_every_repair_and_default(capsys, tmp_path):
+    path = tmp_path / "toy.urdf"
+    path.write_text(ARM.format(extra='<link name="cam"/><joint name="cam_mount" type="fixed"><parent link="l1"/>'
+                                     '<child link="cam"/><limit effort="0" velocity="0"/></joint>'))
+    spec = tmp_path / "toy.json"
+    spec.write_text('{"urdf": "toy.urdf", "base": "xy_yaw", "ee_link": "tool"}')
+    assert main(["robots", "check", str(spec)]) == 0
+    text = capsys.readouterr().out
+    assert "repairs and defaults: 4" in text
+    assert "<limit> on fixed joint(s) cam_mount ignored" in text  # the reader's repair
+    assert "no <inertial> for" in text and "no <limit effort> on j1, j2, j3" in text  # the physical model's defaults
+    assert str(path) + ":" not in text.split("repairs and defaults")[1]  # lines shown without the URDF's path

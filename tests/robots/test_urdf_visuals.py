@@ -67,10 +67,10 @@ def test_package_uris_resolve_to_a_folder_of_that_name_at_or_above_the_urdf(tmp_
     assert resolve_mesh_path(f"file://{pkg / 'meshes' / 'part.stl'}", tmp_path) == pkg / "meshes" / "part.stl"
 
 
-@pytest.mark.parametrize("mesh, why", [("meshes/missing.stl", "not found"), ("meshes/part.dae", "is .dae")])
+@pytest.mark.parametrize("mesh, why", [("meshes/missing.stl", "not found"), ("meshes/part.fbx", "is .fbx")])
 def test_unusable_meshes_are_skipped_and_said(tmp_path, mesh, why):
     path = _write(tmp_path, mesh)
-    (tmp_path / "meshes" / "part.dae").write_text("<COLLADA/>")
+    (tmp_path / "meshes" / "part.fbx").write_text("not a mesh genrob reads")
     model = parse_urdf(path)
     assert model.visuals == {}
     assert len(model.visual_notes) == 2 and all(why in n and "collision primitives" in n for n in model.visual_notes)

@@ -69,6 +69,20 @@ def picture(robot: Robot, out: Path) -> Path:
     return out
 
 
+def repairs(robot: Robot) -> list[str]:
+    """Every repair and default the robot's model needs, one line each without the URDF's path: what the URDF
+    reader repaired and, for a mobile base, what the physical model adds (meshes converted or skipped, defaults for
+    missing inertials, collision geometry and efforts; :func:`genrob.embodiment.robot_mjcf.robot_mjcf`)."""
+    from genrob.embodiment.robot_mjcf import robot_mjcf
+
+    model = robot.urdf_model
+    lines = list(model.repairs)
+    if robot.base != "fixed":
+        lines = [w for w in robot_mjcf(robot).warnings if "visual mesh(es) skipped" not in w]
+    prefix = f"{robot.source}: "
+    return [line.removeprefix(prefix) for line in lines]
+
+
 def _report(robot: Robot, out: Path | None) -> None:
     print(robot.describe())
     r = reach(robot)
@@ -81,6 +95,10 @@ def _report(robot: Robot, out: Path | None) -> None:
           f"primitives)" + (f"; skipped {len(model.visual_notes)}:" if model.visual_notes else ""))
     for note in model.visual_notes:
         print(f"    {note}")
+    fixes = repairs(robot)
+    print(f"  repairs and defaults: {len(fixes) or 'none'}")
+    for line in fixes:
+        print(f"    {line}")
     if out is not None:
         print(f"  picture: {picture(robot, out)}")
 
@@ -108,16 +126,23 @@ def check(
     urdf: Path, /, base: Literal["fixed", "xy_yaw", "xyz_yaw"] = "fixed", ee_link: str | None = None,
     tcp_xyz: tuple[float, float, float] = (0.0, 0.0, 0.0), out: Path | None = None,
 ) -> None:
-    """Check your own URDF: load it as genrob would, then report DoF, limits, reach, an IK self-test, a picture.
+    """Check your own URDF: load it as genrob would, then report DoF, limits, reach, an IK self-test, the repairs
+    and defaults its model needs, a picture.
 
     Args:
-        urdf: the URDF file (a serial chain from its root link to the end-effector link).
+        urdf: the URDF file (a serial chain from its root link to the end-effector link), or a robot spec file
+            (``.json``, :mod:`genrob.robots.spec`), whose base, end link and TCP then apply.
         base: virtual base joints to prepend.
         ee_link: end-effector link (default: the single end of the chain).
         tcp_xyz: TCP offset from the end-effector link, in its frame.
         out: where to write the picture (PNG); none by default.
     """
-    robot = Robot.from_urdf(urdf, base=base, ee_link=ee_link, tcp=(tcp_xyz, (0.0, 0.0, 0.0)))
+    if Path(urdf).suffix.lower() == ".json":
+        from genrob.robots.spec import load_robot
+
+        robot = load_robot(Path(urdf))
+    else:
+        robot = Robot.from_urdf(urdf, base=base, ee_link=ee_link, tcp=(tcp_xyz, (0.0, 0.0, 0.0)))
     _report(robot, out)
     print("OK: genrob can use this robot.")
 

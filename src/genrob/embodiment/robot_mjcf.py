@@ -12,8 +12,14 @@ What is built, and the defaults where a URDF is silent (each default logs one wa
   :data:`VISUAL_GROUP`); that link's collision primitives then move to group :data:`HIDDEN_GROUP`, which renderers
   do not draw by default. A link without visual meshes is drawn with its primitives. Physics is unchanged by them.
 - **Collision geometry**: the URDF's ``<collision>`` primitives (box, sphere; cylinders as capsules of the same
-  length when at least four radii long, else as cylinders); a body whose links have none gets a capsule of radius
-  :data:`FITTED_RADIUS` along its segment to the next joint (no capsule when that segment is under 2 cm).
+  length when at least four radii long, else as cylinders) and meshes (STL / OBJ as they are, COLLADA converted
+  once into the cache, :mod:`genrob.robots.meshes`; MuJoCo collides with each mesh's convex hull, and a body
+  without an ``<inertial>`` takes its mass from that hull, ``inertia="convex"``); a body whose links have neither
+  gets a capsule of radius :data:`FITTED_RADIUS` along its segment to the next joint (no capsule when that
+  segment is under 2 cm).
+- **Repairs**: what the URDF reader repaired (:attr:`genrob.robots.urdf.URDFModel.repairs`: fixed joints' limits,
+  zero limits, unbalanced inertias), meshes converted or skipped, and the defaults below are all in
+  :attr:`RobotMjcf.warnings`, one line per kind naming the links or joints (``genrob robots check`` prints them).
 - **Mass and inertia**: the links' ``<inertial>`` elements, combined per body (parallel-axis theorem); a body with
   none takes MuJoCo's inertia from its geoms at :data:`DEFAULT_DENSITY`, a body with no geoms either a small
   :data:`PLACEHOLDER_MASS`. Every robot body is gravity-compensated (``gravcomp``): the arms of all three robots
@@ -42,8 +48,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from genrob.robots.kinematics import LinkFrame
+from genrob.robots.meshes import usable_meshes
 from genrob.robots.robot import Robot
 from genrob.robots.transforms import make_transform, matrix_to_quat
+from genrob.scenes.decompose import default_cache_dir
 from genrob.scenes.mjcf import TCP_OFFSET, finger_actuators_xml, hand_body_xml
 
 log = logging.getLogger(__name__)
@@ -127,6 +135,14 @@ def visual_mesh_xml(name: str, mesh, t: np.ndarray, group: int = VISUAL_GROUP,
     return asset, geom
 
 
+def collision_mesh_xml(name: str, mesh, t: np.ndarray, hidden: bool = False) -> tuple[str, str]:
+    """(asset, geom) of one collision mesh at ``t`` (body frame @ collision origin): collides as its convex hull,
+    weighs by that hull at :data:`DEFAULT_DENSITY` where the body has no ``<inertial>``."""
+    col = ROBOT_COL + (f' group="{HIDDEN_GROUP}"' if hidden else "")
+    asset = f'<mesh name="{name}" file="{mesh.path.resolve()}" scale="{_f(mesh.scale)}" inertia="convex"/>'
+    return asset, f'<geom name="{name}" type="mesh" mesh="{name}" {_frame(t)} {col}/>'
+
+
 def _combined_inertial(parts: list[tuple[float, np.ndarray, np.ndarray]]) -> str:
     """``<inertial>`` of several (mass, com (3,), inertia about com (3, 3)) parts, all in the body frame."""
     mass = sum(m for m, _, _ in parts)
@@ -140,6 +156,10 @@ def _combined_inertial(parts: list[tuple[float, np.ndarray, np.ndarray]]) -> str
     floor = max(1e-6, 1e-6 * mass)
     if w.min() < floor:  # point masses / degenerate tensors: MuJoCo needs positive definite inertia
         inertia = inertia + (floor - min(w.min(), 0.0)) * np.eye(3)
+        w = np.linalg.eigvalsh(inertia)
+    short = w[2] - w[0] - w[1]
+    if short > -1e-9 * w[2]:  # on the triangle boundary (flat parts) to rounding: MuJoCo's check is strict
+        inertia = inertia + (max(short, 0.0) + 1e-9 * w[2]) * np.eye(3)
     full = [inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2], inertia[1, 2]]
     return f'<inertial pos="{_f(com)}" mass="{mass:.17g}" fullinertia="{_f(full)}"/>'
 
@@ -205,13 +225,19 @@ def robot_mjcf(robot: Robot) -> RobotMjcf:
     hand_offset = robot.kin.tip @ make_transform((0.0, 0.0, -TCP_OFFSET))
     opened: list[str] = []
     assets: list[str] = []
+    visual_meshes, collision_meshes, mesh_notes = usable_meshes(model, default_cache_dir())
     for i, j in enumerate(joints):
         is_base = i < robot.n_base
         parts, geoms, visuals = [], [], []
         for lk in links_after.get(i, []):
-            meshes = model.visuals.get(lk.name, [])
+            meshes = visual_meshes.get(lk.name, [])
             for k, shape in enumerate(model.links.get(lk.name, [])):
                 geoms.append(_geom_xml(f"{PREFIX}{lk.name}_{k}", shape, lk.offset @ shape.origin, bool(meshes)))
+            for k, mesh in enumerate(collision_meshes.get(lk.name, [])):
+                asset, geom = collision_mesh_xml(f"{PREFIX}{lk.name}_col{k}", mesh, lk.offset @ mesh.origin,
+                                                 bool(meshes))
+                assets.append(asset)
+                geoms.append(geom)
             for k, mesh in enumerate(meshes):
                 asset, geom = visual_mesh_xml(f"{PREFIX}{lk.name}_visual{k}", mesh, lk.offset @ mesh.origin)
                 assets.append(asset)
@@ -264,11 +290,12 @@ def robot_mjcf(robot: Robot) -> RobotMjcf:
                          f'forcerange="{-effort:.17g} {effort:.17g}" ctrllimited="false"/>')
     actuators += finger_actuators_xml()
 
+    warnings += model.repairs
     if no_inertial:
         warnings.append(f"{robot.source}: no <inertial> for {', '.join(no_inertial)}: masses from the collision "
                         f"geometry at {DEFAULT_DENSITY:g} kg/m^3")
     if fitted:
-        warnings.append(f"{robot.source}: no collision primitive on {', '.join(fitted)}: capsules of radius "
+        warnings.append(f"{robot.source}: no collision primitive or mesh on {', '.join(fitted)}: capsules of radius "
                         f"{FITTED_RADIUS} m fitted along the link segments")
     if no_effort:
         warnings.append(f"{robot.source}: no <limit effort> on {', '.join(no_effort)}: "
@@ -280,6 +307,10 @@ def robot_mjcf(robot: Robot) -> RobotMjcf:
     if model.visual_notes:
         warnings.append(f"{robot.source}: {len(model.visual_notes)} visual mesh(es) skipped: "
                         + "; ".join(model.visual_notes))
+    if model.collision_notes:
+        warnings.append(f"{robot.source}: {len(model.collision_notes)} collision mesh(es) skipped: "
+                        + "; ".join(model.collision_notes))
+    warnings += mesh_notes
     return RobotMjcf(worldbody=worldbody, actuators="\n      ".join(actuators),
                      joint_names=[joint_name(jn) for jn in robot.joint_names], actuator_names=act_names,
                      body_names=body_names, base_bodies=base_bodies, excludes=excludes, warnings=warnings,

@@ -12,8 +12,10 @@ import numpy as np
 
 from genrob.embodiment.robot_mjcf import off_chain_links, visual_mesh_xml
 from genrob.robots.kinematics import LinkFrame
+from genrob.robots.meshes import usable_meshes
 from genrob.robots.robot import Robot
 from genrob.robots.transforms import matrix_to_quat
+from genrob.scenes.decompose import default_cache_dir
 
 PREFIX = "genrob_robot_"
 COLOUR = "0.55 0.6 0.68 1"
@@ -33,7 +35,7 @@ def robot_drawing(robot: Robot) -> tuple[str, str]:
     :func:`genrob.embodiment.robot_mjcf.visual_mesh_xml`) or else its primitive shapes. The assets are "" for a
     robot without visual meshes."""
     parts, assets = [], []
-    visuals, shapes = robot.urdf_model.visuals, robot.urdf_model.links
+    visuals, shapes = _visuals(robot), robot.urdf_model.links
     for lk in _drawn(robot):
         link, geoms = lk.name, []
         for k, mesh in enumerate(visuals.get(link, [])):
@@ -58,8 +60,13 @@ def robot_drawing(robot: Robot) -> tuple[str, str]:
 def _drawn(robot: Robot) -> list[LinkFrame]:
     """Links with something to draw (visual meshes or primitive shapes): the chain's and those off it (a torso, a
     head, legs: welded to their nearest chain link at their zero pose, as the physical robot has them)."""
-    visuals, shapes = robot.urdf_model.visuals, robot.urdf_model.links
+    visuals, shapes = _visuals(robot), robot.urdf_model.links
     return [lk for lk in (*robot.kin.links, *off_chain_links(robot)) if visuals.get(lk.name) or shapes.get(lk.name)]
+
+
+def _visuals(robot: Robot) -> dict:
+    """The visual meshes MuJoCo can draw (COLLADA converted into the cache, :mod:`genrob.robots.meshes`)."""
+    return usable_meshes(robot.urdf_model, default_cache_dir())[0]
 
 
 def drawn_links(robot: Robot) -> list[str]:

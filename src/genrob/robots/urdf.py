@@ -2,9 +2,21 @@
 
 Why not a URDF library: genrob needs only the kinematic tree, limits and primitive geometry, and it must give a
 precise error for every way a user's file can be wrong (the issue asks for that), which is easier to guarantee in
-a reader we own than through a dependency's exceptions. Collision meshes, transmissions and Gazebo tags are
-ignored; ``<inertial>`` is read for the physical robots, and ``<visual>`` meshes (STL / OBJ, the formats MuJoCo
-loads) for drawing them.
+a reader we own than through a dependency's exceptions. Transmissions and Gazebo tags are ignored; ``<inertial>``
+and ``<collision>`` meshes are read for the physical robots, and ``<visual>`` meshes for drawing them (STL / OBJ,
+which MuJoCo loads, and COLLADA, converted by :mod:`genrob.robots.meshes`).
+
+What real descriptions contain that a strict reader would reject is repaired, each repair listed once in
+``URDFModel.repairs`` (``genrob robots check`` prints them, the physical robot logs them):
+
+- ``<limit>`` on a fixed joint (Kinova's ``<limit effort="0" velocity="0">``): ignored, a fixed joint has no motion
+  to limit;
+- ``velocity="0"`` or ``effort="0"`` on a movable joint: read as "not given" (the ROS tools write 0 for an unset
+  attribute); the physical robot then uses its documented defaults;
+- an ``<inertial>`` whose principal moments break the triangle inequality A + B >= C (TIAGo's antenna links;
+  MuJoCo rejects it): the three moments replaced by their mean, about the same centre of mass, the rule of
+  MuJoCo's ``balanceinertia`` compiler flag (MuJoCo XML reference, ``compiler/balanceinertia``). Only violations
+  beyond :data:`INERTIA_SLACK` (relative) count: flat plates sit exactly on the boundary.
 """
 
 from __future__ import annotations
@@ -57,8 +69,21 @@ class VisualMesh:
     rgba: tuple[float, float, float, float] | None = None
 
 
-#: Mesh formats MuJoCo reads; a visual in another format (COLLADA, ...) is skipped with a note in ``visual_notes``.
-MESH_FORMATS = (".stl", ".obj")
+@dataclass
+class CollisionMesh:
+    """A link's ``<collision>`` mesh: the file (resolved), its per-axis scale and its frame in the link. MuJoCo
+    collides with its convex hull."""
+
+    path: Path
+    scale: tuple[float, float, float]
+    origin: np.ndarray  # 4x4 in the link frame
+
+
+#: Mesh formats genrob reads: MuJoCo's own (STL, OBJ) and COLLADA (converted once, :mod:`genrob.robots.meshes`);
+#: a mesh in another format is skipped with a note in ``visual_notes`` / ``collision_notes``.
+MESH_FORMATS = (".stl", ".obj", ".dae")
+#: Relative tolerance of the triangle-inequality check on principal moments of inertia (A + B < C (1 - slack)).
+INERTIA_SLACK = 1e-6
 
 
 @dataclass
@@ -85,6 +110,9 @@ class URDFModel:
     inertials: dict[str, Inertial] = field(default_factory=dict)  # links that have an <inertial>
     visuals: dict[str, list[VisualMesh]] = field(default_factory=dict)  # links with usable <visual> meshes
     visual_notes: list[str] = field(default_factory=list)  # <visual> meshes skipped, and why
+    collision: dict[str, list[CollisionMesh]] = field(default_factory=dict)  # links with <collision> meshes
+    collision_notes: list[str] = field(default_factory=list)  # <collision> meshes skipped, and why
+    repairs: list[str] = field(default_factory=list)  # what was repaired while reading, one line per kind
 
     @property
     def parent_joint(self) -> dict[str, Joint]:
@@ -222,6 +250,47 @@ def _visuals(link: ET.Element, where: str, base: Path, materials: dict, notes: l
     return out
 
 
+def _collision_meshes(link: ET.Element, where: str, base: Path, notes: list[str]) -> list[CollisionMesh]:
+    out = []
+    for col in link.findall("collision"):
+        mesh = col.find("geometry/mesh")
+        if mesh is None:  # primitives: read by _shapes
+            continue
+        filename = mesh.get("filename", "")
+        path = resolve_mesh_path(filename, base)
+        if path is None:
+            notes.append(f"{where}: collision mesh {filename!r} not found; ignored")
+        elif path.suffix.lower() not in MESH_FORMATS:
+            notes.append(f"{where}: collision mesh {filename!r} is {path.suffix or 'of unknown format'}, not one of "
+                         f"{', '.join(MESH_FORMATS)}; ignored")
+        else:
+            scale = tuple(parse_floats(mesh.get("scale"), 3, (1.0, 1.0, 1.0), f"{where} <mesh scale>"))
+            out.append(CollisionMesh(path, scale, parse_origin(col.find("origin"), where)))
+    return out
+
+
+def balance_inertia(inertia: np.ndarray) -> np.ndarray | None:
+    """The tensor with its principal moments replaced by their mean when they break A + B >= C beyond
+    :data:`INERTIA_SLACK` (MuJoCo's ``balanceinertia`` rule); None when the tensor is fine."""
+    w = np.linalg.eigvalsh(0.5 * (inertia + inertia.T))
+    if w[0] + w[1] >= w[2] * (1.0 - INERTIA_SLACK):
+        return None
+    return float(np.mean(w)) * np.eye(3)
+
+
+def _balance_inertias(model: URDFModel) -> None:
+    fixed = []
+    for name, inert in model.inertials.items():
+        balanced = balance_inertia(inert.inertia) if inert.mass > 0 else None
+        if balanced is not None:
+            inert.inertia = balanced
+            fixed.append(name)
+    if fixed:
+        model.repairs.append(f"{model.source}: inertia of {', '.join(fixed)} breaks the triangle inequality "
+                             "A + B >= C (MuJoCo rejects it): principal moments replaced by their mean "
+                             "(MuJoCo's balanceinertia rule)")
+
+
 def _inertial(link: ET.Element, where: str) -> Inertial | None:
     elem = link.find("inertial")
     if elem is None:
@@ -266,11 +335,17 @@ def parse_urdf(source: str | Path) -> URDFModel:
         visuals = _visuals(link, f"{label}: link {name!r}", base, materials, model.visual_notes)
         if visuals:
             model.visuals[name] = visuals
+        collision = _collision_meshes(link, f"{label}: link {name!r}", base, model.collision_notes)
+        if collision:
+            model.collision[name] = collision
     if not model.links:
         raise URDFError(f"{label}: no <link> elements")
+    _balance_inertias(model)
     seen_children: dict[str, str] = {}
+    fixed_limits: list[str] = []
+    zero_limits: list[str] = []
     for elem in root.findall("joint"):
-        joint = _joint(elem, label)
+        joint = _joint(elem, label, fixed_limits, zero_limits)
         if joint.name in model.joints:
             raise URDFError(f"{label}: joint {joint.name!r} is defined twice")
         for end in (joint.parent, joint.child):
@@ -283,6 +358,12 @@ def parse_urdf(source: str | Path) -> URDFModel:
             )
         seen_children[joint.child] = joint.name
         model.joints[joint.name] = joint
+    if fixed_limits:
+        model.repairs.append(f"{label}: <limit> on fixed joint(s) {', '.join(fixed_limits)} ignored (a fixed joint "
+                             "does not move)")
+    if zero_limits:
+        model.repairs.append(f"{label}: zero {', '.join(zero_limits)} read as not given (the physical robot's "
+                             "defaults apply)")
     _ = model.root  # exactly one root (also catches cycles: a cycle leaves no root or a disconnected part)
     _check_connected(model)
     return model
@@ -297,7 +378,9 @@ def _read(source: str | Path) -> tuple[str, str]:
     return source, "<urdf string>"
 
 
-def _joint(elem: ET.Element, label: str) -> Joint:
+def _joint(elem: ET.Element, label: str, fixed_limits: list[str], zero_limits: list[str]) -> Joint:
+    """One ``<joint>``; a fixed joint's ``<limit>`` is ignored (its name goes to ``fixed_limits``), a movable
+    joint's zero velocity / effort is read as not given (``zero_limits`` gets "velocity of NAME" ...)."""
     name = elem.get("name")
     if not name:
         raise URDFError(f"{label}: a <joint> has no name")
@@ -317,6 +400,9 @@ def _joint(elem: ET.Element, label: str) -> Joint:
         axis = axis / norm
     lower, upper, velocity = -math.inf, math.inf, math.inf
     lim = elem.find("limit")
+    if jtype == "fixed" and lim is not None:
+        fixed_limits.append(name)
+        lim = None
     if jtype in ("revolute", "prismatic"):
         if lim is None or lim.get("lower") is None or lim.get("upper") is None:
             raise URDFError(f"{where}: a {jtype} joint needs <limit lower=... upper=...>")
@@ -326,13 +412,21 @@ def _joint(elem: ET.Element, label: str) -> Joint:
             raise URDFError(f"{where}: lower limit {lower} > upper limit {upper}")
     if lim is not None and lim.get("velocity") is not None:
         velocity = parse_floats(lim.get("velocity"), 1, None, f"{where} <limit velocity>")[0]
-        if velocity <= 0:
-            raise URDFError(f"{where}: velocity limit must be positive, got {velocity}")
+        if velocity < 0:
+            raise URDFError(f"{where}: velocity limit must be positive, got {velocity}; give the joint's top speed "
+                            "(rad/s or m/s), or leave the attribute out")
+        if velocity == 0:
+            velocity = math.inf
+            zero_limits.append(f"velocity of {name!r}")
     effort = math.inf
     if lim is not None and lim.get("effort") is not None:
         effort = parse_floats(lim.get("effort"), 1, None, f"{where} <limit effort>")[0]
-        if effort <= 0:
-            raise URDFError(f"{where}: effort limit must be positive, got {effort}")
+        if effort < 0:
+            raise URDFError(f"{where}: effort limit must be positive, got {effort}; give the joint's force or "
+                            "torque limit (N, N m), or leave the attribute out")
+        if effort == 0:
+            effort = math.inf
+            zero_limits.append(f"effort of {name!r}")
     mimic = elem.find("mimic")
     return Joint(
         name=name, type=jtype, parent=parent.get("link"), child=child.get("link"),
