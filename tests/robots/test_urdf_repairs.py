@@ -208,3 +208,23 @@ def test_real_descriptions_load_with_their_repairs_listed_and_compile(name):
     assert collision and m.nmesh >= sum(len(v) for v in collision.values())  # collision meshes, not capsules
     assert not any("capsules" in w for w in built.warnings)
 
+
+def test_a_mujoco_compile_error_reaches_the_user_as_one_line_naming_file_element_and_what_to_do(tmp_path, capsys):
+    from genrob.cli import main
+    from genrob.embodiment.physical import PhysicalRobot
+    from genrob.sim.robot_servos import RobotModelError
+
+    (tmp_path / "meshes").mkdir()
+    (tmp_path / "meshes" / "plate.obj").write_text("v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0.1 0.1 0\nf 1 2 3\nf 2 4 3\n")
+    path = _write(tmp_path, collision="meshes/plate.obj")  # a flat collision mesh: MuJoCo cannot hull it
+    with pytest.raises(RobotModelError) as err:
+        PhysicalRobot(_robot(path)).mjcf()
+    msg = str(err.value)
+    assert "\n" not in msg and msg.startswith(f"{path}: link 'link1': mesh {tmp_path / 'meshes' / 'plate.obj'}: ")
+    assert "coplanar vertices" in msg and "give the link a thin <box> <collision>" in msg
+    spec = tmp_path / "arm.json"
+    spec.write_text('{"urdf": "arm.urdf", "ee_link": "tcp"}')
+    assert main(["expert-demo", "--robot", str(spec), "--embodiment", "physical", "--episodes", "1", "--no-video",
+                 "--out", str(tmp_path / "out")]) == 2
+    err_lines = [ln for ln in capsys.readouterr().err.splitlines() if "error:" in ln]
+    assert len(err_lines) == 1 and "MuJoCo cannot compile the robot" in err_lines[0]

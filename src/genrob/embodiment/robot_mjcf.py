@@ -272,7 +272,9 @@ def robot_mjcf(robot: Robot) -> RobotMjcf:
         if i == n - 1:
             body += hand_body_xml(placement=_frame(hand_offset))
         opened.append(body)
-    worldbody = "\n    ".join(opened) + "</body>" * n
+    # the URDF named for error messages (genrob.sim.robot_servos.explain_compile_error); "--" may not be in a comment
+    mark = f'<!-- genrob robot urdf="{str(robot.source).replace("--", "-&#45;")}" -->'
+    worldbody = mark + "\n    ".join(opened) + "</body>" * n
 
     actuators, act_names = [], []
     for i, jn in enumerate(robot.joint_names):
