@@ -7,6 +7,8 @@
 
 from __future__ import annotations
 
+from collections import Counter
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
@@ -103,6 +105,155 @@ def _report(robot: Robot, out: Path | None) -> None:
         print(f"  picture: {picture(robot, out)}")
 
 
+#: Thresholds of the physical verdict: a cause is reported when it is at least this large.
+TRACKING_LAG_MM = 10.0  # mean servo tracking error
+AT_LIMIT_SHARE = 0.1  # share of steps a joint's target sits on a limit
+LIMIT_EPS = 1e-3  # rad or m from a limit counts as on it
+OUT_OF_REACH = 0.05  # m: a failed episode whose TCP never came closer to the handle did not reach it
+
+
+@dataclass
+class PhysicalStats:
+    """What ``robots check --physical`` measured over its episodes (scripted expert, the robot's own body)."""
+
+    episodes: int = 0
+    successes: int = 0
+    steps: int = 0
+    placement_errors: list[str] = field(default_factory=list)
+    ik_misses: Counter = field(default_factory=Counter)  # reward stage name -> infeasible IK steps
+    tracking_mm: list[float] = field(default_factory=list)
+    contact_steps: int = 0  # steps with robot links (not the hand) touching something other than the robot
+    contact_force: float = 0.0  # largest such normal force (N)
+    contact_bodies: Counter = field(default_factory=Counter)
+    self_steps: int = 0
+    self_pairs: Counter = field(default_factory=Counter)
+    at_limit: Counter = field(default_factory=Counter)  # joint -> steps its target sat on a limit
+    closest: list[float] = field(default_factory=list)  # per failed episode: the TCP's closest approach to the handle
+    handle_z: list[float] = field(default_factory=list)  # handle heights at the episodes' starts (m)
+
+
+def run_physical(robot: Robot, episodes: int, seed: int = 0, picture_path: Path | None = None) -> PhysicalStats:
+    """The scripted expert executed by the physically simulated robot on ``episodes`` test cabinets (spread over
+    the test split, seeds ``seed + 1000 k``), every step's IK, tracking, contact and limit figures collected; the
+    first episode's start pose drawn to ``picture_path`` where rendering works."""
+    from genrob.embodiment import PlacementError, make_physical_env
+    from genrob.policies import ScriptedPolicy
+    from genrob.scenes.catalog import cabinet_ids
+    from genrob.sim.robot_servos import robot_contact_bodies
+    from genrob.tasks.cabinet_reward import STAGE_NAMES
+    from genrob.tasks.drawer import OBS_LAYOUT
+
+    ids = cabinet_ids("test")
+    chosen = [ids[round(k * (len(ids) - 1) / max(episodes - 1, 1))] for k in range(episodes)]
+    render = dict(render_mode="rgb_array", width=640, height=480, camera="robot") if picture_path else {}
+    env = make_physical_env("genrob/OpenDrawer-v0", robot, split="test", **render)
+    policy, stats = ScriptedPolicy(), PhysicalStats()
+    bounded = [(i, n) for i, n in enumerate(robot.joint_names) if i >= robot.n_base]
+    try:
+        for k, cid in enumerate(chosen):
+            stats.episodes += 1
+            try:
+                obs, info = env.reset(seed=seed + 1000 * k, options={"cabinet_id": cid})
+            except PlacementError as err:
+                stats.placement_errors.append(f"{cid}: {err}")
+                continue
+            if picture_path and not picture_path.exists():
+                _save_picture(env, picture_path)
+            policy.reset()
+            scene = env.unwrapped.scene
+            done, success, closest = False, False, float(info["handle_distance"])
+            stats.handle_z.append(float(obs[OBS_LAYOUT["handle"]][2]))
+            while not done:
+                obs, _, terminated, truncated, info = env.step(policy(env, obs))
+                done = terminated or truncated
+                success = success or bool(info.get("success"))
+                closest = min(closest, float(info["handle_distance"]))
+                stats.steps += 1
+                if not info["ik_feasible"]:
+                    stats.ik_misses[STAGE_NAMES.get(int(info["stage"]), str(info["stage"]))] += 1
+                stats.tracking_mm.append(1000.0 * float(info["tracking_error"]))
+                pairs, touching = robot_contact_bodies(scene.model, scene.data, scene.agent.link_geoms,
+                                                       scene.agent.geoms)
+                if touching:
+                    stats.contact_steps += 1
+                    stats.contact_force = max(stats.contact_force, float(info["robot_contact_force"]))
+                    stats.contact_bodies.update(touching)
+                if pairs:
+                    stats.self_steps += 1
+                    stats.self_pairs.update(pairs)
+                q = info["robot_q"]
+                for i, name in bounded:
+                    lo, hi = robot.lower[i], robot.upper[i]
+                    if q[i] <= lo + LIMIT_EPS or q[i] >= hi - LIMIT_EPS:
+                        stats.at_limit[name] += 1
+            stats.successes += success
+            if not success:
+                stats.closest.append(closest)
+    finally:
+        env.close()
+    return stats
+
+
+def _save_picture(env, path: Path) -> None:
+    """The robot at its start pose beside the cabinet (the physical scene's ``robot`` camera), where rendering works."""
+    try:
+        frame = env.render()
+        import imageio.v3 as iio
+
+        path.parent.mkdir(parents=True, exist_ok=True)
+        iio.imwrite(path, frame)
+    except Exception as err:  # noqa: BLE001 - no GL context, no display: the check goes on without a picture
+        print(f"  (no picture: rendering does not work here: {type(err).__name__}: {str(err)[:120]})")
+
+
+def physical_verdict(robot: Robot, stats: PhysicalStats) -> tuple[bool, list[str]]:
+    """(usable, lines a user can act on) from :func:`run_physical`'s figures: success, then each cause found, the
+    largest first, each naming the joint, link or reach and what to change. Usable: at least one drawer opened."""
+    from genrob.embodiment.robot_mjcf import PREFIX
+
+    n, ok = stats.episodes, stats.successes
+    lines = [f"physical: the scripted expert opened {ok}/{n} drawers with the robot's own body"]
+    far = [d for d in stats.closest if d > OUT_OF_REACH]
+    if stats.placement_errors or far:
+        r = reach(robot)
+        z = stats.handle_z
+        handles = f"; these drawers' handles were at {min(z):.2f} .. {max(z):.2f} m" if z else ""
+        what = (f"the start pose was out of reach in {len(stats.placement_errors)}/{n} episodes"
+                if stats.placement_errors else "")
+        if far:
+            what += ("; " if what else "") + (f"in {len(far)}/{n} episodes the TCP came no closer than "
+                                              f"{min(far):.2f} m to the handle")
+        lines.append(f"- end link {robot.ee_link!r} out of reach: {what}. Its TCP reaches heights {r['z_min']:.2f} "
+                     f".. {r['z_max']:.2f} m, within {r['horizontal_max']:.2f} m of the base axis{handles}. Choose an end link that reaches them, raise the mount, or give the "
+                     "base a lift (xyz_yaw)" + (f". First: {stats.placement_errors[0]}" if stats.placement_errors
+                                                else ""))
+    steps = max(stats.steps, 1)
+    if stats.ik_misses:
+        by_stage = ", ".join(f"{k} {v}" for k, v in stats.ik_misses.most_common())
+        lines.append(f"- IK misses on {sum(stats.ik_misses.values())}/{stats.steps} steps (by reward stage: "
+                     f"{by_stage}): the arm cannot follow the hand's path there; check the reach and that the TCP "
+                     "frame's z is the approach direction (tcp_xyz / tcp_rpy, docs/architecture.md)")
+    if stats.contact_steps:
+        links = ", ".join(b.removeprefix(PREFIX) for b, _ in stats.contact_bodies.most_common(3))
+        lines.append(f"- robot links touch the furniture or floor on {stats.contact_steps / steps:.0%} of steps "
+                     f"(largest force {stats.contact_force:.0f} N; links: {links}): the arm folds into the cabinet")
+    if stats.self_steps:
+        pairs = ", ".join(f"{a.removeprefix(PREFIX)}-{b.removeprefix(PREFIX)}" for (a, b), _ in
+                          stats.self_pairs.most_common(3))
+        lines.append(f"- self contacts on {stats.self_steps / steps:.0%} of steps ({pairs}): their collision "
+                     "shapes touch while the arm moves; fit tighter <collision> geometry on those links")
+    if stats.tracking_mm:
+        mean, p95 = float(np.mean(stats.tracking_mm)), float(np.percentile(stats.tracking_mm, 95))
+        lag = mean > TRACKING_LAG_MM
+        lines.append(f"- servo tracking error: mean {mean:.1f} mm, p95 {p95:.1f} mm" +
+                     (": the joints lag their targets; check <limit effort> and the <inertial> masses" if lag else ""))
+    stuck = [(j, c / steps) for j, c in stats.at_limit.most_common() if c / steps >= AT_LIMIT_SHARE]
+    if stuck:
+        lines.append("- joints at their limits: " + ", ".join(f"{j} ({f:.0%} of steps)" for j, f in stuck) +
+                     ": the expert's path needs range they lack (check their <limit> and the home posture)")
+    return ok > 0, lines
+
+
 def list_robots() -> None:
     """List the built-in robots."""
     width = max(len(n) for n in ROBOTS)
@@ -124,8 +275,9 @@ def show(name: str, /, out: Path | None = None) -> None:
 
 def check(
     urdf: Path, /, base: Literal["fixed", "xy_yaw", "xyz_yaw"] = "fixed", ee_link: str | None = None,
-    tcp_xyz: tuple[float, float, float] = (0.0, 0.0, 0.0), out: Path | None = None,
-) -> None:
+    tcp_xyz: tuple[float, float, float] = (0.0, 0.0, 0.0), out: Path | None = None, physical: bool = False,
+    episodes: int = 3, physical_out: Path = Path("robot_check.png"),
+) -> int:
     """Check your own URDF: load it as genrob would, then report DoF, limits, reach, an IK self-test, the repairs
     and defaults its model needs, a picture.
 
@@ -136,6 +288,12 @@ def check(
         ee_link: end-effector link (default: the single end of the chain).
         tcp_xyz: TCP offset from the end-effector link, in its frame.
         out: where to write the picture (PNG); none by default.
+        physical: also build the physical model and run the scripted expert with the robot's own body: a verdict
+            (success, IK misses by reward stage, contacts with furniture and self, servo tracking, joints at limits)
+            and a picture of the robot at its start pose beside a cabinet. Needs a mobile base. Exit code 1 when no
+            drawer opened.
+        episodes: episodes of the physical check (test cabinets spread over the split).
+        physical_out: where the physical check's start-pose picture goes (PNG).
     """
     if Path(urdf).suffix.lower() == ".json":
         from genrob.robots.spec import load_robot
@@ -145,6 +303,20 @@ def check(
         robot = Robot.from_urdf(urdf, base=base, ee_link=ee_link, tcp=(tcp_xyz, (0.0, 0.0, 0.0)))
     _report(robot, out)
     print("OK: genrob can use this robot.")
+    if not physical:
+        return 0
+    if robot.base == "fixed":
+        raise ValueError("--physical needs a mobile base (--base xy_yaw or xyz_yaw, or \"base\" in the spec file)")
+    if episodes < 1:
+        raise ValueError(f"--episodes {episodes} must be >= 1")
+    stats = run_physical(robot, episodes, picture_path=Path(physical_out))
+    usable, lines = physical_verdict(robot, stats)
+    print("\n".join(lines))
+    if Path(physical_out).exists():
+        print(f"  start pose picture: {physical_out}")
+    print("PHYSICAL OK: the robot opens drawers with its own body." if usable else
+          "PHYSICAL FAIL: the robot opened no drawer; see the causes above.")
+    return 0 if usable else 1
 
 
 COMMANDS = {"list": list_robots, "show": show, "check": check}

@@ -105,3 +105,22 @@ def touching_pairs(worldbody: str, actuators: str, contacts: str, joints: list[s
         if b1.startswith(prefix) and b2.startswith(prefix) and b1 != b2:
             pairs.add(tuple(sorted((b1, b2))))
     return sorted(pairs)
+
+
+def robot_contact_bodies(model: mujoco.MjModel, data: mujoco.MjData, link_geoms: np.ndarray,
+                         robot_geoms: np.ndarray) -> tuple[set[tuple[str, str]], set[str]]:
+    """The robot's contacts now, by body name: (self pairs: two robot bodies, hand included, sorted; robot link
+    bodies touching anything that is not the robot, the hand excluded). ``link_geoms``: bool mask of the robot's
+    link geoms; ``robot_geoms``: indices of every robot geom (links and hand), as the physical robot's ids hold."""
+    n = data.ncon
+    robot = np.zeros(model.ngeom, dtype=bool)
+    robot[robot_geoms] = True
+    pairs, touching = set(), set()
+    for g1, g2 in zip(data.contact.geom1[:n].tolist(), data.contact.geom2[:n].tolist()):
+        b1, b2 = model.body(model.geom_bodyid[g1]).name, model.body(model.geom_bodyid[g2]).name
+        if robot[g1] and robot[g2]:
+            if b1 != b2 and (link_geoms[g1] or link_geoms[g2]):
+                pairs.add(tuple(sorted((b1, b2))))
+        elif link_geoms[g1] or link_geoms[g2]:
+            touching.add(b1 if link_geoms[g1] else b2)
+    return pairs, touching
