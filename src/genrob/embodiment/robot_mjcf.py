@@ -6,7 +6,8 @@ What is built, and the defaults where a URDF is silent (each default logs one wa
   z) and the yaw hinge, so a wheeled or legged base is the paper's planar 3-DoF model, the quadruped a rigid
   standing trunk), nested in chain order, each at the joint's frame. Every URDF link fixed to that joint puts its
   geoms and inertia into the body; links off the chain (a torso, a head, legs) are welded to their nearest chain
-  link at their zero pose (:func:`off_chain_links`). The TCP site sits exactly where ``robot.fk`` puts the TCP.
+  link at their zero pose (:func:`off_chain_links`), except the URDF's own gripper after the chain's last joint,
+  which genrob's hand replaces (:func:`replaced_by_hand`). The TCP site sits exactly where ``robot.fk`` puts the TCP.
 - **Visual meshes**: a link's URDF ``<visual>`` meshes (STL / OBJ; :class:`genrob.robots.urdf.VisualMesh`) are drawn
   as mesh geoms that neither collide nor weigh anything (``contype=0 conaffinity=0``, density 0, group
   :data:`VISUAL_GROUP`); that link's collision primitives then move to group :data:`HIDDEN_GROUP`, which renderers
@@ -167,7 +168,21 @@ def _combined_inertial(parts: list[tuple[float, np.ndarray, np.ndarray]]) -> str
 def off_chain_links(robot: Robot) -> list[LinkFrame]:
     """URDF links off the root-to-end-link chain (a torso, a head, legs), each welded to its nearest chain ancestor:
     their bodies are in the way too. Movable joints off the chain are held at 0 clipped into their limits (a
-    quadruped's knee joints, whose range excludes a straight leg, stay at the least bent end)."""
+    quadruped's knee joints, whose range excludes a straight leg, stay at the least bent end). Links that hang off
+    the chain after its last movable joint are not among them (:func:`replaced_by_hand`)."""
+    return [lk for lk in _off_chain(robot) if lk.after < robot.dof - 1 or robot.dof == 0]
+
+
+def replaced_by_hand(robot: Robot) -> list[str]:
+    """Off-chain links after the chain's last movable joint: the URDF's own gripper beyond or beside the end link
+    (example-robot-data's Panda hand and fingers past ``panda_link8``, the Kinova's fingers beside its end
+    effector). genrob's hand replaces them: welded rigid at their zero pose they would sit where genrob's fingers
+    grasp (the Panda's ram the drawer front before genrob's fingers reach the handle), so they are neither
+    simulated nor drawn."""
+    return [lk.name for lk in _off_chain(robot) if lk.after == robot.dof - 1 and robot.dof > 0]
+
+
+def _off_chain(robot: Robot) -> list[LinkFrame]:
     model = robot.urdf_model
     on_chain = {lk.name: lk for lk in robot.kin.links}
     parent = model.parent_joint
@@ -293,6 +308,11 @@ def robot_mjcf(robot: Robot) -> RobotMjcf:
     actuators += finger_actuators_xml()
 
     warnings += model.repairs
+    gone = [name for name in replaced_by_hand(robot) if model.links.get(name) or model.collision.get(name)
+            or model.inertials.get(name) or model.visuals.get(name)]
+    if gone:
+        warnings.append(f"{robot.source}: links after the last joint of the chain to {robot.ee_link!r} "
+                        f"({', '.join(gone)}) replaced by genrob's hand: not simulated")
     if no_inertial:
         warnings.append(f"{robot.source}: no <inertial> for {', '.join(no_inertial)}: masses from the collision "
                         f"geometry at {DEFAULT_DENSITY:g} kg/m^3")
