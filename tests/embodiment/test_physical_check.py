@@ -31,7 +31,7 @@ SHORT = """<robot name="short_arm">
 def _short(tmp_path):
     (tmp_path / "short.urdf").write_text(SHORT)
     spec = tmp_path / "short.json"
-    spec.write_text('{"urdf": "short.urdf", "base": "xy_yaw", "ee_link": "tool", "tcp_rpy": [0, 1.5708, 0]}')
+    spec.write_text('{"urdf": "short.urdf", "base": "xy_yaw", "ee_link": "tool", "tcp_xyz": [0, 0, 0], "tcp_rpy": [0, 1.5708, 0]}')
     return spec
 
 

@@ -228,3 +228,18 @@ def test_a_mujoco_compile_error_reaches_the_user_as_one_line_naming_file_element
                  "--out", str(tmp_path / "out")]) == 2
     err_lines = [ln for ln in capsys.readouterr().err.splitlines() if "error:" in ln]
     assert len(err_lines) == 1 and "MuJoCo cannot compile the robot" in err_lines[0]
+
+
+def test_a_spec_mounts_genrobs_hand_on_its_end_link_unless_told_otherwise(tmp_path):
+    from genrob.robots.spec import HAND_TCP_OFFSET, load_robot
+    from genrob.scenes.mjcf import TCP_OFFSET
+
+    assert HAND_TCP_OFFSET == TCP_OFFSET  # robots/ may not import scenes/: the two numbers are kept equal here
+    _write(tmp_path)
+    (tmp_path / "mounted.json").write_text('{"urdf": "arm.urdf", "ee_link": "tcp"}')
+    (tmp_path / "at_link.json").write_text('{"urdf": "arm.urdf", "ee_link": "tcp", "tcp_xyz": [0, 0, 0]}')
+    mounted, at_link = load_robot(tmp_path / "mounted.json"), load_robot(tmp_path / "at_link.json")
+    np.testing.assert_allclose(mounted.tcp_offset[:3, 3], [0, 0, 0.1034])
+    q = mounted.home
+    np.testing.assert_allclose(mounted.fk(q)[0, :3] - at_link.fk(q)[0, :3], at_link.fk_matrix(q)[0, :3, 2] * 0.1034,
+                               atol=1e-12)  # 0.1034 m further along the end link's z

@@ -8,6 +8,13 @@ A spec file is JSON naming a URDF (relative paths are relative to the spec file)
 
 Only ``urdf`` is required (``base`` defaults to ``xy_yaw``: a mobile base, which the tasks need). The same robot
 then runs kinematically (the follower) and physically (``--embodiment physical``).
+
+``ee_link`` is the link genrob's hand is mounted on (a flange, a tool frame), its z the approach direction. The
+TCP then defaults to the hand's own, :data:`HAND_TCP_OFFSET` along that z (``tcp_xyz`` = ``[0, 0, 0.1034]``), so
+the hand's base sits on the link. Issue 30 measured why: with the TCP on the link itself the hand sat 0.1034 m
+inside the arm and the wrist rammed the drawer (physical expert success on the 10 test cabinets, 2 episodes each:
+TIAGo 0 -> 90 %, Kinova 45 -> 100 %, Panda 60 -> 85 %; docs/robots.md). Give ``"tcp_xyz": [0, 0, 0]`` to put
+the TCP on the link.
 """
 
 from __future__ import annotations
@@ -18,6 +25,9 @@ from pathlib import Path
 from genrob.robots.registry import ROBOTS, UnknownRobotError, make_robot
 from genrob.robots.robot import Robot
 
+#: The hand's TCP along its base z (m): the Franka hand's TCP, 0.1034 m from the flange (DESIGN §4, docs/robots.md
+#: "All three end in the same hand"); the same number as :data:`genrob.scenes.mjcf.TCP_OFFSET` (a test pins it).
+HAND_TCP_OFFSET = 0.1034
 SPEC_KEYS = {"urdf", "base", "ee_link", "tcp_xyz", "tcp_rpy", "name", "base_limits", "base_velocity", "home"}
 
 
@@ -46,7 +56,7 @@ def load_robot(robot: str | Path | Robot) -> Robot:
     urdf = Path(spec["urdf"])
     if not urdf.is_absolute():
         urdf = path.parent / urdf
-    tcp = (tuple(spec.get("tcp_xyz", (0, 0, 0))), tuple(spec.get("tcp_rpy", (0, 0, 0))))
+    tcp = (tuple(spec.get("tcp_xyz", (0, 0, HAND_TCP_OFFSET))), tuple(spec.get("tcp_rpy", (0, 0, 0))))
     limits = {k: tuple(v) for k, v in (spec.get("base_limits") or {}).items()} or None
     return Robot.from_urdf(urdf, base=spec.get("base", "xy_yaw"), ee_link=spec.get("ee_link"), tcp=tcp,
                            name=spec.get("name", path.stem), base_limits=limits,
