@@ -65,8 +65,11 @@ def _drawn(robot: Robot) -> list[LinkFrame]:
 
 
 def _visuals(robot: Robot) -> dict:
-    """The visual meshes MuJoCo can draw (COLLADA converted into the cache, :mod:`genrob.robots.meshes`)."""
-    return usable_meshes(robot.urdf_model, default_cache_dir())[0]
+    """The visual meshes MuJoCo can draw (COLLADA converted into the cache, :mod:`genrob.robots.meshes`), looked up
+    once per robot: :func:`update_mocap` asks for them every rendered frame."""
+    if "_drawable_meshes" not in robot.__dict__:
+        robot.__dict__["_drawable_meshes"] = usable_meshes(robot.urdf_model, default_cache_dir())[0]
+    return robot.__dict__["_drawable_meshes"]
 
 
 def drawn_links(robot: Robot) -> list[str]:
