@@ -62,6 +62,10 @@ TARGETS = {
     "trainer": Target("src/genrob/rl/trainer.py", ["tests/rl/test_buffer_transitions.py"],
                       functions=["xǁTrainerǁrun__mutmut_*"], lines=[("# 3. store", "# 4. log")]),
     "checkpoint": Target("src/genrob/rl/checkpoint.py", ["tests/rl/test_checkpoint.py"]),
+    "compute": Target("src/genrob/compute.py", ["tests/test_compute.py"]),
+    "run_compute": Target("src/genrob/rl/run_compute.py", ["tests/rl/test_run_compute.py::"
+                                                           "test_run_dtype_reads_older_runs_and_ignores_fresh_ones",
+                                                           "tests/rl/test_run_compute.py::test_planned_updates"]),
     "cabinet_reward": Target("src/genrob/tasks/cabinet_reward.py", ["tests/tasks/test_staged_rewards.py",
                                                                     "tests/tasks/test_cabinet_reward.py"]),
     "door": Target("src/genrob/tasks/door.py", ["tests/tasks/test_staged_rewards.py", "tests/tasks/test_door.py::"
