@@ -51,7 +51,7 @@ import numpy as np
 from genrob.robots.kinematics import LinkFrame
 from genrob.robots.meshes import usable_meshes
 from genrob.robots.robot import Robot
-from genrob.robots.transforms import make_transform, matrix_to_quat
+from genrob.geometry import make_transform, matrix_to_quat
 from genrob.scenes.decompose import default_cache_dir
 from genrob.scenes.mjcf import TCP_OFFSET, finger_actuators_xml, hand_body_xml
 

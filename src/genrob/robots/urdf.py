@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from genrob.robots.transforms import make_transform
+from genrob.geometry import make_transform
 
 MOVABLE = ("revolute", "continuous", "prismatic")
 SUPPORTED = MOVABLE + ("fixed",)
