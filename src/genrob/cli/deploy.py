@@ -57,7 +57,12 @@ def main(argv: list[str], prog: str = "genrob deploy") -> int:
         raise ValueError("genrob deploy drives simulated robots only (--sim); wire a real robot through "
                          "genrob.deploy.interface.RobotInterface, see docs/deploy.md")
     spec = read_manifest(args.export)
-    if args.robot is not None and args.robot != spec["robot"]["name"]:
+    named = args.robot
+    if named is not None and named.lower().endswith(".json"):
+        from genrob.robots.spec import read_spec
+
+        named = read_spec(named)["name"]
+    if named is not None and named != spec["robot"]["name"]:
         raise ValueError(f"export {args.export} was made for robot {spec['robot']['name']!r}, not {args.robot!r}")
     logging.basicConfig(level=logging.WARNING if args.verbose else logging.ERROR, format="%(name)s: %(message)s")
     safety = SafetyConfig(max_faults=args.max_faults, ik_pos_bound=args.ik_pos_bound,

@@ -155,8 +155,11 @@ def _ik_section(robot, follower_kwargs: dict, period: float) -> dict:
             "placement_candidates": int(cfg.placement_candidates)}
 
 
-def _robot_section(robot) -> dict:
-    return {"name": robot.name, "joints": list(robot.joint_names), "lower": robot.lower.tolist(),
+def _robot_section(robot, spec: dict | None = None) -> dict:
+    """The robot the export is for; ``spec``: a spec file's contents (``robots.spec.read_spec``), recorded so the
+    runtime rebuilds a robot that is not a built-in one."""
+    out = {"spec": spec} if spec is not None else {}
+    return out | {"name": robot.name, "joints": list(robot.joint_names), "lower": robot.lower.tolist(),
             "upper": robot.upper.tolist(), "velocity": [v if np.isfinite(v) else None for v in robot.velocity.tolist()],
             "home": robot.home.tolist()}
 
@@ -171,7 +174,7 @@ def export_policy(base: str | Path, adapter: str | Path | None, robot: str, out:
     from genrob.io import atomic_write_bytes, atomic_write_json, ensure_writable_dir
     from genrob.nn import adapters
     from genrob.rl.provenance import git_commit
-    from genrob.robots.registry import make_robot
+    from genrob.robots.spec import load_robot, read_spec
     from genrob.tasks.registry import resolve_task
 
     policy = load_export_policy(base, adapter)
@@ -184,7 +187,8 @@ def export_policy(base: str | Path, adapter: str | Path | None, robot: str, out:
     if reason is not None:
         raise ValueError(f"cannot export {method} policy {adapter or base}: {reason}")
     extra = policy.extra_obs
-    rob = make_robot(robot) if isinstance(robot, str) else robot
+    spec_file = isinstance(robot, str) and robot.lower().endswith(".json")
+    rob = load_robot(robot) if isinstance(robot, str) else robot
 
     folded = fold_actor(actor)
     obs_dim = folded.obs_dim
@@ -221,7 +225,7 @@ def export_policy(base: str | Path, adapter: str | Path | None, robot: str, out:
         "action": action,
         "hand": hand,
         "control": control,
-        "robot": _robot_section(rob),
+        "robot": _robot_section(rob, read_spec(robot) if spec_file else None),
         "ik": _ik_section(rob, follower_kwargs or {}, control["period"]),
         "policy": {"task": task, "method": method, "base": str(base), "adapter": None if adapter is None else
                    str(adapter), "base_sha256": adapters.base_fingerprint(base_dir), "adapter_sha256": adapter_sha,

@@ -94,12 +94,13 @@ class PolicyRuntime:
 
     def __init__(self, export_dir: str | Path, safety: SafetyConfig | None = None, ik_backend: str | None = None):
         from genrob.robots.registry import make_robot
+        from genrob.robots.spec import robot_from_spec
 
         self.spec = manifest.read_manifest(export_dir)
         self.policy = OnnxPolicy(export_dir, self.spec)
         self.safety = safety or SafetyConfig()
         r = self.spec["robot"]
-        self.robot = make_robot(r["name"])
+        self.robot = robot_from_spec(r["spec"]) if "spec" in r else make_robot(r["name"])
         if list(self.robot.joint_names) != list(r["joints"]) or not (
                 np.allclose(self.robot.lower, r["lower"]) and np.allclose(self.robot.upper, r["upper"])):
             raise ValueError(f"robot model {r['name']!r} here differs from the one the policy was exported for "

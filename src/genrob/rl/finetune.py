@@ -103,6 +103,16 @@ def with_base_gamma(cfg: FinetuneConfig, meta: dict | None = None) -> FinetuneCo
     return dataclasses.replace(cfg, sac=dataclasses.replace(cfg.sac, gamma=gamma))
 
 
+def adapter_name_for(task: str, robot: str) -> str:
+    """``{task}__{robot}``, the adapter's default name inside the model: a spec file's robot by its name, and
+    only characters PEFT accepts in a module name (letters, digits, ``_`` and ``-``)."""
+    import re
+
+    from genrob.embodiment import robot_label
+
+    return re.sub(r"[^0-9A-Za-z_-]", "_", f"{task_short_name(task)}__{robot_label(robot)}")
+
+
 def build_agent(cfg: FinetuneConfig, obs_dim: int | None = None, dtype: str | None = None):
     """Load the base, inject the adapter into actor and critic, then build SAC (targets + optimizers) on top.
     ``dtype``: the networks' arithmetic (default ``cfg.net.dtype``)."""
@@ -115,7 +125,7 @@ def build_agent(cfg: FinetuneConfig, obs_dim: int | None = None, dtype: str | No
         if obs_dim != meta["obs_dim"] + extra:
             raise ValueError(f"env observations have {obs_dim} columns; base {cfg.base} expects {meta['obs_dim']}"
                              + (f" + {extra} extra" if extra else ""))
-    name = cfg.adapter_name or f"{task_short_name(cfg.env.task)}__{cfg.robot}"
+    name = cfg.adapter_name or adapter_name_for(cfg.env.task, cfg.robot)
     torch.manual_seed(cfg.train.seed)  # adapter initialisation is part of the seeded run
     mcfg = adapters.inject(container, cfg.method, cfg.adapter, name)
     agent = SACAgent(container.actor, container.critic, cfg.sac,

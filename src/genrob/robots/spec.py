@@ -42,6 +42,13 @@ def load_robot(robot: str | Path | Robot) -> Robot:
     if path.suffix.lower() != ".json":
         raise UnknownRobotError(f"unknown robot {text!r}; registered robots: {', '.join(ROBOTS)} (or give a robot "
                                 "spec file, *.json: see genrob.robots.spec)")
+    return robot_from_spec(read_spec(path))
+
+
+def read_spec(path: str | Path) -> dict:
+    """A spec file's checked contents, its ``urdf`` made absolute and its ``name`` filled in (the file's stem):
+    what an export records so the runtime can rebuild the robot without the spec file."""
+    path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"robot spec file not found: {path}")
     try:
@@ -56,8 +63,14 @@ def load_robot(robot: str | Path | Robot) -> Robot:
     urdf = Path(spec["urdf"])
     if not urdf.is_absolute():
         urdf = path.parent / urdf
+    return {**spec, "urdf": str(urdf.absolute()), "name": spec.get("name", path.stem)}
+
+
+def robot_from_spec(spec: dict) -> Robot:
+    """The ``Robot`` a checked spec (``read_spec``) describes."""
+    urdf = Path(spec["urdf"])
     tcp = (tuple(spec.get("tcp_xyz", (0, 0, HAND_TCP_OFFSET))), tuple(spec.get("tcp_rpy", (0, 0, 0))))
     limits = {k: tuple(v) for k, v in (spec.get("base_limits") or {}).items()} or None
     return Robot.from_urdf(urdf, base=spec.get("base", "xy_yaw"), ee_link=spec.get("ee_link"), tcp=tcp,
-                           name=spec.get("name", path.stem), base_limits=limits,
+                           name=spec["name"], base_limits=limits,
                            base_velocity=spec.get("base_velocity") or None, home=spec.get("home") or None)
