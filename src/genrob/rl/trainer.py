@@ -62,7 +62,7 @@ class Trainer:
         """Train to ``total_steps`` (or ``stop_after``); returns the final evaluation, or None when stopped early."""
         tc, rc, agent = self.train_cfg, self.run_cfg, self.agent
         torch.set_num_threads(compute.choose_threads(tc.threads, compute.cpu_info()))
-        if "compute" in self.config and rc.progress:
+        if "compute" in self.config:  # the run's log says how it computes (config.json has the same block)
             print(compute.describe(self.config["compute"]), file=sys.stderr)
         set_seed(tc.seed)
         self.np_rng = np.random.default_rng(tc.seed)
