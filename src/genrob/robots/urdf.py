@@ -378,6 +378,20 @@ def _read(source: str | Path) -> tuple[str, str]:
     return source, "<urdf string>"
 
 
+
+def _rate_limit(lim, attr: str, what: str, where: str, name: str, zero_limits: list[str]) -> float:
+    """A joint's ``<limit velocity|effort>``: inf where absent or 0 (a 0 is how many URDFs say "not given"; noted
+    in ``zero_limits``), a clear error where negative."""
+    if lim is None or lim.get(attr) is None:
+        return math.inf
+    value = parse_floats(lim.get(attr), 1, None, f"{where} <limit {attr}>")[0]
+    if value < 0:
+        raise URDFError(f"{where}: {attr} limit must be positive, got {value}; give {what}, or leave the attribute out")
+    if value == 0:
+        zero_limits.append(f"{attr} of {name!r}")
+        return math.inf
+    return value
+
 def _joint(elem: ET.Element, label: str, fixed_limits: list[str], zero_limits: list[str]) -> Joint:
     """One ``<joint>``; a fixed joint's ``<limit>`` is ignored (its name goes to ``fixed_limits``), a movable
     joint's zero velocity / effort is read as not given (``zero_limits`` gets "velocity of NAME" ...)."""
@@ -398,7 +412,7 @@ def _joint(elem: ET.Element, label: str, fixed_limits: list[str], zero_limits: l
         if norm < 1e-9:
             raise URDFError(f"{where}: zero-length axis")
         axis = axis / norm
-    lower, upper, velocity = -math.inf, math.inf, math.inf
+    lower, upper = -math.inf, math.inf
     lim = elem.find("limit")
     if jtype == "fixed" and lim is not None:
         fixed_limits.append(name)
@@ -410,23 +424,8 @@ def _joint(elem: ET.Element, label: str, fixed_limits: list[str], zero_limits: l
         upper = parse_floats(lim.get("upper"), 1, None, f"{where} <limit upper>")[0]
         if lower > upper:
             raise URDFError(f"{where}: lower limit {lower} > upper limit {upper}")
-    if lim is not None and lim.get("velocity") is not None:
-        velocity = parse_floats(lim.get("velocity"), 1, None, f"{where} <limit velocity>")[0]
-        if velocity < 0:
-            raise URDFError(f"{where}: velocity limit must be positive, got {velocity}; give the joint's top speed "
-                            "(rad/s or m/s), or leave the attribute out")
-        if velocity == 0:
-            velocity = math.inf
-            zero_limits.append(f"velocity of {name!r}")
-    effort = math.inf
-    if lim is not None and lim.get("effort") is not None:
-        effort = parse_floats(lim.get("effort"), 1, None, f"{where} <limit effort>")[0]
-        if effort < 0:
-            raise URDFError(f"{where}: effort limit must be positive, got {effort}; give the joint's force or "
-                            "torque limit (N, N m), or leave the attribute out")
-        if effort == 0:
-            effort = math.inf
-            zero_limits.append(f"effort of {name!r}")
+    velocity = _rate_limit(lim, "velocity", "the joint's top speed (rad/s or m/s)", where, name, zero_limits)
+    effort = _rate_limit(lim, "effort", "the joint's force or torque limit (N, N m)", where, name, zero_limits)
     mimic = elem.find("mimic")
     return Joint(
         name=name, type=jtype, parent=parent.get("link"), child=child.get("link"),
