@@ -14,6 +14,9 @@ Each choice is made by capability, never by habit, and recorded (``record``) in 
 * **threads** (``--train.threads``, 0 = auto): one learner thread on machines of up to two cores (the envs need
   the other core, and two learner threads on a busy core wait on each other), two above that.
 
+The oneDNN fused linear + ReLU (``genrob.nn.mlp_by_hand.linear_relu``) is a bf16 kernel: it runs only where the
+dtype above is bf16, so it follows the same rule.
+
 Tests fake the machine: every function takes the ``CpuInfo`` (and the probe) it decides on.
 """
 
