@@ -72,6 +72,12 @@ class SACConfig:
     while the new critic is wrong, freedom once it has caught up (a constant anchor also holds back the change the
     robot needs: at w = 0.3 its pull balances the HSR critic's preference for a slower approach at ~0.03 of
     action)."""
+    anchor_floor: float = 0.0
+    """Lowest value the decaying anchor weight falls to: at update n it is max(anchor_floor, anchor_weight * (1 -
+    n / anchor_decay)), so the anchor never vanishes (issue 28: every physical HSR fine-tune held 90-95 % while
+    the anchor lasted and fell to 0-10 % once it had decayed to 0). 0 = decays to 0 (as before). Must lie in [0,
+    anchor_weight]; without ``anchor_decay`` the weight is ``anchor_weight`` throughout. Read by every update path
+    (autograd, hand-written, compiled) through ``SACAgent.anchor_weight_now``."""
     fused_adam: bool = True
     """Use PyTorch's fused Adam kernel (one kernel per step for all parameters), via ``genrob.rl.optim.FastAdam``."""
     hand_gradients: bool = True
@@ -104,6 +110,9 @@ class SACAgent(nn.Module):
         self.log_alpha = nn.Parameter(init, requires_grad=cfg.autotune_alpha)
         self.target_entropy = float(cfg.target_entropy if cfg.target_entropy is not None else -actor.act_dim)
         self.n_updates = 0
+        if not 0.0 <= cfg.anchor_floor <= max(cfg.anchor_weight, 0.0):
+            raise ValueError(f"sac.anchor_floor must lie in [0, anchor_weight = {cfg.anchor_weight}], "
+                             f"got {cfg.anchor_floor}")
         # The anchor is the actor as it starts (base weights, adapters at their identity init), frozen.
         self.anchor_actor = None
         if cfg.anchor_weight > 0:
@@ -169,10 +178,11 @@ class SACAgent(nn.Module):
         return loss, logp.detach()
 
     def anchor_weight_now(self) -> float:
-        """The anchor weight at this update (``anchor_decay``: linear decay to 0)."""
+        """The anchor weight at this update (``anchor_decay``: linear decay, held at ``anchor_floor`` from below)."""
         if self.cfg.anchor_decay <= 0:
             return self.cfg.anchor_weight
-        return self.cfg.anchor_weight * max(0.0, 1.0 - self.n_updates / self.cfg.anchor_decay)
+        decayed = self.cfg.anchor_weight * max(0.0, 1.0 - self.n_updates / self.cfg.anchor_decay)
+        return max(self.cfg.anchor_floor, decayed)
 
     def update(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
         """One SAC gradient step on ``batch`` (keys obs, act, rew, next_obs, term, optionally steps). Returns
