@@ -1,0 +1,114 @@
+"""The prior buffer (``genrob.rl.prior``): filled once, never overwritten, mixed into each batch at exactly its share.
+
+Rows are told apart by their observation's sign: the prior buffer's rows are positive (1, 2, ...), the online
+buffer's negative, so a batch says where each of its rows came from.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+from gymnasium.vector import AutoresetMode
+
+from genrob.rl.buffer import ReplayBuffer
+from genrob.rl.prior import PriorBuffer, PriorPlan, collect_prior, mixed_batch, prior_rows
+
+from .tiny_env import TinyEnv
+
+OBS, ACT = 2, 2
+
+
+def _rows(values):
+    v = np.asarray(values, dtype=np.float32)
+    n = len(v)
+    return (np.stack([v, v], 1), np.zeros((n, ACT), np.float32), v, np.stack([v, v], 1), np.zeros(n, np.float32))
+
+
+def _prior(n=12) -> PriorBuffer:
+    buf = PriorBuffer(n, OBS, ACT, seed=3)
+    buf.add(*_rows(np.arange(1, n + 1)))
+    return buf
+
+
+def test_a_full_prior_buffer_refuses_more_rows_and_keeps_its_own():
+    buf = _prior(12)
+    assert buf.full
+    before = {k: v.clone() for k, v in buf.data.items()}
+    with pytest.raises(ValueError, match="never overwritten"):
+        buf.add(*_rows([99.0]))
+    assert all(torch.equal(before[k], buf.data[k]) for k in before)
+    partly = PriorBuffer(4, OBS, ACT)
+    partly.add(*_rows([1.0, 2.0, 3.0]))
+    with pytest.raises(ValueError, match="never overwritten"):
+        partly.add(*_rows([4.0, 5.0]))  # one would fit, two do not: nothing is written
+    assert len(partly) == 3
+
+
+def test_the_prior_rows_survive_the_online_buffer_wrapping_around_three_times():
+    prior, online = _prior(12), ReplayBuffer(10, OBS, ACT, seed=4)
+    before = {k: v.clone() for k, v in prior.data.items()}
+    for start in range(0, 35, 5):
+        online.add(*_rows(-np.arange(start + 1, start + 6)))
+        mixed_batch(online, prior, 16, 0.5)
+    assert online.pos == 5 and len(online) == 10  # 35 rows through a ring of 10
+    assert all(torch.equal(before[k], prior.data[k]) for k in before)
+    assert set(prior.data["rew"].tolist()) == set(range(1, 13))
+
+
+@pytest.mark.parametrize("share, batch, expected", [(0.5, 64, 32), (0.25, 64, 16), (0.3, 10, 3), (0.0, 8, 0),
+                                                    (1.0, 8, 8), (0.5, 7, 4)])
+def test_the_prior_share_of_a_batch_is_exactly_the_configured_one(share, batch, expected):
+    prior, online = _prior(12), ReplayBuffer(100, OBS, ACT, seed=4)
+    online.add(*_rows(-np.arange(1, 41)))
+    assert prior_rows(share, batch) == expected
+    for _ in range(5):
+        b = mixed_batch(online, prior, batch, share)
+        assert b["obs"].shape == (batch, OBS)
+        from_prior = (b["rew"] > 0).sum().item()
+        assert from_prior == expected
+        assert bool((b["rew"][:expected] > 0).all()) and bool((b["rew"][expected:] < 0).all())  # prior rows first
+        assert torch.equal(b["obs"][:, 0], b["rew"])  # whole rows, not columns of different rows
+
+
+def test_mixed_sampling_is_seeded_and_round_trips_through_a_checkpoint():
+    prior, online = _prior(12), ReplayBuffer(100, OBS, ACT, seed=4)
+    online.add(*_rows(-np.arange(1, 41)))
+    mixed_batch(online, prior, 16, 0.5)
+    state_p, state_o = prior.state_dict(), online.state_dict()
+    expected = [mixed_batch(online, prior, 16, 0.5)["rew"] for _ in range(3)]
+    again_p, again_o = PriorBuffer(12, OBS, ACT, seed=0), ReplayBuffer(100, OBS, ACT, seed=0)
+    again_p.load_state_dict(state_p)
+    again_o.load_state_dict(state_o)
+    assert again_p.full
+    assert all(torch.equal(e, mixed_batch(again_o, again_p, 16, 0.5)["rew"]) for e in expected)
+
+
+def test_a_plan_outside_its_ranges_is_refused():
+    with pytest.raises(ValueError, match="prior_share"):
+        PriorPlan(100, 1.5)
+    with pytest.raises(ValueError, match="prior_steps"):
+        PriorPlan(0, 0.5)
+
+
+@pytest.mark.parametrize("n_step", [1, 3])
+def test_collection_fills_exactly_the_planned_transitions_from_the_actors_own_actions(n_step):
+    envs = gym.vector.SyncVectorEnv([TinyEnv, TinyEnv], autoreset_mode=AutoresetMode.SAME_STEP)
+    drawn = []
+
+    class Actor:
+        def act(self, obs):
+            a = torch.full((len(obs), ACT), 0.25 * (len(drawn) % 4))
+            drawn.append(a)
+            return a
+
+    buf = PriorBuffer(13, OBS, ACT)  # not a multiple of the 2 envs
+    steps = collect_prior(Actor(), envs, buf, n_step=n_step, gamma=0.5, seed=0)
+    assert buf.full and len(buf) == 13
+    assert steps == 2 * len(drawn)
+    assert set(buf.data["act"][:, 0].tolist()) <= {0.0, 0.25, 0.5, 0.75}  # the actor's actions, no noise added
+    if n_step == 1:
+        assert bool((buf.data["steps"] == 1).all())
+    else:
+        assert buf.data["steps"].max().item() == 3.0
