@@ -1,0 +1,59 @@
+""""Do no harm" selection (``genrob.rl.selection``): the best validation success wins, ties go to the earlier one,
+so the base (step 0) wins every tie; its state round-trips a checkpoint."""
+
+from __future__ import annotations
+
+import math
+
+import torch
+
+from genrob.rl.selection import ValidationSelection
+
+
+def _result(success: float) -> dict:
+    return {"success_rate": success, "episodes": 4, "episode_length": 10.0}
+
+
+def _state(value: float):
+    return lambda: {"actor": {"w": torch.tensor([value])}, "critic": {"w": torch.tensor([-value])}}
+
+
+def test_a_later_policy_replaces_the_best_only_when_strictly_better():
+    sel = ValidationSelection()
+    assert sel.consider(0, _result(0.5), _state(0.0))  # the base
+    assert not sel.consider(10, _result(0.5), _state(1.0))  # a tie: the base stays
+    assert not sel.consider(20, _result(0.25), _state(2.0))
+    assert sel.consider(30, _result(0.75), _state(3.0))
+    assert not sel.consider(40, _result(0.75), _state(4.0))  # a tie with the best: the earlier stays
+    assert sel.best_step == 30 and sel.best_success == 0.75
+    assert sel.best_state["actor"]["w"].item() == 3.0 and sel.best_state["critic"]["w"].item() == -3.0
+    assert [h["step"] for h in sel.history] == [0, 10, 20, 30, 40]
+    assert sel.summary((20000,))["selected_base"] is False
+
+
+def test_the_base_wins_when_nothing_beats_it():
+    sel = ValidationSelection()
+    for step, success in ((0, 0.9), (10, 0.9), (20, 0.0), (30, 0.85)):
+        sel.consider(step, _result(success), _state(float(step)))
+    summary = sel.summary((20000, 20001))
+    assert summary["selected_step"] == 0 and summary["selected_base"] and summary["validation_success"] == 0.9
+    assert summary["rule"].startswith("early stopping") and summary["validation_cabinet_seeds"] == [20000, 20001]
+
+
+def test_the_kept_state_is_a_copy_not_the_live_weights():
+    live = {"actor": {"w": torch.tensor([1.0])}, "critic": {"w": torch.tensor([1.0])}}
+    sel = ValidationSelection()
+    sel.consider(0, _result(0.5), lambda: live)
+    live["actor"]["w"].add_(5.0)
+    assert sel.best_state["actor"]["w"].item() == 1.0
+
+
+def test_a_nan_success_never_becomes_the_best_and_the_state_round_trips():
+    sel = ValidationSelection()
+    assert not sel.consider(0, _result(math.nan), _state(0.0))
+    assert sel.best_state is None
+    sel.consider(10, _result(0.25), _state(1.0))
+    again = ValidationSelection()
+    again.load_state_dict(sel.state_dict())
+    assert again.best_step == 10 and again.history == sel.history
+    assert not again.consider(20, _result(0.25), _state(2.0))
