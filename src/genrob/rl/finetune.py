@@ -20,6 +20,7 @@ from genrob.io import json_safe
 from genrob.nn import adapters
 from genrob.nn.adapters import AdapterConfig
 from genrob.rl import checkpoint as ckpt
+from genrob.rl import recipe as recipes
 from genrob.rl.config import EnvConfig, RunConfig, TrainConfig
 from genrob.rl.envs import EnvFactory, make_vector_env, task_short_name
 from genrob.rl.policy import load_policy
@@ -27,6 +28,9 @@ from genrob.rl.policy_env import default_factory
 from genrob.rl.evaluate import EvalProgress, evaluate_policy
 from genrob.rl.sac import DEFAULT_GAMMA, SACAgent, SACConfig
 from genrob.rl.provenance import git_commit
+from genrob.rl.recipe import RecipeConfig
+from genrob.rl.selection import ValidationPlan
+from genrob.rl.shaping import follower_kwargs_for, shaped_factory
 from genrob.rl.run_compute import compute_record, planned_updates, run_dtype
 from genrob.rl.trainer import Trainer
 
@@ -69,6 +73,7 @@ class FinetuneConfig:
     ('handle_distance',), its gate signal)."""
     reset_alpha: bool = False
     """Start the temperature at ``sac.init_alpha`` instead of the base's learned value."""
+    recipe: RecipeConfig = field(default_factory=RecipeConfig)
     net: NetDtype = field(default_factory=lambda: NetDtype())
     env: EnvConfig = field(default_factory=EnvConfig)
     sac: SACConfig = field(default_factory=SACConfig)
@@ -134,14 +139,19 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
     # how the policy reads the task
     alignment = alignment_mode(cfg.env.task, int(meta["obs_dim"]), adapters.reads_extra_inputs(cfg.method))
     cfg = with_alignment(cfg, alignment)
-    env_cfg = cfg.env
+    env_cfg, recipe = cfg.env, cfg.recipe
     if factory is None and use_default_factory:
-        factory = default_factory(env_cfg.task, cfg.robot, cfg.follower_kwargs, alignment, cfg.embodiment)
-    train_kwargs, eval_kwargs = env_cfg.train_kwargs(), env_cfg.eval_kwargs()
+        follower_kwargs = follower_kwargs_for(recipe.reward, cfg.follower_kwargs, cfg.embodiment)
+        factory = default_factory(env_cfg.task, cfg.robot, follower_kwargs, alignment, cfg.embodiment)
+    train_factory = shaped_factory(factory, env_cfg.task, recipe.shaping, recipe.shaping_scale, cfg.sac.gamma)
+    train_kwargs, val_kwargs = recipes.env_kwargs(recipe, env_cfg.task, env_cfg.train_kwargs(), env_cfg.eval_kwargs(),
+                                                  cfg.train.seed)
+    eval_kwargs = env_cfg.eval_kwargs()
     extra = extra_obs_keys(cfg, alignment)
 
     def make_envs():
-        return make_vector_env(env_cfg.task, env_cfg.num_envs, train_kwargs, env_cfg.vectorization, factory, extra)
+        return make_vector_env(env_cfg.task, env_cfg.num_envs, train_kwargs, env_cfg.vectorization, train_factory,
+                               extra)
 
     final = [False]  # set when the final policy is saved: the evaluation that follows is the final one
 
@@ -153,7 +163,7 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
                                            f"{'final ' if final[0] else ''}evaluation ({cfg.robot}, test cabinets)",
                                            final[0]))
 
-    probe = make_vector_env(env_cfg.task, 1, train_kwargs, "sync", factory, extra)
+    probe = make_vector_env(env_cfg.task, 1, train_kwargs, "sync", train_factory, extra)
     obs_dim = int(probe.single_observation_space.shape[0])
     probe.close()
     from genrob.embodiment import robot_label
@@ -179,7 +189,20 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
               "commit": git_commit(), "argv": sys.argv, "compute": compute_record(dtype, agent, cfg.train.threads)}
     if not adapters.trains(cfg.method):  # Direct-Transfer / -Align: nothing to train, evaluate the base as it is
         return run_dir, _evaluate_only(run_dir, agent, make_eval_envs, cfg, config, save_policy)
-    trainer = Trainer(agent, make_envs, make_eval_envs, cfg.train, cfg.run, run_dir, save_policy, config)
+    validation = None
+    if val_kwargs is not None:
+        def make_val_envs():
+            envs = make_vector_env(env_cfg.task, env_cfg.eval_num_envs, val_kwargs, "sync", factory, extra)
+            if not cfg.run.progress:
+                return envs
+            return EvalProgress(envs, lambda: (recipe.validation_episodes,
+                                               f"validation ({cfg.robot}, validation cabinets)", False))
+
+        validation = ValidationPlan(make_val_envs, recipe.validation_every, recipe.validation_episodes,
+                                    cfg.train.seed + recipes.VALIDATION_SEED_OFFSET,
+                                    tuple(val_kwargs["cabinet_seeds"]))
+    trainer = Trainer(agent, make_envs, make_eval_envs, cfg.train, cfg.run, run_dir, save_policy, config,
+                      prior=recipes.prior_plan(recipe), validation=validation)
     return run_dir, trainer.run()
 
 

@@ -8,6 +8,11 @@ Resuming reaches the same result as an uninterrupted run because a checkpoint is
 right after every checkpoint all envs are re-seeded from (seed, step), in the uninterrupted run as in the
 resumed one. Everything else that carries state (weights, optimizer moments, temperature, replay buffer and its
 sampler, torch/numpy/python RNGs, counters) is in the checkpoint.
+
+Fine-tuning may add two things (``genrob.rl.recipe``): a prior buffer (``genrob.rl.prior``: the base's own
+transitions, collected before step 0, mixed into every batch, checkpointed) and validation with early stopping
+(``genrob.rl.selection``: the best policy by validation success, the base at step 0 included, becomes the run's
+policy; its state is checkpointed too). Without them the loop is the one above, draw for draw.
 """
 
 from __future__ import annotations
@@ -30,7 +35,9 @@ from genrob.rl.config import RunConfig, TrainConfig
 from genrob.rl.evaluate import evaluate_policy
 from genrob.rl.logger import MetricsLogger
 from genrob.rl.nstep import NStepAccumulator
+from genrob.rl.prior import SAMPLER_SEED_OFFSET, PriorBuffer, PriorPlan, collect_prior, mixed_batch
 from genrob.rl.sac import SACAgent
+from genrob.rl.selection import ValidationPlan, ValidationSelection
 
 
 def set_seed(seed: int) -> None:
@@ -47,15 +54,22 @@ class Trainer:
         make_envs / make_eval_envs: zero-argument callables returning vector envs.
         save_policy: writes the deployable policy (base weights or an adapter) into a folder.
         config: the run's full configuration (dict), written to config.json and checked on resume.
+        prior: collect the starting actor's own transitions into a prior buffer and mix them into every batch.
+        validation: validate (the starting policy at step 0 included) and end with the best one as the policy.
     """
 
     def __init__(self, agent: SACAgent, make_envs: Callable, make_eval_envs: Callable, train: TrainConfig,
-                 run: RunConfig, run_dir: Path, save_policy: Callable[[Path], None], config: dict):
+                 run: RunConfig, run_dir: Path, save_policy: Callable[[Path], None], config: dict,
+                 prior: PriorPlan | None = None, validation: ValidationPlan | None = None):
         self.agent, self.train_cfg, self.run_cfg = agent, train, run
         self.run_dir = Path(run_dir)
         self.make_envs, self.make_eval_envs = make_envs, make_eval_envs
         self.save_policy, self.config = save_policy, config
         self.eval_envs = None
+        self.prior_plan, self.validation = prior, validation
+        self.prior_buffer: PriorBuffer | None = None
+        self.selection = ValidationSelection() if validation is not None else None
+        self.val_envs = None
 
     # ---- the loop -------------------------------------------------------------------------------------
     def run(self) -> dict | None:
@@ -72,6 +86,8 @@ class Trainer:
         act_dim = int(np.prod(envs.single_action_space.shape))
         low, high = envs.single_action_space.low, envs.single_action_space.high
         self.buffer = ReplayBuffer(tc.buffer_size, obs_dim, act_dim, seed=tc.seed)  # zero pages: lazily resident
+        if self.prior_plan is not None:
+            self.prior_buffer = PriorBuffer(self.prior_plan.steps, obs_dim, act_dim, seed=tc.seed + SAMPLER_SEED_OFFSET)
         self.step, self.update_credit, self.episodes, self.elapsed = 0, 0.0, 0, 0.0
         nstep = NStepAccumulator(self.num_envs, tc.n_step, agent.cfg.gamma) if tc.n_step != 1 else None
 
@@ -79,12 +95,17 @@ class Trainer:
         if resume_from is not None:
             self._load(resume_from)
         logger = MetricsLogger(self.run_dir, rc.tensorboard, resume_step=self.step if resume_from else None)
+        if resume_from is None and self.prior_buffer is not None:  # before step 0: the base's own transitions
+            collect_prior(agent.actor, envs, self.prior_buffer, tc.n_step, agent.cfg.gamma, tc.seed)
+        if resume_from is None and self.selection is not None:  # the base is the first candidate
+            self._validate(logger)
         obs = self._reseed(envs)
         ep_ret, ep_len = np.zeros(self.num_envs), np.zeros(self.num_envs, dtype=int)
         window = _Window(self.step)
         next_log = _next_multiple(self.step, rc.log_every)
         next_eval = _next_multiple(self.step, rc.eval_every) if rc.eval_every else None
         next_ckpt = _next_multiple(self.step, rc.checkpoint_every) if rc.checkpoint_every else None
+        next_val = _next_multiple(self.step, self.validation.every) if self.validation is not None else None
         stop_at = min(tc.total_steps, rc.stop_after) if rc.stop_after is not None else tc.total_steps
         bar = _progress(rc.progress, tc.total_steps, self.step)
         shown: dict[str, float] = {}  # last known success/return for the progress bar
@@ -110,7 +131,7 @@ class Trainer:
                 n = int(self.update_credit)
                 self.update_credit -= n
                 for _ in range(n):
-                    window.add_losses(agent.update(self.buffer.sample(agent.cfg.batch_size)))
+                    window.add_losses(agent.update(self._batch(agent.cfg.batch_size)))
             # 3. store
             next_obs, rew, term, trunc, info = envs.step_wait() if overlap else envs.step(act)
             done = term | trunc
@@ -149,6 +170,9 @@ class Trainer:
                 result = self._evaluate(rc.eval_episodes)
                 logger.log(self.step, {f"eval/{k}": result[k] for k in ("success_rate", "episode_length", "episode_reward")})
                 next_eval = _next_multiple(self.step, rc.eval_every)
+            if next_val is not None and self.step >= next_val and self.step < tc.total_steps:
+                self._validate(logger)
+                next_val = _next_multiple(self.step, self.validation.every)
             if rc.max_hours is not None and self._elapsed() > rc.max_hours * 3600:
                 out_of_time = True
                 break
@@ -166,18 +190,25 @@ class Trainer:
         if self.step < tc.total_steps and not out_of_time:  # stop_after: like a killed run (resume from last checkpoint)
             logger.close()
             return None
+        extra = {}
+        if self.selection is not None:
+            extra["selection"] = self._select(logger)
+        if self.prior_buffer is not None:
+            extra["prior"] = {"transitions": len(self.prior_buffer), "share": self.prior_plan.share}
         self.save_policy(self.run_dir / "policy")
         result = self._evaluate(rc.final_eval_episodes)
         logger.log(self.step, {f"eval/{k}": result[k] for k in ("success_rate", "episode_length", "episode_reward")})
         logger.close()
         ckpt.atomic_write_json(self.run_dir / "eval.json", json_safe(
-            {**result, "steps": self.step, "wall_clock_s": round(self._elapsed(), 1), "stopped_by_time": out_of_time}))
+            {**result, "steps": self.step, "wall_clock_s": round(self._elapsed(), 1), "stopped_by_time": out_of_time,
+             **extra}))
         from genrob.rl.provenance import write_provenance
 
         write_provenance(self.run_dir)
         ckpt.atomic_write_bytes(self.run_dir / "done", b"")
-        if self.eval_envs is not None:
-            self.eval_envs.close()
+        for vec in (self.eval_envs, self.val_envs):
+            if vec is not None:
+                vec.close()
         return result
 
     # ---- pieces ---------------------------------------------------------------------------------------
@@ -189,6 +220,36 @@ class Trainer:
         if self.eval_envs is None:
             self.eval_envs = self.make_eval_envs()
         return evaluate_policy(self.agent.actor, self.eval_envs, episodes, seed=self.train_cfg.seed + 10_000)
+
+    def _batch(self, batch_size: int) -> dict[str, torch.Tensor]:
+        """The next update's batch: from the replay buffer, or mixed with the prior buffer at the plan's share."""
+        if self.prior_buffer is None:
+            return self.buffer.sample(batch_size)
+        return mixed_batch(self.buffer, self.prior_buffer, batch_size, self.prior_plan.share)
+
+    def _validate(self, logger: MetricsLogger) -> None:
+        """Evaluate the current policy on the validation envs and offer it to the selection."""
+        plan = self.validation
+        if self.val_envs is None:
+            self.val_envs = plan.make_envs()
+        result = evaluate_policy(self.agent.actor, self.val_envs, plan.episodes, seed=plan.seed)
+        self.selection.consider(self.step, result, self._policy_state)
+        logger.log(self.step, {f"val/{k}": result[k] for k in ("success_rate", "episode_length", "episode_reward")})
+
+    def _policy_state(self) -> dict[str, dict[str, torch.Tensor]]:
+        return {"actor": self.agent.actor.state_dict(), "critic": self.agent.critic.state_dict()}
+
+    def _select(self, logger: MetricsLogger) -> dict:
+        """At the end: validate the last policy (unless this step was), write it to ``policy_last/``, then put the
+        selected one into the agent (it becomes ``policy/`` and is the one the final evaluation runs)."""
+        if not self.selection.validated(self.step):
+            self._validate(logger)
+        self.save_policy(self.run_dir / "policy_last")
+        best = self.selection.best_state
+        if best is not None:  # None: no validation had a success rate (NaN): the last policy stays
+            self.agent.actor.load_state_dict(best["actor"])
+            self.agent.critic.load_state_dict(best["critic"])
+        return self.selection.summary(self.validation.cabinets)
 
     def _reseed(self, envs) -> np.ndarray:
         """Reset every env with a seed that is a function of (seed, step) only: makes checkpoints episode boundaries."""
@@ -216,7 +277,10 @@ class Trainer:
         def write(tmp: Path) -> None:
             self.save_policy(tmp / "policy")
             ckpt.atomic_save_safetensors(tmp / "replay.safetensors", self.buffer.state_dict())
-            ckpt.atomic_torch_save(tmp / "trainer.pt", {
+            if self.prior_buffer is not None:
+                ckpt.atomic_save_safetensors(tmp / "prior.safetensors", self.prior_buffer.state_dict())
+            extra = {"selection": self.selection.state_dict()} if self.selection is not None else {}
+            ckpt.atomic_torch_save(tmp / "trainer.pt", {**extra,
                 "agent": agent.state_dict(),
                 "optimizers": {k: o.state_dict() for k, o in agent.optimizers().items()},
                 "counters": {"step": self.step, "episodes": self.episodes, "n_updates": agent.n_updates,
@@ -239,6 +303,16 @@ class Trainer:
         for name, opt in self.agent.optimizers().items():
             opt.load_state_dict(state["optimizers"][name])
         self.buffer.load_state_dict(ckpt.load_safetensors(path / "replay.safetensors"))
+        if self.prior_buffer is not None:
+            if not (path / "prior.safetensors").is_file():
+                raise ValueError(f"checkpoint {path} has no prior buffer (prior.safetensors): it was made by a run "
+                                 "without recipe.prior_steps")
+            self.prior_buffer.load_state_dict(ckpt.load_safetensors(path / "prior.safetensors"))
+        if self.selection is not None:
+            if "selection" not in state:
+                raise ValueError(f"checkpoint {path} has no validation history: it was made by a run without "
+                                 "recipe.early_stopping")
+            self.selection.load_state_dict(state["selection"])
         c = state["counters"]
         self.step, self.episodes, self.update_credit = c["step"], c["episodes"], c["update_credit"]
         self.elapsed = float(c.get("elapsed", 0.0))
