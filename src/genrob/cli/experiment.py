@@ -35,6 +35,8 @@ class ExperimentArgs:
     """Override the grid's number of final test episodes."""
     seeds: list[int] | None = None
     """Override the grid's seeds."""
+    variants: list[str] | None = None
+    """Run only these of the grid's variants (ablation rows, grid key ``variants``); None = all of them."""
     media: bool = True
     """--no-media: no rollout video and frames per run (Fig 8), whatever the grid's media key says."""
     report: Path | None = None
@@ -59,6 +61,7 @@ def main(argv: list[str], prog: str = "genrob experiment") -> int:
                            eval_episodes=args.eval_episodes, seeds=args.seeds,
                            media=None if args.media else False)
     grid = with_embodiment(grid, args.embodiment, keep_runs_dir=args.runs_dir is not None)
+    grid = only_variants(grid, args.variants)
     specs = grid.expand()
     if args.dry_run:
         return _dry_run(grid, specs, args.run_fn)
@@ -74,7 +77,12 @@ def main(argv: list[str], prog: str = "genrob experiment") -> int:
     from genrob.experiments.runner import summarize
 
     print(f"grid {grid.name}: {summarize(results)}")
-    if args.write_report:
+    if args.write_report and grid.variants:  # runs of the same name in several folders: the ablation table
+        from genrob.experiments.ablation import write_ablation
+
+        path = write_ablation(specs, args.report or Path("reports") / grid.name, grid.name)
+        print(f"ablation table: {path}")
+    elif args.write_report:
         from genrob.experiments.report import write_report
 
         existing = [s.run_dir for s in specs if s.run_dir.exists()]
@@ -101,6 +109,21 @@ def with_embodiment(grid, embodiment: str, keep_runs_dir: bool = False):
             method_args.setdefault(m, []).extend(["--embodiment", embodiment])
     runs_dir = grid.runs_dir if keep_runs_dir else f"{grid.runs_dir}/{embodiment}"
     return dataclasses.replace(grid, method_args=method_args, runs_dir=runs_dir)
+
+
+def only_variants(grid, names: list[str] | None):
+    """The grid with only the variants ``names`` (None: unchanged); an unknown name is an error."""
+    if names is None:
+        return grid
+    import dataclasses
+
+    from genrob.experiments.grid import GridError
+
+    unknown = [n for n in names if n not in grid.variants]
+    if unknown:
+        raise GridError(f"grid {grid.name} has no variant {unknown[0]!r}; its variants: "
+                        f"{', '.join(grid.variants) or '(none)'}")
+    return dataclasses.replace(grid, variants={n: grid.variants[n] for n in names})
 
 
 def _check_base(grid, specs, run_fn: str) -> None:

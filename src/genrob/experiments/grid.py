@@ -21,6 +21,13 @@ Format (every key optional except ``robots`` and ``methods``; see docs/experimen
     args = []                             # extra arguments for every run command
     [method_args]                         # extra arguments per method
     lora = ["--adapter.rank", "8"]
+    [variants]                            # optional: one more axis, the rows of an ablation (below)
+    paper = []
+    floor = ["--sac.anchor-floor", "0.25"]
+
+``variants``: each entry is a name (letters, digits, ``-``, ``_``) and the arguments it adds after ``args`` (and
+before ``method_args``). Every run then exists once per variant, in ``{runs_dir}/{variant}/`` under its usual
+name, so the report and resuming work per variant folder (``genrob.experiments.ablation`` tables them).
 
 ``base = "shipped"`` names the hand policy that comes with genrob (``genrob.assets.resolve_base``).
 Relative paths (``base``, ``runs_dir``) are relative to the working directory the experiment is started from.
@@ -30,6 +37,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import re
 import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
@@ -46,7 +54,8 @@ DEFAULT_TASK = "genrob/OpenDrawer-v0"
 DEFAULT_BASE = "runs/OpenDrawer-v0__hand__sac__s0/policy"
 
 _KEYS = ("name", "description", "task", "base", "robots", "methods", "seeds", "budget", "eval_episodes",
-         "cross_eval", "runs_dir", "cores_per_run", "media", "args", "method_args")
+         "cross_eval", "runs_dir", "cores_per_run", "media", "args", "method_args", "variants")
+_VARIANT_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]*$")
 
 
 class GridError(ValueError):
@@ -79,6 +88,8 @@ class RunSpec:
     """Name of the grid this spec came from (provenance)."""
     media: bool = True
     """Write a rollout video and frames into ``run_dir/media/`` after the final evaluation (Fig 8)."""
+    variant: str = ""
+    """The grid variant (ablation row) this run belongs to; '' for a grid without ``variants``."""
 
     @property
     def run_dir(self) -> Path:
@@ -115,6 +126,7 @@ class Grid:
     method_args: dict[str, list[str]] = field(default_factory=dict)
     description: str = ""
     source: str = ""
+    variants: dict[str, list[str]] = field(default_factory=dict)
 
     def budgets_for(self, method: str) -> list[int]:
         """Training budgets of ``method``: one unless the grid sweeps a list of budgets."""
@@ -127,21 +139,25 @@ class Grid:
         return [self.budget]
 
     def expand(self) -> list[RunSpec]:
-        """All run specs, in a stable order (task, robot, method, seed, budget); duplicates collapsed."""
+        """All run specs, in a stable order (variant, task, robot, method, seed, budget); duplicates collapsed."""
         sweep = isinstance(self.budget, list) and len(self.budget) > 1
-        specs: dict[str, RunSpec] = {}
-        for task, robot, method, seed in itertools.product(self.tasks, self.robots, self.methods, self.seeds):
+        specs: dict[Path, RunSpec] = {}
+        variants = self.variants.items() if self.variants else [("", [])]
+        for (variant, variant_args), task, robot, method, seed in itertools.product(
+                variants, self.tasks, self.robots, self.methods, self.seeds):
+            runs_dir = f"{self.runs_dir}/{variant}" if variant else self.runs_dir
             for budget in self.budgets_for(method):
                 name = format_run_name(task, _robot_name(robot), method, seed,
                                        budget if sweep and trains(method) else None)
                 cross = tuple(r for r in self.robots if r != robot) if method in self.cross_eval else ()
-                specs.setdefault(name, RunSpec(
+                spec = RunSpec(
                     name=name, task=task, robot=robot, method=method, seed=seed, budget=budget,
                     base=None if method == PRETRAIN_METHOD else self.base, eval_episodes=self.eval_episodes,
-                    runs_dir=self.runs_dir, cross_eval=cross,
-                    args=tuple(self.args) + tuple(self.method_args.get(method, ())), grid=self.name,
-                    media=self.media,
-                ))
+                    runs_dir=runs_dir, cross_eval=cross,
+                    args=tuple(self.args) + tuple(variant_args) + tuple(self.method_args.get(method, ())),
+                    grid=self.name, media=self.media, variant=variant,
+                )
+                specs.setdefault(spec.run_dir, spec)
         return list(specs.values())
 
 
@@ -259,6 +275,14 @@ def parse_grid(data: dict, source: str = "<grid>", default_name: str = "grid") -
             raise fail(f"'method_args' names method {m!r}, which is not in 'methods' ({', '.join(methods)})")
         _strings(a, f"method_args.{m}", fail)
 
+    variants = data.get("variants", {})
+    if not isinstance(variants, dict):
+        raise fail("'variants' must be a table: name = [arguments...]")
+    for v, a in variants.items():
+        if not _VARIANT_NAME.match(v):
+            raise fail(f"variant name {v!r} must be letters, digits, '-' or '_' (it names a folder)")
+        _strings(a, f"variants.{v}", fail)
+
     base = data.get("base", DEFAULT_BASE)
     if base is not None and not (isinstance(base, str) and base):
         raise fail(f"'base' must be a path string, got {base!r}")
@@ -274,7 +298,7 @@ def parse_grid(data: dict, source: str = "<grid>", default_name: str = "grid") -
         budget=budget, base=base, eval_episodes=eval_episodes, cross_eval=cross,
         runs_dir=data.get("runs_dir", "runs"), cores_per_run=cores, media=media, args=args,
         method_args={m: list(a) for m, a in method_args.items()}, description=data.get("description", ""),
-        source=source,
+        source=source, variants={v: list(a) for v, a in variants.items()},
     )
 
 
