@@ -10,6 +10,8 @@ compiled one (each reads ``SACAgent.anchor_weight_now``).
 
 from __future__ import annotations
 
+import warnings
+
 import pytest
 import torch
 
@@ -88,14 +90,25 @@ def test_every_eager_path_anchors_with_the_floor_once_the_decay_is_past_it(path)
     assert _differs(floored, vanished)
 
 
-def test_the_compiled_update_anchors_with_the_floor():
+@pytest.fixture
+def fresh_dynamo():
+    """Dynamo's recompile budget is per code object (the update's arithmetic) and per process: give back what this
+    module's graphs took, or tests/rl/test_sac_compiled.py's later graphs hit the limit and run eager."""
+    yield
+    torch._dynamo.reset()
+
+
+def test_the_compiled_update_anchors_with_the_floor(fresh_dynamo):
     """The compiled graph takes the weight as a tensor each update: floored and compiled equals the eager update
     with the floor's constant weight, and differs from the vanished anchor's."""
     compiled, constant = twin_agents({**FLOORED, "compile": True}, {**CONSTANT, "compile": False})
     _, vanished = twin_agents({**FLOORED, "compile": False}, {**VANISHED, "compile": False})
     assert type(compiled._by_hand) is sac_compiled.CompiledUpdate
     move_actors(compiled, constant, vanished)
-    step_both(compiled, constant, 6, {}, loose_temperature=True)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        step_both(compiled, constant, 6, {}, loose_temperature=True)
+    assert not [w for w in caught if "runs eager" in str(w.message)]  # the graph ran, no eager fallback
     assert_same(compiled, constant, moments=("exp_avg", "exp_avg_sq", "step"), loose_temperature=True)
     for i in range(6):
         torch.manual_seed(100 + i)

@@ -95,7 +95,11 @@ class Trainer:
         if resume_from is not None:
             self._load(resume_from)
         logger = MetricsLogger(self.run_dir, rc.tensorboard, resume_step=self.step if resume_from else None)
+        self._clock = time.perf_counter()  # the prior's collection and the base's validation count as training time
         if resume_from is None and self.prior_buffer is not None:  # before step 0: the base's own transitions
+            if rc.progress:
+                print(f"collecting {self.prior_plan.steps} transitions of the base's own into the prior buffer",
+                      file=sys.stderr)
             collect_prior(agent.actor, envs, self.prior_buffer, tc.n_step, agent.cfg.gamma, tc.seed)
         if resume_from is None and self.selection is not None:  # the base is the first candidate
             self._validate(logger)
@@ -110,7 +114,6 @@ class Trainer:
         bar = _progress(rc.progress, tc.total_steps, self.step)
         shown: dict[str, float] = {}  # last known success/return for the progress bar
 
-        self._clock = time.perf_counter()
         out_of_time = False
         while self.step < stop_at:
             # 1. act
