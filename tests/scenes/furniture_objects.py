@@ -87,3 +87,25 @@ def simple_drawer_urdf(folder: Path, *, handle: str = "box", flat_back: bool = F
     path = folder / "drawer.urdf"
     path.write_text(urdf)
     return path
+
+
+def older_layout(folder: Path, *, leaf_names: bool = True, result: bool = True) -> Path:
+    """Turn an exported PartNet-style folder into PartNet-Mobility's older layout, in place: the URDF's ``<visual>``
+    elements lose their names; ``result.json`` (PartNet's part tree) lists each part's mesh under its name.
+
+    ``leaf_names=False``: the tree's leaves are all called ``other_leaf``, so only ``mobility_v2.json`` (whose parts
+    name the tree's nodes by id) says which part is the handle. ``result=False``: no ``result.json`` at all.
+    """
+    import json
+    import re
+
+    urdf = folder / "mobility.urdf"
+    urdf.write_text(re.sub(r'<visual name="[^"]*">', "<visual>", urdf.read_text()))
+    links = json.loads((folder / "mobility_v2.json").read_text())
+    if result:
+        tree = [{"text": "Storage Furniture", "name": "storage_furniture", "id": 10_000, "children": [
+            {"text": e["name"], "name": e["name"], "id": 20_000 + e["id"], "children": [
+                {"text": p["name"], "name": p["name"] if leaf_names else "other_leaf", "id": p["id"],
+                 "objs": [f"original-{p['id']}"]} for p in e["parts"]]} for e in links]}]
+        (folder / "result.json").write_text(json.dumps(tree))
+    return folder

@@ -19,7 +19,9 @@ The rules, in the order they are applied (all of them documented in docs/tasks.m
 * **Masses**: furniture panels of 400 kg/m^3 (the procedural drawers' wood); a part's volume is its box, its hulls'
   volume, or for a flat sheet its area times an 18 mm panel; a moving part's mass is clipped to [0.3, 10] kg.
 * **Handles**: the parts whose name (PartNet: ``handle-<id>``) or link name matches ``handle`` (a regular
-  expression the user may set); the handle pose is the centre of their bounds in the moving link's frame.
+  expression the user may set); a ``<visual>`` without a name (PartNet's older layout) is named by the folder's own
+  annotations (``result.json`` / ``mobility_v2.json``, :mod:`genrob.scenes.partnet_annotations`). The handle pose
+  is the centre of their bounds in the moving link's frame.
 * **Collision**: :mod:`genrob.scenes.decompose` (boxes, thin boxes for flat panels, CoACD hulls, cached); visual
   meshes are kept for rendering, merged into one mesh per body and colour (:mod:`genrob.scenes.furniture_visuals`).
   Furniture geoms never collide with each other (MuJoCo's contype/conaffinity bits, as for procedural cabinets),
@@ -49,6 +51,7 @@ from genrob.scenes.decompose import (
     oriented_box,
 )
 from genrob.scenes.furniture_visuals import MergeStats, VisualPart, merged_visual
+from genrob.scenes.partnet_annotations import read_part_names
 from genrob.scenes.urdf_model import MOVABLE, FurnitureImportError, Joint, UrdfModel, read_urdf
 
 #: Height PartNet-Mobility objects (normalised, no metric size) are scaled to (m); the probe in DESIGN §2 used it.
@@ -59,6 +62,9 @@ SIZE_RANGE = (0.15, 2.5)
 #: Handle parts by default: a visual named ``handle`` or ``handle-<id>`` (PartNet), or a link named ``handle`` or
 #: ``..._handle``; not ``handle_mount`` (our export's posts and stems) or ``handlebar_frame``.
 HANDLE_PATTERN = r"(^|[_/])handle(-\d+)?$"
+#: Front-face parts (PartNet's labels): a drawer's front, a door's surface. Where a moving part has some, its frame
+#: (the centre of its front face) is taken from them alone; else from all its parts but the handle.
+FRONT_PATTERN = r"(^|[_/])(drawer_front|(cabinet_)?door_surface)(-\d+)?$"
 #: A joint axis within this angle (rad) of horizontal (drawers) or vertical (doors) counts as such.
 AXIS_TOL = 0.35
 
@@ -257,7 +263,8 @@ def closed_volume(v: np.ndarray, f: np.ndarray) -> float:
 def import_urdf(urdf: Path | str, *, object_id: str | None = None, up: str = "z", scale: float | None = None,
                 height: float | None = None, default_height: float | None = None, handle: str = HANDLE_PATTERN,
                 labels: dict[str, str] | None = None, cache_dir: Path | None = None,
-                meta_scale: float | None = None) -> ImportedCabinet:
+                meta_scale: float | None = None,
+                part_names: dict[Path, tuple[str, ...]] | None = None) -> ImportedCabinet:
     """Import any articulated URDF as furniture. See the module docstring for the rules.
 
     Args:
@@ -270,6 +277,9 @@ def import_urdf(urdf: Path | str, *, object_id: str | None = None, up: str = "z"
         labels: link -> semantic label (PartNet's semantics.txt); 'drawer' / 'door' narrow the targets down.
         cache_dir: where decompositions and mesh copies are cached (:func:`genrob.scenes.decompose.default_cache_dir`).
         meta_scale: a scale recorded beside the object (our export's meta.json), used if nothing else is given.
+        part_names: mesh file (resolved) -> part names from annotations beside the URDF
+            (:func:`genrob.scenes.partnet_annotations.read_part_names`); they name the ``<visual>`` elements that
+            have no name of their own (a visual's own name wins).
     """
     urdf = Path(urdf).resolve()
     model = read_urdf(urdf)
@@ -283,6 +293,14 @@ def import_urdf(urdf: Path | str, *, object_id: str | None = None, up: str = "z"
     r_up = _up_rotation(up)
     labels = labels or {}
     handle_re = re.compile(handle)
+    front_re = re.compile(FRONT_PATTERN)
+    part_names = part_names or {}
+
+    def names(p) -> tuple[str, ...]:
+        """What a part is called: its visual's name, else the annotations' names of its mesh; then its link."""
+        ref = p[2]
+        own = (ref.name,) if ref.named else (ref.name, *part_names.get(ref.file, ()))
+        return own + (p[1],)
 
     # Targets: movable joints hanging from the root's fixed group.
     body_of: dict[str, str] = {}  # link -> target joint name ('' = cabinet)
@@ -403,15 +421,18 @@ def import_urdf(urdf: Path | str, *, object_id: str | None = None, up: str = "z"
         axis = jrot @ j.axis
         anchor = scale * (r0 @ poses[j.child][:3, 3]) + shift
         handle_parts = [p for p in parts.get(jname, []) if p[0] == "visual"
-                        and (handle_re.search(p[2].name) or handle_re.search(p[1]))]
+                        and any(handle_re.search(n) for n in names(p))]
         # The front face is found without anything handle-like (grips, posts, stems) sticking out of it.
         other = [p for p in parts.get(jname, []) if p[0] == "visual" and p not in handle_parts
-                 and "handle" not in p[2].name.lower() and "handle" not in p[1].lower()]
+                 and not any("handle" in n.lower() for n in names(p))]
         if not handle_parts:
             skipped.append(f"link {j.child!r} (joint {jname!r}): no handle part (no visual or link name matches "
                            f"{handle!r})")
             parts.setdefault("", []).extend(parts.pop(jname, []))  # frozen: part of the cabinet
             continue
+        front = [p for p in other if any(front_re.search(n) for n in names(p))]
+        if front:  # a labelled drawer front / door surface is the front face; else every part but the handle
+            other = front
         if not other:
             other = handle_parts
         ov = np.concatenate([place(p) for p in other])
@@ -526,8 +547,9 @@ def is_partnet_folder(folder: Path) -> bool:
 
 
 def import_folder(folder: Path | str, **options) -> ImportedCabinet:
-    """Import a PartNet-Mobility-style folder (``mobility.urdf`` + ``semantics.txt`` + ``textured_objs/``), or a
-    folder with exactly one ``*.urdf`` (a generic articulated URDF). ``options`` go to :func:`import_urdf`."""
+    """Import a PartNet-Mobility-style folder (``mobility.urdf`` + ``semantics.txt`` + ``textured_objs/``; its
+    ``result.json`` / ``mobility_v2.json`` name unnamed visuals), or a folder with exactly one ``*.urdf`` (a generic
+    articulated URDF). ``options`` go to :func:`import_urdf`."""
     folder = Path(folder)
     if not folder.is_dir():
         raise FurnitureImportError(f"{folder}: not a folder")
@@ -541,6 +563,7 @@ def import_folder(folder: Path | str, **options) -> ImportedCabinet:
                 raise FurnitureImportError(f"{meta}: not valid JSON: {err}") from err
         options.setdefault("default_height", PARTNET_HEIGHT)
         options.setdefault("labels", read_semantics(folder))
+        options.setdefault("part_names", read_part_names(folder))
         return import_urdf(folder / "mobility.urdf", meta_scale=meta_scale, **options)
     urdfs = sorted(folder.glob("*.urdf"))
     if len(urdfs) != 1:

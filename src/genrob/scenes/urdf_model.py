@@ -33,6 +33,7 @@ class MeshRef:
     file: Path
     origin: np.ndarray  # (4, 4) pose of the mesh frame in the link frame
     scale: np.ndarray  # (3,)
+    named: bool = True  # False: the element has no name attribute (``name`` is then made up from link and index)
 
 
 @dataclass
@@ -114,7 +115,7 @@ def _meshes(link_el: ET.Element, tag: str, urdf: Path, link: str) -> list[MeshRe
             raise FurnitureImportError(f"{where}: mesh file {fname} is missing ({path})")
         scale = np.array(_floats(mesh.get("scale"), 3, (1.0, 1.0, 1.0), where))
         out.append(MeshRef(name=el.get("name") or f"{link}_{tag}{k}", file=path,
-                           origin=_origin(el.find("origin"), where), scale=scale))
+                           origin=_origin(el.find("origin"), where), scale=scale, named=bool(el.get("name"))))
     return out
 
 
