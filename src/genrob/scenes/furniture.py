@@ -465,6 +465,8 @@ def import_urdf(urdf: Path | str, *, object_id: str | None = None, up: str = "z"
             if max(hy, hz) >= 1.5 * min(hy, hz) else "knob"
         bodies[jname] = b
 
+    if len(bodies) == 1:  # before any decomposition: an object without a usable target costs no CoACD run
+        raise FurnitureImportError(f"{urdf}: no drawer or door with a handle part; {'; '.join(skipped)}")
     for own, body in bodies.items():
         volume, vol_centres = 0.0, []
         by_colour: dict[tuple[float, ...], list[VisualPart]] = {}
@@ -519,8 +521,6 @@ def import_urdf(urdf: Path | str, *, object_id: str | None = None, up: str = "z"
             body.inertia = _box_inertia(body.mass, (hi - lo) / 2)
     drawers = [b for b in bodies.values() if b.kind == "slide"]
     doors = [b for b in bodies.values() if b.kind == "hinge"]
-    if not drawers and not doors:
-        raise FurnitureImportError(f"{urdf}: no drawer or door with a handle part; {'; '.join(skipped)}")
     size = tuple(float(v) for v in np.ptp(metric, axis=0)[[1, 2, 0]])
     return ImportedCabinet(id=oid, source=urdf, scale=float(scale), size=size, cabinet=bodies[""], drawers=drawers,
                            doors=doors, cache=stats, skipped=skipped, visual_cache=vis_stats)
