@@ -17,7 +17,8 @@ from genrob.scenes.furniture import ImportedCabinet
 
 
 def _by_id(specs, ids, get, what: str) -> dict:
-    selected = {f"seed-{s.seed}": s for s in specs} if specs is not None else {i: get(i) for i in ids}
+    selected = ({getattr(s, "object_id", f"seed-{s.seed}"): s for s in specs} if specs is not None
+                else {i: get(i) for i in ids})
     if not selected:
         raise ValueError(f"no {what} selected")
     return selected
@@ -62,6 +63,12 @@ def drawer_object_xml(spec) -> tuple[str, str, str]:
 
         body, assets = imported_cabinet_xml(spec)
         return f"cabinet_{spec.id}", body, assets
+    from genrob.scenes.cabinet_mix import MixCabinetSpec
+
+    if isinstance(spec, MixCabinetSpec):
+        from genrob.scenes.cabinet_mix_mjcf import mix_cabinet_xml
+
+        return f"cabinet_mix_{spec.seed}", mix_cabinet_xml(spec), ""
     from genrob.scenes.mjcf import cabinet_xml
 
     return f"cabinet_{spec.seed}", cabinet_xml(spec), ""

@@ -36,6 +36,7 @@ import numpy as np
 
 from genrob.geometry import quat_from_yaw
 from genrob.scenes.cabinet import CabinetSpec, sample_cabinet
+from genrob.scenes.cabinet_mix import sample_mix_cabinet
 from genrob.scenes.cabinet_jitter import perturb_cabinet
 from genrob.scenes.objects import drawer_objects
 from genrob.sim.scene import CabinetScene, build_cabinet_scene
@@ -97,6 +98,7 @@ class OpenDrawerEnv(HandTaskEnv):
         objects: str | None = None,
         geometry_jitter: float = 0.0,
         cabinet_seeds: list[int] | None = None,
+        cabinet_generator: str = "base",
         **hand_options,
     ):
         """
@@ -112,6 +114,9 @@ class OpenDrawerEnv(HandTaskEnv):
             cabinet_seeds: cabinets freshly drawn from genrob's distribution, ``sample_cabinet(seed)`` for each seed
                 (ids ``seed-<seed>``), in place of ``split``; JSON-friendly, so ``genrob evaluate --env-kwargs
                 '{"cabinet_seeds": [5000, 5001]}'`` tests a policy on cabinets no split contains.
+            cabinet_generator: which generator ``cabinet_seeds`` draw from: ``"base"`` (``sample_cabinet``) or
+                ``"mix"`` (``genrob.scenes.cabinet_mix.sample_mix_cabinet``: off-centre and side-by-side drawers,
+                chests, dressers, tall cabinets; ids ``mix-<seed>``).
             hand_options: the options every task shares (physics_hz, control_hz, reward_mode, randomize,
                 render_mode, embodiment, ...; see :class:`genrob.tasks.hand_task.HandTaskEnv`).
         """
@@ -119,7 +124,10 @@ class OpenDrawerEnv(HandTaskEnv):
         if cabinet_seeds is not None:
             if specs is not None or cabinets is not None or objects is not None:
                 raise ValueError("cabinet_seeds replaces cabinets / specs / objects: give only one of them")
-            specs = [sample_cabinet(s) for s in cabinet_seeds]
+            if cabinet_generator not in ("base", "mix"):
+                raise ValueError(f"cabinet_generator must be 'base' or 'mix', got {cabinet_generator!r}")
+            draw = sample_cabinet if cabinet_generator == "base" else sample_mix_cabinet
+            specs = [draw(s) for s in cabinet_seeds]
         self._specs = drawer_objects(split, cabinets, specs, objects)
         self.split = split
         self.geometry_jitter = float(geometry_jitter)
