@@ -1,4 +1,5 @@
-"""``genrob scenes list|show|import|export``: the named procedural cabinets and doors, and furniture catalogs."""
+"""``genrob scenes list|show|import|export|rebuild-real``: the named procedural cabinets and doors, furniture catalogs
+and the real-furniture catalog rebuilt from public repositories."""
 
 from __future__ import annotations
 
@@ -132,4 +133,46 @@ def export_scene(object_id: str, out: Path, /) -> None:
     print(f"wrote {folder}")
 
 
-COMMANDS = {"list": list_scenes, "show": show_scene, "import": import_scenes, "export": export_scene}
+def rebuild_real(out: Path, /, source: tuple[str, ...] = (), manifest: Path | None = None,
+                 update_manifest: bool = False, cache_dir: Path | None = None) -> int:
+    """Rebuild the real-furniture catalog (PartNet-Mobility objects held by public repositories) into OUT.
+
+    Offline: fetch or clone the repositories first (docs/tasks.md, *Real furniture*) and name each snapshot with
+    --source REPO=PATH (a git directory, bare or not, or a plain folder). Writes OUT/objects/<id>/ and OUT/real.json
+    (val / test splits fixed by a hash of the id); an object that cannot be had or imported is skipped with a
+    one-line reason. OUT must lie outside this repository: the assets may not be redistributed.
+
+    Args:
+        out: the folder to write (outside the repository).
+        source: REPO=PATH ..., one per repository (e.g. --source haosulab/SAPIEN=~/src/SAPIEN PKU-EPIC/GAPartNet=...).
+        manifest: the list of objects (default: the one genrob ships, genrob/assets/real_furniture.json).
+        update_manifest: record this rebuild's outcome (drawers, doors, skip reasons) in the manifest.
+        cache_dir: decomposition cache (default $GENROB_CACHE_DIR or ~/.cache/genrob).
+    """
+    import genrob
+    from genrob.scenes.real_catalog import MANIFEST, rebuild, write_outcome
+
+    sources = {}
+    for item in source:
+        repo, sep, path = item.partition("=")
+        if not sep or not repo or not path:
+            raise ValueError(f"--source {item!r}: expected REPO=PATH, e.g. haosulab/SAPIEN=/data/SAPIEN")
+        sources[repo] = Path(path).expanduser()
+    root = Path(genrob.__file__).resolve().parents[2]
+    manifest = Path(manifest or MANIFEST)
+    result = rebuild(out, sources, manifest=manifest, repo_root=root if (root / "pyproject.toml").is_file() else None,
+                     cache_dir=cache_dir)
+    ok = [r for r in result.values() if r["status"] == "imported"]
+    for split in ("val", "test"):
+        rs = [r for r in ok if r["split"] == split]
+        print(f"{split}: {len(rs)} objects, {sum(r['drawers'] for r in rs)} drawers, {sum(r['doors'] for r in rs)} doors")
+    print(f"wrote {Path(out).resolve() / 'real.json'}: {len(ok)} of {len(result)} objects imported, "
+          f"{len(result) - len(ok)} skipped")
+    if update_manifest:
+        write_outcome(manifest, result)
+        print(f"updated {manifest}")
+    return 0 if ok else 1
+
+
+COMMANDS = {"list": list_scenes, "show": show_scene, "import": import_scenes, "export": export_scene,
+            "rebuild-real": rebuild_real}

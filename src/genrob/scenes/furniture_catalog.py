@@ -24,7 +24,7 @@ from genrob.scenes.urdf_model import FurnitureImportError
 
 FORMAT = "genrob-furniture-catalog"
 VERSION = 1
-SPLITS = ("train", "test", "all")
+SPLITS = ("train", "val", "test", "all")  # "val": held-out objects for selection (the real catalog)
 
 
 @dataclass
