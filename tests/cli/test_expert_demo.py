@@ -20,3 +20,19 @@ def test_expert_demo_rejects_bad_options(tmp_path, capsys):
     assert main(["expert-demo", "--gain", "0", "--out", str(tmp_path)]) == 2
     assert "gain" in capsys.readouterr().err
     assert main(["expert-demo", "--robot", "r2d2", "--no-video", "--out", str(tmp_path)]) == 2
+
+
+def test_expert_demo_runs_a_catalogs_val_split(tmp_path, monkeypatch):
+    from genrob.cli import main
+    from genrob.scenes.catalog import get_cabinet
+    from genrob.scenes.export import export_object
+    from genrob.scenes.furniture_catalog import build_catalog
+
+    monkeypatch.setenv("GENROB_CACHE_DIR", str(tmp_path / "cache"))
+    export_object(get_cabinet("cab-07"), tmp_path / "objs" / "cab-07", "cab-07")
+    cat = tmp_path / "cat.json"
+    build_catalog([tmp_path / "objs"], cat, split="val", log=lambda *_: None)
+    args = ["expert-demo", "--objects", str(cat), "--episodes", "1", "--no-video", "--out", str(tmp_path)]
+    assert main(args + ["--split", "val"]) == 0
+    assert "| cab-07 |" in (tmp_path / "demo_table.md").read_text()
+    assert main(args) == 2  # its test split is empty

@@ -37,6 +37,8 @@ class DemoArgs:
     """Expert speed: the fraction of the remaining joint error servoed per step (lower is slower)."""
     objects: str | None = None
     """A furniture catalog (`genrob scenes import`): its test-split cabinets instead of the procedural ones."""
+    split: str = "test"
+    """Which split's cabinets: 'test' (default), 'train', 'all', or for a catalog also 'val'."""
 
 
 def main(argv: list[str], prog: str = "genrob expert-demo") -> int:
@@ -59,24 +61,24 @@ def main(argv: list[str], prog: str = "genrob expert-demo") -> int:
     from genrob.tasks.drawer import OpenDrawerEnv
 
     out = ensure_writable_dir(args.out)
-    ids = cabinet_ids("test")
+    ids = cabinet_ids(args.split) if args.objects is None else []
     render = dict(render_mode="rgb_array" if args.video else None, width=480, height=360)
     if args.objects is not None:
         from genrob.scenes.furniture_catalog import read_catalog
 
-        ids = read_catalog(args.objects).ids("test", "drawer")
+        ids = read_catalog(args.objects).ids(args.split, "drawer")
         render["objects"] = args.objects
     if args.robot == "hand":
-        env = OpenDrawerEnv(split="test", **render)
+        env = OpenDrawerEnv(split=args.split, **render)
     elif args.embodiment == "physical":
         from genrob.embodiment import make_physical_env
 
-        env = make_physical_env("genrob/OpenDrawer-v0", args.robot, camera="robot", split="test", **render)
+        env = make_physical_env("genrob/OpenDrawer-v0", args.robot, camera="robot", split=args.split, **render)
     else:
         from genrob.embodiment import make_follower_env
 
         env = make_follower_env("genrob/OpenDrawer-v0", args.robot, visualize=args.video, camera="overview",
-                                split="test", **render)
+                                split=args.split, **render)
     policy = ScriptedPolicy(gain=args.gain)
     stage_counts = Counter()
     rows, frames = [], []
