@@ -4,17 +4,21 @@ All three use the same problem: batch 256, obs 53, action 8 (the drawer task), a
 256x256 hidden layers, updates on a replay buffer of random transitions. Run it on an otherwise idle machine:
 
     python benchmarks/sac_updates.py [--threads 1] [--rounds 40] [--chunk 10] [--levers] [--layer-norm-rows]
+                                     [--lora-rows]
     python benchmarks/sac_updates.py --thread-rows   # genrob's learner with 1 and 2 threads, wall clock
 
 The reference is written here on purpose (not imported from genrob) so it stays a fixed yardstick: fp32, eager,
 default Adam, actor and temperature updated every step, two separate critic networks. genrob's rows include its
-update compiled into one graph (``--sac.compile``); compiling falls in the untimed warm-up.
+update compiled into one graph (``--sac.compile``); compiling falls in the untimed warm-up. ``--lora-rows`` adds
+LoRA fine-tuning on the shipped base (the demo's and the cross-robot studies' method: hsr, rank 16, its LayerNorm
+critic) through autograd and PEFT's layers, through the hand-written update and compiled.
 """
 
 from __future__ import annotations
 
 import argparse
 import copy
+import dataclasses
 import subprocess
 import time
 
@@ -163,6 +167,22 @@ def genrob_agent(**overrides):
                     planned_updates=RUN_UPDATES)
 
 
+def lora_agent(**sac):
+    """genrob's agent for LoRA fine-tuning of the shipped base on hsr, as ``genrob finetune --robot hsr --method
+    lora --base shipped`` builds it (``genrob.rl.finetune.build_agent``: obs 53, action 8, 256x256, LayerNorm
+    critic, rank 16, dtype auto), with SACConfig fields ``sac`` replaced; ``compile`` auto is decided for the
+    run's planned updates."""
+    from genrob.rl.finetune import FinetuneConfig, build_agent
+
+    cfg = FinetuneConfig(robot="hsr", method="lora", base="shipped")
+    return build_agent(dataclasses.replace(cfg, sac=dataclasses.replace(cfg.sac, **sac)))[0]
+
+
+def lora_runner(**sac):
+    agent = lora_agent(**sac)
+    return updater(agent.update, agent.cfg.batch_size)
+
+
 def cpu_line() -> str:
     """The CPU, its flags that matter and genrob's picks on it (every published row names its CPU)."""
     from genrob import compute
@@ -212,6 +232,8 @@ def main():
     ap.add_argument("--levers", action="store_true", help="also time genrob with each lever switched off")
     ap.add_argument("--layer-norm-rows", action="store_true",
                     help="also time the LayerNorm critic (the pre-training recipe's: --net.critic-layer-norm)")
+    ap.add_argument("--lora-rows", action="store_true",
+                    help="also time LoRA fine-tuning on the shipped base (hsr): autograd, hand-written, compiled")
     ap.add_argument("--work-rows", action="store_true",
                     help="also time settings that do other work per update (larger batch, delayed actor)")
     ap.add_argument("--thread-rows", action="store_true",
@@ -246,6 +268,10 @@ def main():
         runners["genrob, LayerNorm critic, autograd update"] = genrob_runner(critic_layer_norm=True,
                                                                             hand_gradients=False)
         runners["genrob, LayerNorm critic, eager update"] = genrob_runner(critic_layer_norm=True, compile="off")
+    if args.lora_rows:
+        runners["genrob, LoRA on the shipped base, autograd update"] = lora_runner(hand_gradients=False)
+        runners["genrob, LoRA on the shipped base, hand-written update"] = lora_runner(compile="off")
+        runners["genrob, LoRA on the shipped base, compiled update"] = lora_runner(compile="on")
     for name, runner in runners.items():  # compiling happens in the first updates: its wall-clock, once
         if "compiled" in name or "defaults" in name:
             t0 = time.perf_counter()

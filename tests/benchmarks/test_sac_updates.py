@@ -53,3 +53,11 @@ def test_the_genrob_row_is_the_hand_written_update_and_the_lever_row_is_not(benc
     assert bench.genrob_agent()._by_hand is not None
     assert bench.genrob_agent(hand_gradients=False)._by_hand is None
     assert bench.genrob_agent(critic_layer_norm=True)._by_hand is not None
+
+
+def test_the_lora_rows_are_autograd_hand_written_and_compiled(bench):
+    from genrob.rl import sac_by_hand, sac_compiled
+
+    assert bench.lora_agent(hand_gradients=False)._by_hand is None
+    assert type(bench.lora_agent(compile="off")._by_hand) is sac_by_hand.HandWrittenUpdate
+    assert type(bench.lora_agent(compile="on")._by_hand) is sac_compiled.CompiledUpdate

@@ -5,8 +5,9 @@ updates) an actor step and a temperature step, then Polyak averaging of the targ
 tensors so the loop can log them without a host sync per update.
 
 The update runs through autograd here, or, where nothing but plain networks is trained (pre-training, full
-fine-tuning), through ``genrob.rl.sac_by_hand``: the same losses with their gradients written out, ~1.3-1.4x faster
-(docs/benchmarks.md § SAC updates) and equal to this path to float rounding (tests/rl/test_sac_by_hand.py).
+fine-tuning) or LoRA on a frozen base (``lora`` fine-tuning), through ``genrob.rl.sac_by_hand``: the same losses with
+their gradients written out, ~1.3-1.6x faster (docs/benchmarks.md § SAC updates) and equal to this path to float
+rounding (tests/rl/test_sac_by_hand.py, tests/rl/test_sac_lora_by_hand.py).
 
 Adapters are injected into ``actor`` and ``critic`` *before* this class builds the target copy and the
 optimizers (see ``genrob.rl.finetune.build_agent``); the optimizers see only parameters with ``requires_grad``.
@@ -76,14 +77,16 @@ class SACConfig:
     """Use PyTorch's fused Adam kernel (one kernel per step for all parameters), via ``genrob.rl.optim.FastAdam``."""
     hand_gradients: bool = True
     """Run the update with its gradients written out (``genrob.rl.sac_by_hand``: no autograd graph, same losses)
-    wherever it applies: plain networks, every weight trained (pre-training, full fine-tuning). Adapters, hooks
-    or frozen weights keep the autograd path. False: always autograd."""
+    wherever it applies: plain networks with every weight trained (pre-training, full fine-tuning), or PEFT LoRA in
+    every linear with only A and B trained (``lora`` fine-tuning, dropout 0). Other adapters, hooks or other frozen
+    weights keep the autograd path. False: always autograd."""
     compile: compute.CompileRequest = "auto"
     """Run the hand-written update as one compiled graph (``genrob.rl.sac_compiled``: torch.compile, inductor):
     'on', 'off', or 'auto': on where a C++ compiler is found and the run plans enough updates to pay for the
     compiling (``genrob.compute.choose_compile``). Compiling takes tens of seconds at the first updates (less from
     inductor's disk cache); a compiled run rounds differently from an eager one, so the two are not bit-equal.
-    Where the hand-written update does not apply (adapters, frozen weights) the update runs eager ('on' warns)."""
+    Where the hand-written update does not apply (adapters other than LoRA, frozen weights) the update runs eager
+    ('on' warns)."""
 
 
 class SACAgent(nn.Module):

@@ -11,9 +11,14 @@ updates: the products alone are ~35 % of an update). Written out, an update buil
 
 The random draws come in the same order as on the autograd path (next action's noise, then the actor loss's), so a
 run differs from it only by float rounding (tests: every parameter after an update equals autograd's in float64).
-It applies when autograd would see nothing but plain networks: no adapter replaced a layer, no hook watches a
-forward, every weight of actor and critic is trained (pre-training, full fine-tuning); ``supported`` says why not
-otherwise, and ``SACAgent`` then keeps its autograd path.
+It applies when autograd would see nothing but plain networks, or LoRA on them: no hook watches a forward, and
+each network of actor and critic is either plain with every weight trained (pre-training, full fine-tuning) or has
+a PEFT LoRA Linear in every linear with exactly its A and B trained, the base and LayerNorms frozen (``lora``
+fine-tuning: ``genrob.nn.mlp_by_hand.lora_layers`` says which LoRA layers are covered). The target critic and the
+anchor actor are copies carrying their own LoRA tensors: the target's are Polyak-averaged (the parameters the
+autograd path averages, ``SACAgent._target_params``), the anchor's are read as they are. ``supported`` says why
+not otherwise (other PEFT methods, ResAdapter, LoRA dropout or DoRA, frozen weights that are not a LoRA base), and
+``SACAgent`` then keeps its autograd path.
 """
 
 from __future__ import annotations
@@ -37,8 +42,10 @@ def supported(agent: "SACAgent") -> str | None:
     nets = [agent.actor.net, *agent.critic.qs, *agent.critic_target.qs]
     if agent.anchor_actor is not None:
         nets.append(agent.anchor_actor.net)
-    if any(mlp.layers(net) is None for net in nets):
-        return "a layer is not a plain Linear / LayerNorm / ReLU (an adapter is injected)"
+    for net in nets:
+        reason = mlp.unsupported(net)
+        if reason is not None:
+            return reason
     for root in (agent.actor, agent.critic, agent.critic_target):
         for module in root.modules():
             if module._forward_hooks or module._forward_pre_hooks:
@@ -48,6 +55,9 @@ def supported(agent: "SACAgent") -> str | None:
     for opt, nets in ((agent.actor_opt, [agent.actor.net]), (agent.critic_opt, list(agent.critic.qs))):
         expected = {id(p) for net in nets for p in mlp.parameters(net)}
         if {id(p) for g in opt.param_groups for p in g["params"]} != expected:
+            if any(mlp.layers(net) is None for net in nets):
+                return ("an optimizer does not train exactly the LoRA A and B of its network (a trained base or "
+                        "LayerNorm, or a frozen LoRA weight)")
             return "an optimizer does not train every weight of its network"
     return None
 
@@ -66,6 +76,10 @@ class HandWrittenUpdate:
         self.actor_w = mlp.Weights(actor.net)
         self.critic_w = [mlp.Weights(q) for q in agent.critic.qs]
         self.target_w = [mlp.Weights(q) for q in agent.critic_target.qs]
+        # A plain anchor runs through its module (bit-equal to what it always did); a LoRA one through its Weights.
+        self.anchor_w = None
+        if agent.anchor_actor is not None and mlp.layers(agent.anchor_actor.net) is None:
+            self.anchor_w = mlp.Weights(agent.anchor_actor.net)
         # The update reaches every parameter through these Weights only (their params() equal the lists above).
         if [id(p) for p in self.actor_w.params()] != [id(p) for p in self.actor_params] or any(
                 [id(p) for p in w.params()] != [id(p) for p in ps] for w, ps in zip(self.critic_w, self.critic_params)):
@@ -75,13 +89,22 @@ class HandWrittenUpdate:
             raise ValueError("the target critic does not average every critic weight")
         self.act_dim, self.obs_dim = actor.act_dim, actor.obs_dim
         self.log_std_min, self.log_std_max = actor.log_std_min, actor.log_std_max
+        self._lora_parts = [parts for net in (actor.net, *agent.critic.qs, *agent.critic_target.qs,
+                                              *([agent.anchor_actor.net] if agent.anchor_actor is not None else []))
+                            for parts in _lora_of(net)]
         self._layout = self._modules_now()
 
     def _modules_now(self) -> tuple:
-        """Identity of every layer this update reads: an adapter injected after the agent was built would replace
-        one, and the weights gathered here would silently skip it."""
-        nets = (self.agent.actor.net, *self.agent.critic.qs, *self.agent.critic_target.qs)
-        return tuple(id(m) for net in nets for m in (*net.body, net.head))
+        """Identity of every layer this update reads, and whether each LoRA layer still computes what its
+        ``LoraParts`` say (the same active adapter and scaling, not merged, not disabled): an adapter injected,
+        switched or merged after the agent was built would change them, and the weights gathered here would
+        silently skip it."""
+        agent = self.agent
+        nets = (agent.actor.net, *agent.critic.qs, *agent.critic_target.qs)
+        layout = tuple(id(m) for net in nets for m in (*net.body, net.head))
+        if self._lora_parts:
+            return layout, all(_lora_unchanged(parts) for parts in self._lora_parts)
+        return layout
 
     # ------------------------------------------------------------------ the squashed Gaussian, both ways
     def _sample(self, out: torch.Tensor, noise: torch.Tensor) -> dict[str, torch.Tensor]:
@@ -114,7 +137,8 @@ class HandWrittenUpdate:
         agent, cfg = self.agent, self.agent.cfg
         if self._modules_now() != self._layout:
             raise RuntimeError("a network's layers changed after the SAC agent was built (adapters are injected "
-                               "before SACAgent is made); build the agent again, or pass hand_gradients=False")
+                               "before SACAgent is made; a LoRA adapter switched, rescaled, merged or disabled); "
+                               "build the agent again, or pass hand_gradients=False")
         obs = batch["obs"]
         b = obs.shape[0]
         actor_turn = (agent.n_updates + 1) % cfg.actor_update_interval == 0 and agent.n_updates + 1 > cfg.actor_delay
@@ -196,7 +220,10 @@ class HandWrittenUpdate:
             g_act = g if g_act is None else g_act + g
         g_mean = None
         if anchor is not None:  # + w * mean|Q| * mean ||tanh(mu) - tanh(mu_base)||^2, the scale held fixed
-            base_mean = agent.anchor_actor(obs)[0]
+            if self.anchor_w is None:
+                base_mean = agent.anchor_actor(obs)[0]
+            else:
+                base_mean = mlp.forward(self.anchor_w.cast(), obs)[0].chunk(2, dim=-1)[0]
             scale = q.abs().mean()
             tanh_mean, tanh_base = torch.tanh(mine["mean"]), torch.tanh(base_mean)
             diff = tanh_mean - tanh_base
@@ -211,6 +238,19 @@ class HandWrittenUpdate:
             # d/d log_alpha of the above
             self._apply(agent.alpha_opt, [log_alpha], [-(log_prob + agent.target_entropy).mean().to(log_alpha.dtype)])
         return out
+
+
+def _lora_of(net) -> list[mlp.LoraParts]:
+    """The ``LoraParts`` of every linear of ``net`` (none for a plain network)."""
+    found = mlp.lora_layers(net) if mlp.layers(net) is None else None
+    return [] if found is None else [*(parts for parts, _ in found[0]), found[1]]
+
+
+def _lora_unchanged(parts: mlp.LoraParts) -> bool:
+    """Whether a LoRA layer still computes what ``parts`` (read when the update was built) say: ~1 us."""
+    layer = parts.layer
+    return (layer.active_adapters == [parts.adapter] and not layer.merged_adapters and not layer.disable_adapters
+            and layer.scaling.get(parts.adapter) == parts.scaling)
 
 
 def _step(opt: torch.optim.Optimizer) -> None:
