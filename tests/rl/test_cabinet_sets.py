@@ -60,3 +60,18 @@ def test_the_drawer_env_built_from_them_holds_exactly_those_cabinets():
     assert env.unwrapped.object_ids == ["seed-20000", "seed-20001", "seed-20002"]
     assert [s.seed for s in env.unwrapped._specs.values()] == [20000, 20001, 20002]
     env.close()
+
+
+def test_mix_seed_roles_are_fixed_ranges_apart():
+    from genrob.rl import cabinet_sets as cs
+
+    assert cs.mix_seeds("train", 2) == [3_000_000, 3_000_001]
+    assert cs.mix_seeds("validation", 3) == [30_000, 30_001, 30_002]
+    assert cs.mix_seeds("test", 1) == [40_000]
+    assert cs.mix_seeds("validation", 100)[-1] == 30_099
+    with pytest.raises(ValueError, match=r"\[1, 100\]"):
+        cs.mix_seeds("test", 101)
+    with pytest.raises(ValueError, match="must lie in"):
+        cs.mix_seeds("train", 0)
+    with pytest.raises(ValueError, match="role must be one of"):
+        cs.mix_seeds("val", 1)

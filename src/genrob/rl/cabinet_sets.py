@@ -14,7 +14,15 @@ fresh           drawn without replacement from          ``recipe.fresh_cabinets`
                 [``FRESH_SEED_START``,                  cabinets, a new draw per training seed
                 ``FRESH_SEED_START + FRESH_SEED_SPAN``)
                 (1,000,000-1,999,999)
+mix train       ``MIX_TRAIN_SEED_START + i``            a base trained on both generators (``mix_seeds``,
+                (3,000,000-3,999,999)                   ``genrob.scenes.cabinet_mix``)
+mix validation  ``MIX_VALIDATION_SEED_START + i``       choosing that base's checkpoint (never trained on)
+                (30000-30099)
+mix test        ``MIX_TEST_SEED_START + i`` (40000-)    its off-centre / side-by-side held-out number
 ==============  ======================================  =========================================================
+
+The mix generator's seeds are a space of their own (``mix-<seed>`` ids); its ranges are kept apart from the base
+generator's all the same, so a seed names one role.
 
 Only the drawer task (``genrob/OpenDrawer-v0``) takes ``cabinet_seeds``; the builders here refuse other tasks, and
 env kwargs that already choose the cabinets (``split`` other than train, ``cabinets``, ``specs``, ``objects``,
@@ -31,6 +39,9 @@ VALIDATION_SEED_START = 20_000
 MAX_VALIDATION = 100
 FRESH_SEED_START = 1_000_000
 FRESH_SEED_SPAN = 1_000_000
+MIX_TRAIN_SEED_START = 3_000_000
+MIX_VALIDATION_SEED_START = 30_000
+MIX_TEST_SEED_START = 40_000
 #: The task whose env takes ``cabinet_seeds``.
 DRAWER_TASK = "genrob/OpenDrawer-v0"
 #: Env kwargs that choose the cabinets (replaced by ``cabinet_seeds``).
@@ -45,6 +56,17 @@ def validation_seeds(n: int) -> list[int]:
     if not 1 <= n <= MAX_VALIDATION:
         raise ValueError(f"recipe.validation_cabinets must lie in [1, {MAX_VALIDATION}], got {n}")
     return [VALIDATION_SEED_START + i for i in range(n)]
+
+
+def mix_seeds(role: str, n: int) -> list[int]:
+    """The first ``n`` mix-generator seeds of ``role`` ('train', 'validation' or 'test')."""
+    starts = {"train": MIX_TRAIN_SEED_START, "validation": MIX_VALIDATION_SEED_START, "test": MIX_TEST_SEED_START}
+    if role not in starts:
+        raise ValueError(f"mix seed role must be one of {sorted(starts)}, got {role!r}")
+    limit = FRESH_SEED_SPAN if role == "train" else MAX_VALIDATION
+    if not 1 <= n <= limit:
+        raise ValueError(f"{n} mix {role} seeds: must lie in [1, {limit}]")
+    return [starts[role] + i for i in range(n)]
 
 
 def fresh_seeds(n: int, seed: int) -> list[int]:

@@ -101,6 +101,7 @@ class OpenDrawerEnv(CabinetTaskEnv):
         geometry_jitter: float = 0.0,
         cabinet_seeds: list[int] | None = None,
         cabinet_generator: str = "base",
+        mix_seeds: list[int] | None = None,
         **hand_options,
     ):
         """
@@ -119,6 +120,9 @@ class OpenDrawerEnv(CabinetTaskEnv):
             cabinet_generator: which generator ``cabinet_seeds`` draw from: ``"base"`` (``sample_cabinet``) or
                 ``"mix"`` (``genrob.scenes.cabinet_mix.sample_mix_cabinet``: off-centre and side-by-side drawers,
                 chests, dressers, tall cabinets; ids ``mix-<seed>``).
+            mix_seeds: mix cabinets (``sample_mix_cabinet(seed)``, ids ``mix-<seed>``) *added* to the cabinets the
+                other arguments chose (not with ``objects``): ``{"cabinet_seeds": [...], "mix_seeds": [...]}``
+                trains on both generators at once.
             hand_options: the options every task shares (physics_hz, control_hz, reward_mode, randomize,
                 render_mode, embodiment, ...; see :class:`genrob.tasks.hand_task.HandTaskEnv`).
         """
@@ -131,6 +135,8 @@ class OpenDrawerEnv(CabinetTaskEnv):
             draw = sample_cabinet if cabinet_generator == "base" else sample_mix_cabinet
             specs = [draw(s) for s in cabinet_seeds]
         self._specs = drawer_objects(split, cabinets, specs, objects)
+        if mix_seeds is not None:
+            self._specs = with_mix_cabinets(self._specs, mix_seeds, imported=objects is not None)
         self.split = split
         self.geometry_jitter = float(geometry_jitter)
         if not (np.isfinite(self.geometry_jitter) and self.geometry_jitter >= 0):
@@ -240,3 +246,22 @@ class OpenDrawerEnv(CabinetTaskEnv):
         cab = sc.cabinet_body
         return (sc.xpos[cab], sc.xquat[cab], link_pos, link_quat, link_pos + remaining, link_quat,
                 hpos, link_quat, hpos + remaining, link_quat, (hi - lo, qd - lo))
+
+
+def with_mix_cabinets(specs: dict, mix_seeds, *, imported: bool = False) -> dict:
+    """``specs`` (id -> cabinet) with the mix cabinets of ``mix_seeds`` added (ids ``mix-<seed>``); a ValueError
+    for an imported catalog, an empty or repeated seed list, or a mix id already present."""
+    if imported:
+        raise ValueError("mix_seeds adds procedural mix cabinets to procedural ones; it does not combine with objects")
+    seeds = [int(s) for s in mix_seeds]
+    if not seeds:
+        raise ValueError("mix_seeds is empty: give at least one seed, or leave it out")
+    if len(set(seeds)) != len(seeds):
+        raise ValueError(f"mix_seeds repeats a seed: {sorted(s for s in set(seeds) if seeds.count(s) > 1)}")
+    out = dict(specs)
+    for seed in seeds:
+        spec = sample_mix_cabinet(seed)
+        if spec.object_id in out:
+            raise ValueError(f"mix cabinet {spec.object_id} is already among the cabinets")
+        out[spec.object_id] = spec
+    return out
