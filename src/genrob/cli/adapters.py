@@ -18,6 +18,7 @@ def list_adapters(runs_dir: Path = Path("runs"), base: str | None = None) -> int
     for name, spec in methods().items():
         print(f"  {name:<17} {spec.description}")
     want = base_fingerprint(base) if base else None
+    _list_shipped(want)
     rows = []
     for path in sorted(runs_dir.rglob("genrob_adapter.json")) if runs_dir.is_dir() else []:
         if "checkpoints" in path.parts:
@@ -35,6 +36,23 @@ def list_adapters(runs_dir: Path = Path("runs"), base: str | None = None) -> int
     for folder, method, robot, task, trainable in rows:
         print(f"  {folder}  method={method} robot={robot} task={task} trainable={trainable}")
     return 0
+
+
+def _list_shipped(want: str | None) -> None:
+    """The adapters genrob ships: name, method, robot, mode, and whether each fits the shipped base."""
+    from genrob.assets import shipped_adapters, shipped_base
+    from genrob.nn.adapters import base_fingerprint, read_adapter_info
+
+    shipped = shipped_adapters()
+    print("\nshipped adapters (--adapter shipped:NAME):" if shipped else "\nno shipped adapters")
+    base_sha = base_fingerprint(shipped_base()) if shipped else None
+    for name, folder in shipped.items():
+        info = read_adapter_info(folder)
+        if want and info.get("base_sha256") != want:
+            continue
+        fits = "fits the shipped base" if info.get("base_sha256") == base_sha else "base CHANGED: retrain it"
+        print(f"  {name:<20} method={info['method']} robot={info.get('robot', '?')} "
+              f"embodiment={info.get('embodiment', 'kinematic')} ({fits})")
 
 
 COMMANDS = {"list": list_adapters}

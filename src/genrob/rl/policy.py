@@ -109,7 +109,13 @@ def load_run_policy(run_dir: str | Path) -> LoadedPolicy:
 
 def resolve_policy(path: str | Path) -> LoadedPolicy:
     """A policy named by one folder: a base folder (or ``shipped``), an adapter folder (its base is the one its
-    genrob_adapter.json records) or a run folder (``config.json`` + ``policy/``)."""
+    genrob_adapter.json records; ``shipped:<name>`` for a shipped one) or a run folder (``config.json`` +
+    ``policy/``)."""
+    from genrob.assets import SHIPPED_PREFIX, shipped_adapters
+
+    name = str(path)[len(SHIPPED_PREFIX):] if str(path).startswith(SHIPPED_PREFIX) else None
+    if name in shipped_adapters():  # else shipped:TASK, the shipped base of a task
+        path = shipped_adapters()[name]
     path_ = Path(path)
     if (path_ / "genrob_adapter.json").is_file():
         from genrob.nn.adapters import read_adapter_info

@@ -48,6 +48,10 @@ def save_adapter(directory: str | Path, container: nn.Module, method: str, mcfg,
 
 
 def read_adapter_info(directory: str | Path) -> dict:
+    """The genrob info of the adapter saved in ``directory`` (a folder, or ``shipped:<name>``)."""
+    from genrob.assets import resolve_adapter
+
+    directory = resolve_adapter(directory)
     info = io.read_json(Path(directory) / "genrob_adapter.json")
     if info.get("format") != ADAPTER_FORMAT:
         raise ValueError(f"{directory} is not a genrob adapter (format {info.get('format')!r})")
@@ -56,13 +60,15 @@ def read_adapter_info(directory: str | Path) -> dict:
 
 def load_adapter(directory: str | Path, container: nn.Module, adapter_name: str, base_dir: str | Path | None = None,
                  check_base: bool = True) -> dict:
-    """Inject and load the adapter saved in ``directory`` under ``adapter_name``; returns its genrob info.
+    """Inject and load the adapter saved in ``directory`` (a folder, or ``shipped:<name>``) under
+    ``adapter_name``; returns its genrob info.
 
     Refuses (ValueError) an adapter whose base fingerprint, keys or shapes do not match this base.
     """
+    from genrob.assets import resolve_adapter
     from genrob.nn.adapters import refuse_mixing, set_active
 
-    directory = Path(directory)
+    directory = resolve_adapter(directory)
     info = read_adapter_info(directory)
     method = info["method"]
     family = family_of(method)
