@@ -7,7 +7,10 @@ import math
 
 import torch
 
-from genrob.rl.selection import ValidationSelection
+import pytest
+
+from genrob.rl.recipe import RecipeConfig
+from genrob.rl.selection import RULE, ValidationPlan, ValidationSelection
 
 
 def _result(success: float) -> dict:
@@ -57,3 +60,34 @@ def test_a_nan_success_never_becomes_the_best_and_the_state_round_trips():
     again.load_state_dict(sel.state_dict())
     assert again.best_step == 10 and again.history == sel.history
     assert not again.consider(20, _result(0.25), _state(2.0))
+
+
+def _offer(sel, step, success):
+    return sel.consider(step, {"success_rate": success, "episodes": 50, "episode_length": 50.0},
+                        lambda: {"actor": {"w": torch.tensor([float(step)])}})
+
+
+def test_with_a_margin_a_later_policy_must_clear_the_base_by_it():
+    sel = ValidationSelection(margin=0.06)
+    assert _offer(sel, 0, 0.80)
+    assert not _offer(sel, 10_000, 0.84)  # better, but by less than the margin: the base stays
+    assert sel.best_step == 0
+    assert _offer(sel, 20_000, 0.86)  # exactly base + margin
+    assert not _offer(sel, 30_000, 0.86)  # a tie with the best goes to the earlier
+    assert _offer(sel, 40_000, 0.90) and sel.best_step == 40_000
+    summary = sel.summary((1, 2))
+    assert summary["margin"] == 0.06 and summary["rule"].endswith("only at >= the base's success + 0.06")
+
+
+def test_without_a_margin_any_strict_gain_over_the_base_counts():
+    sel = ValidationSelection()
+    assert _offer(sel, 0, 0.80) and _offer(sel, 10_000, 0.82)
+    assert sel.summary()["rule"] == RULE
+
+
+@pytest.mark.parametrize("margin", [-0.01, 1.0])
+def test_a_margin_outside_0_1_is_refused(margin):
+    with pytest.raises(ValueError, match="margin must lie in"):
+        ValidationPlan(lambda: None, 10, 10, 0, (), margin)
+    with pytest.raises(ValueError, match="selection_margin must lie in"):
+        RecipeConfig(selection_margin=margin)

@@ -63,10 +63,15 @@ class RecipeConfig:
     validation_episodes: int = 20
     """With early_stopping: episodes per validation, always the same ones (evaluation seed = train seed +
     20000)."""
+    selection_margin: float = 0.0
+    """With early_stopping: a policy after the base is kept only at a validation success of at least the base's
+    plus this much (0: any strict gain; e.g. 0.06 is three episodes in fifty, about one standard error at 80 %)."""
 
     def __post_init__(self):
         if self.prior_steps < 0 or self.fresh_cabinets < 0:
             raise ValueError("recipe.prior_steps and recipe.fresh_cabinets must be >= 0")
+        if not 0.0 <= self.selection_margin < 1.0:
+            raise ValueError(f"recipe.selection_margin must lie in [0, 1), got {self.selection_margin}")
         if not 0.0 <= self.prior_share <= 1.0:
             raise ValueError(f"recipe.prior_share must lie in [0, 1], got {self.prior_share}")
 

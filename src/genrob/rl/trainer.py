@@ -68,7 +68,7 @@ class Trainer:
         self.eval_envs = None
         self.prior_plan, self.validation = prior, validation
         self.prior_buffer: PriorBuffer | None = None
-        self.selection = ValidationSelection() if validation is not None else None
+        self.selection = ValidationSelection(validation.margin) if validation is not None else None
         self.val_envs = None
 
     # ---- the loop -------------------------------------------------------------------------------------
