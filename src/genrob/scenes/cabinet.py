@@ -13,11 +13,12 @@ the top-left compartment.
 
 from __future__ import annotations
 
-import json
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
+
+from genrob.scenes.spec_base import JsonSpec
 
 HandleKind = Literal["bar", "knob", "edge"]
 Layout = Literal["rows", "columns", "grid"]
@@ -50,9 +51,54 @@ class HandleSpec:
     #: Lateral offset of the grasp centre from the centre of the front, as a fraction of its half width.
     y_frac: float = 0.0
 
+    def centre(self, front: tuple[float, float, float], front_w: float, front_h: float) -> tuple[float, float, float]:
+        """Grasp centre of this handle on a closed drawer whose front face is centred at ``front`` and measures
+        ``front_w`` x ``front_h`` (y, z), in the frame ``front`` is given in."""
+        x, y, z = front
+        if self.kind == "edge":
+            # The lip sits on top of the front, protruding by ``standoff`` (its centre half way out).
+            return (x + self.standoff / 2, y, z + front_h / 2 - self.thickness / 2)
+        return (x + self.standoff, y + self.y_frac * front_w / 2, z + self.z_frac * front_h / 2)
+
+    def half_extents(self) -> tuple[float, float, float]:
+        """Half extents (x, y, z) of the box the reward measures finger distances to, in the drawer's frame
+        (``vbar``, a vertical bar, is a kind of the mix generator only)."""
+        if self.kind == "bar":
+            return (self.thickness / 2, self.length / 2, self.thickness / 2)
+        if self.kind == "vbar":
+            return (self.thickness / 2, self.thickness / 2, self.length / 2)
+        if self.kind == "knob":
+            return (self.thickness / 2, self.length / 2, self.length / 2)
+        return (self.standoff / 2, self.length / 2, self.thickness / 2)
+
+
+class OneHandleCabinet(JsonSpec):
+    """The handle geometry of a cabinet spec whose drawers all carry one ``handle`` (a :class:`HandleSpec`), read
+    by the drawer task and the scene builder; a subclass gives ``drawer_size(drawer)`` and
+    ``drawer_front_centres()``."""
+
+    handle: HandleSpec
+
+    def handle_centre(self, drawer: int) -> tuple[float, float, float]:
+        """Grasp centre of a closed drawer's handle in the cabinet frame."""
+        _, dw, dh = self.drawer_size(drawer)
+        return self.handle.centre(self.drawer_front_centres()[drawer], dw, dh)
+
+    def handle_kind(self, drawer: int = 0) -> str:
+        """The handle kind of ``drawer`` (one kind per procedural cabinet; imported cabinets vary per drawer)."""
+        return self.handle.kind
+
+    def handle_half_extents(self, drawer: int | None = None) -> tuple[float, float, float]:
+        """Half extents (x, y, z) of the box the reward measures finger distances to (the same for every drawer)."""
+        return self.handle.half_extents()
+
+    @classmethod
+    def _nested(cls, data: dict) -> dict:
+        return dict(data, handle=HandleSpec(**data["handle"]))
+
 
 @dataclass(frozen=True)
-class CabinetSpec:
+class CabinetSpec(OneHandleCabinet, spec_name="cabinet"):
     """A cabinet with 1-4 drawers in rows, columns or a 2x2 grid. All lengths in metres."""
 
     seed: int
@@ -90,8 +136,8 @@ class CabinetSpec:
         inner_h = self.height - 2 * PANEL - (rows - 1) * PANEL
         return inner_w / cols, inner_h / rows
 
-    def drawer_size(self) -> tuple[float, float, float]:
-        """Outer (depth x, width y, height z) of a drawer box (front panel included)."""
+    def drawer_size(self, drawer: int = 0) -> tuple[float, float, float]:
+        """Outer (depth x, width y, height z) of a drawer box (front panel included; the same for every drawer)."""
         cw, ch = self.compartment_size()
         return self.depth - PANEL - CLEARANCE, cw - 2 * CLEARANCE, ch - 2 * CLEARANCE
 
@@ -111,51 +157,6 @@ class CabinetSpec:
                 z = top - r * (ch + PANEL) - ch / 2
                 out.append((0.0, y, z))
         return out[: self.n_drawers]
-
-    def handle_centre(self, drawer: int) -> tuple[float, float, float]:
-        """Grasp centre of a closed drawer's handle in the cabinet frame."""
-        x, y, z = self.drawer_front_centres()[drawer]
-        _, dw, dh = self.drawer_size()
-        h = self.handle
-        if h.kind == "edge":
-            # The lip sits on top of the front, protruding by ``standoff`` (its centre half way out).
-            return (x + h.standoff / 2, y, z + dh / 2 - h.thickness / 2)
-        return (x + h.standoff, y + h.y_frac * dw / 2, z + h.z_frac * dh / 2)
-
-    def handle_kind(self, drawer: int = 0) -> str:
-        """The handle kind of ``drawer`` (one kind per procedural cabinet; imported cabinets vary per drawer)."""
-        return self.handle.kind
-
-    def handle_half_extents(self, drawer: int | None = None) -> tuple[float, float, float]:
-        """Half extents (x, y, z) of the box the reward measures finger distances to (the same for every drawer)."""
-        h = self.handle
-        if h.kind == "bar":
-            return (h.thickness / 2, h.length / 2, h.thickness / 2)
-        if h.kind == "knob":
-            return (h.thickness / 2, h.length / 2, h.length / 2)
-        return (h.standoff / 2, h.length / 2, h.thickness / 2)
-
-    # ---- serialisation ----------------------------------------------------------------------------------
-    def to_dict(self) -> dict:
-        return asdict(self)
-
-    def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2, sort_keys=True)
-
-    @classmethod
-    def from_dict(cls, data: dict) -> CabinetSpec:
-        known = {f.name for f in fields(cls)}
-        unknown = set(data) - known
-        if unknown:
-            raise ValueError(f"unknown cabinet spec keys: {sorted(unknown)}")
-        data = dict(data)
-        data["handle"] = HandleSpec(**data["handle"])
-        data["rgb"] = tuple(data.get("rgb", (0.55, 0.42, 0.3)))
-        return cls(**data)
-
-    @classmethod
-    def from_json(cls, text: str) -> CabinetSpec:
-        return cls.from_dict(json.loads(text))
 
 
 def validate(spec: CabinetSpec) -> None:

@@ -26,12 +26,11 @@ the drawer task and the scene builder read (``n_drawers``, ``drawer_front_centre
 
 from __future__ import annotations
 
-import json
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from genrob.scenes.cabinet import CLEARANCE, PANEL, HandleSpec
+from genrob.scenes.cabinet import CLEARANCE, PANEL, HandleSpec, OneHandleCabinet
 
 MIX_LAYOUTS: tuple[str, ...] = ("offcentre", "side_by_side", "chest", "dresser", "tall")
 MIX_HANDLE_KINDS: tuple[str, ...] = ("bar", "vbar", "knob", "edge")
@@ -55,7 +54,7 @@ class DrawerSlot:
 
 
 @dataclass(frozen=True)
-class MixCabinetSpec:
+class MixCabinetSpec(OneHandleCabinet, spec_name="mix cabinet"):
     """A cabinet body with drawer openings anywhere on its front (``slots``); see the module docstring."""
 
     seed: int
@@ -95,46 +94,9 @@ class MixCabinetSpec:
     def travel(self, drawer: int = 0) -> float:
         return self.travel_frac * (self.depth - PANEL - CLEARANCE)
 
-    def handle_centre(self, drawer: int) -> tuple[float, float, float]:
-        x, y, z = self.drawer_front_centres()[drawer]
-        _, dw, dh = self.drawer_size(drawer)
-        h = self.handle
-        if h.kind == "edge":
-            return (x + h.standoff / 2, y, z + dh / 2 - h.thickness / 2)
-        return (x + h.standoff, y + h.y_frac * dw / 2, z + h.z_frac * dh / 2)
-
-    def handle_kind(self, drawer: int = 0) -> str:
-        return self.handle.kind
-
-    def handle_half_extents(self, drawer: int | None = None) -> tuple[float, float, float]:
-        h = self.handle
-        if h.kind == "bar":
-            return (h.thickness / 2, h.length / 2, h.thickness / 2)
-        if h.kind == "vbar":
-            return (h.thickness / 2, h.thickness / 2, h.length / 2)
-        if h.kind == "knob":
-            return (h.thickness / 2, h.length / 2, h.length / 2)
-        return (h.standoff / 2, h.length / 2, h.thickness / 2)
-
-    # ---- serialisation ----------------------------------------------------------------------------------
-    def to_dict(self) -> dict:
-        return asdict(self)
-
-    def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2, sort_keys=True)
-
     @classmethod
-    def from_dict(cls, data: dict) -> MixCabinetSpec:
-        unknown = set(data) - {f.name for f in fields(cls)}
-        if unknown:
-            raise ValueError(f"unknown mix cabinet spec keys: {sorted(unknown)}")
-        data = dict(data, handle=HandleSpec(**data["handle"]), slots=tuple(DrawerSlot(**s) for s in data["slots"]))
-        data["rgb"] = tuple(data.get("rgb", (0.55, 0.42, 0.3)))
-        return cls(**data)
-
-    @classmethod
-    def from_json(cls, text: str) -> MixCabinetSpec:
-        return cls.from_dict(json.loads(text))
+    def _nested(cls, data: dict) -> dict:
+        return dict(super()._nested(data), slots=tuple(DrawerSlot(**s) for s in data["slots"]))
 
 
 def validate_mix(spec: MixCabinetSpec) -> None:

@@ -9,19 +9,16 @@ from __future__ import annotations
 from functools import lru_cache
 
 from genrob.scenes.cabinet import CabinetSpec, sample_cabinet
+from genrob.scenes.spec_base import named_spec, split_ids
 
 N_TRAIN, N_TEST = 15, 10
 #: Seeds of the named set. Chosen once (1000 + i); never change them.
 SEEDS: tuple[int, ...] = tuple(1000 + i for i in range(N_TRAIN + N_TEST))
-SPLITS = ("train", "test", "all")
 
 
 def cabinet_ids(split: str = "all") -> list[str]:
     """Ids of the cabinets in ``split`` ('train', 'test' or 'all')."""
-    if split not in SPLITS:
-        raise ValueError(f"unknown split {split!r}; expected one of {SPLITS}")
-    ids = [f"cab-{i:02d}" for i in range(len(SEEDS))]
-    return {"train": ids[:N_TRAIN], "test": ids[N_TRAIN:], "all": ids}[split]
+    return split_ids("cab", len(SEEDS), N_TRAIN, split)
 
 
 def split_of(cabinet_id: str) -> str:
@@ -31,7 +28,4 @@ def split_of(cabinet_id: str) -> str:
 @lru_cache(maxsize=None)
 def get_cabinet(cabinet_id: str) -> CabinetSpec:
     """The spec of a named cabinet; a clear error for an unknown id."""
-    ids = cabinet_ids("all")
-    if cabinet_id not in ids:
-        raise ValueError(f"unknown cabinet id {cabinet_id!r}; known ids: {ids[0]} .. {ids[-1]}")
-    return sample_cabinet(SEEDS[ids.index(cabinet_id)])
+    return named_spec("cabinet", cabinet_ids("all"), SEEDS, cabinet_id, sample_cabinet)

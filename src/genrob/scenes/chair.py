@@ -15,13 +15,14 @@ slides instead of tipping.
 
 from __future__ import annotations
 
-import json
 import math
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Literal
 
 import numpy as np
+
+from genrob.scenes.spec_base import JsonSpec, named_spec, split_ids
 
 ChairBase = Literal["legs", "swivel"]
 CHAIR_BASES: tuple[str, ...] = ("legs", "swivel")
@@ -35,7 +36,7 @@ N_SPOKES = 5
 
 
 @dataclass(frozen=True)
-class ChairSpec:
+class ChairSpec(JsonSpec, spec_name="chair"):
     """A chair: seat, backrest, optional armrests, legs or a swivel base. Lengths in metres, mass in kg."""
 
     seed: int
@@ -124,28 +125,6 @@ class ChairSpec:
             best = min(best, abs(x1 * y2 - x2 * y1) / math.hypot(x2 - x1, y2 - y1))
         return best
 
-    # ---- serialisation ----------------------------------------------------------------------------------
-    def to_dict(self) -> dict:
-        return asdict(self)
-
-    def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2, sort_keys=True)
-
-    @classmethod
-    def from_dict(cls, data: dict) -> ChairSpec:
-        known = {f.name for f in fields(cls)}
-        unknown = set(data) - known
-        if unknown:
-            raise ValueError(f"unknown chair spec keys: {sorted(unknown)}")
-        data = dict(data)
-        if "rgb" in data:
-            data["rgb"] = tuple(data["rgb"])
-        return cls(**data)
-
-    @classmethod
-    def from_json(cls, text: str) -> ChairSpec:
-        return cls.from_dict(json.loads(text))
-
 
 def validate_chair(spec: ChairSpec) -> None:
     """Raise ``ValueError`` naming the offending value if the spec cannot be built as a working chair."""
@@ -199,21 +178,14 @@ def sample_chair(seed: int) -> ChairSpec:
 N_TRAIN_CHAIRS, N_TEST_CHAIRS = 15, 10
 #: Seeds of the named chair set. Chosen once (3000 + i); never change them.
 CHAIR_SEEDS: tuple[int, ...] = tuple(3000 + i for i in range(N_TRAIN_CHAIRS + N_TEST_CHAIRS))
-SPLITS = ("train", "test", "all")
 
 
 def chair_ids(split: str = "all") -> list[str]:
     """Ids of the chairs in ``split``: ``chair-00`` .. ``chair-14`` train, ``chair-15`` .. ``chair-24`` test."""
-    if split not in SPLITS:
-        raise ValueError(f"unknown split {split!r}; expected one of {SPLITS}")
-    ids = [f"chair-{i:02d}" for i in range(len(CHAIR_SEEDS))]
-    return {"train": ids[:N_TRAIN_CHAIRS], "test": ids[N_TRAIN_CHAIRS:], "all": ids}[split]
+    return split_ids("chair", len(CHAIR_SEEDS), N_TRAIN_CHAIRS, split)
 
 
 @lru_cache(maxsize=None)
 def get_chair(chair_id: str) -> ChairSpec:
     """The spec of a named chair; a clear error for an unknown id."""
-    ids = chair_ids("all")
-    if chair_id not in ids:
-        raise ValueError(f"unknown chair id {chair_id!r}; known ids: {ids[0]} .. {ids[-1]}")
-    return sample_chair(CHAIR_SEEDS[ids.index(chair_id)])
+    return named_spec("chair", chair_ids("all"), CHAIR_SEEDS, chair_id, sample_chair)

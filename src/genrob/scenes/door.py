@@ -16,15 +16,15 @@ along the door's outward normal; the hinge axis sits at the back edge of the doo
 
 from __future__ import annotations
 
-import json
 import math
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import dataclass, field, fields
 from functools import lru_cache
 from typing import Literal
 
 import numpy as np
 
 from genrob.scenes.cabinet import PANEL
+from genrob.scenes.spec_base import JsonSpec, named_spec, split_ids
 
 DoorHandleKind = Literal["vbar", "hbar", "knob"]
 DOOR_HANDLE_KINDS: tuple[str, ...] = ("vbar", "hbar", "knob")
@@ -56,7 +56,7 @@ class DoorHandleSpec:
 
 
 @dataclass(frozen=True)
-class DoorSpec:
+class DoorSpec(JsonSpec, spec_name="door"):
     """A cabinet closed by one revolute door. All lengths in metres, angles in radians."""
 
     seed: int
@@ -128,34 +128,14 @@ class DoorSpec:
             return (h.thickness / 2, h.length / 2, h.thickness / 2)
         return (h.thickness / 2, h.length / 2, h.length / 2)
 
-    # ---- serialisation ----------------------------------------------------------------------------------
-    def to_dict(self) -> dict:
-        return asdict(self)
-
-    def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2, sort_keys=True)
-
     @classmethod
-    def from_dict(cls, data: dict) -> DoorSpec:
-        known = {f.name for f in fields(cls)}
-        unknown = set(data) - known
-        if unknown:
-            raise ValueError(f"unknown door spec keys: {sorted(unknown)}")
-        data = dict(data)
+    def _nested(cls, data: dict) -> dict:
         if not isinstance(data.get("handle"), dict):
             raise ValueError("door spec needs a 'handle' object")
-        hknown = {f.name for f in fields(DoorHandleSpec)}
-        hunknown = set(data["handle"]) - hknown
+        hunknown = set(data["handle"]) - {f.name for f in fields(DoorHandleSpec)}
         if hunknown:
             raise ValueError(f"unknown door handle keys: {sorted(hunknown)}")
-        data["handle"] = DoorHandleSpec(**data["handle"])
-        if "rgb" in data:
-            data["rgb"] = tuple(data["rgb"])
-        return cls(**data)
-
-    @classmethod
-    def from_json(cls, text: str) -> DoorSpec:
-        return cls.from_dict(json.loads(text))
+        return dict(data, handle=DoorHandleSpec(**data["handle"]))
 
 
 def validate_door(spec: DoorSpec) -> None:
@@ -280,21 +260,14 @@ TEST_DOOR_SEEDS: tuple[int, ...] = tuple(range(2015, 2015 + N_TEST_DOORS))
 TRAIN_DOOR_SEEDS: tuple[int, ...] = (3000, 3001, 3002, 3003, 3004, 3005, 3006, 3007, 3009, 3012, 3015, 3016, 3017, 3019, 3020)
 #: Seeds of the named door set: ``door-00`` .. ``door-14`` train, then the held-out ones.
 DOOR_SEEDS: tuple[int, ...] = TRAIN_DOOR_SEEDS + TEST_DOOR_SEEDS
-SPLITS = ("train", "test", "all")
 
 
 def door_ids(split: str = "all") -> list[str]:
     """Ids of the doors in ``split``: ``door-00`` .. ``door-14`` train, ``door-15`` .. ``door-24`` test."""
-    if split not in SPLITS:
-        raise ValueError(f"unknown split {split!r}; expected one of {SPLITS}")
-    ids = [f"door-{i:02d}" for i in range(len(DOOR_SEEDS))]
-    return {"train": ids[:N_TRAIN_DOORS], "test": ids[N_TRAIN_DOORS:], "all": ids}[split]
+    return split_ids("door", len(DOOR_SEEDS), N_TRAIN_DOORS, split)
 
 
 @lru_cache(maxsize=None)
 def get_door(door_id: str) -> DoorSpec:
     """The spec of a named door; a clear error for an unknown id."""
-    ids = door_ids("all")
-    if door_id not in ids:
-        raise ValueError(f"unknown door id {door_id!r}; known ids: {ids[0]} .. {ids[-1]}")
-    return sample_door(DOOR_SEEDS[ids.index(door_id)])
+    return named_spec("door", door_ids("all"), DOOR_SEEDS, door_id, sample_door)
