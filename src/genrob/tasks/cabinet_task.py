@@ -8,17 +8,23 @@ handle the reward measures, and the grasp rotations a handle allows.
   in front of the handle, at least 0.12 m above the floor).
 - :meth:`CabinetTaskEnv._bind_probe_sites`: the agent's left and right fingertip, grip midpoint and TCP sites, in
   that order (``self._probe_sites``).
+- :meth:`CabinetTaskEnv._cabinet_info`: the ``evaluate()`` info both tasks return, from the handle's frame, the best
+  grasp's cosine and the joint's state.
 - :func:`grasps_local`: the grasp rotations in a handle's frame by handle kind, computed once per kind.
 """
 
 from __future__ import annotations
 
 import functools
+import math
+from typing import Any
 
 import numpy as np
 
 from genrob.geometry import quat_from_yaw
+from genrob.tasks.cabinet_reward import CLOSE_DIST, STATIC_ANG, STATIC_LIN, CabinetRewardInput, stage_of
 from genrob.tasks.hand_task import AgentStart, HandTaskEnv
+from genrob.tasks.handle_distance import handle_box_sdf
 
 #: Cabinet base offset (m, x and y) and yaw (rad) drawn per episode: uniform in +-these.
 BASE_SHIFT = 0.1
@@ -83,3 +89,31 @@ class CabinetTaskEnv(HandTaskEnv):
     def grasp_rotations(self, r_handle: np.ndarray) -> list[np.ndarray]:
         """World rotations a hand may hold the handle with: approach into the front, fingers across the handle."""
         return [r_handle @ g for g in self._grasps_local()]
+
+    def _cabinet_info(self, hpos: np.ndarray, hrot: np.ndarray, cos: float, q: float, qdot: float, q_target: float,
+                      span: float, lin_speed: float, ang_speed: float, **extra: Any) -> dict[str, Any]:
+        """The info dict of one ``evaluate()``: ``hpos``, ``hrot`` the handle's grasp-centre frame (its box has the
+        half extents ``self._handle_half_t``), ``cos`` the cosine of the TCP's angle to the nearest grasp rotation,
+        ``q`` (from the closed end of the range), ``qdot`` the joint's state, ``q_target`` the open-enough value,
+        ``span`` the joint's range and the link's speeds (m/s, rad/s) for the static test; ``extra`` keys follow the
+        shared ones."""
+        sdf = handle_box_sdf(self.scene.site_xpos[self._probe_sites], hpos, hrot, self._handle_half_t)
+        finger_dists = (max(sdf[0], 0.0), max(sdf[1], 0.0))
+        mid_dist = sdf[2]
+        angle_err = math.acos(min(max(cos, -1.0), 1.0))
+        rin = CabinetRewardInput(angle_err=angle_err, finger_dists=finger_dists, mid_dist=mid_dist, q=q, qdot=qdot,
+                                 q_target=q_target, link_lin_speed=lin_speed, link_ang_speed=ang_speed)
+        open_enough = q >= q_target
+        static = lin_speed <= STATIC_LIN and ang_speed <= STATIC_ANG
+        return {
+            "success": bool(open_enough and static),
+            "open_enough": bool(open_enough),
+            "open_fraction": q / span,
+            "is_close": bool(max(finger_dists) <= CLOSE_DIST and mid_dist > 0),
+            "handle_distance": max(sdf[3], 0.0),
+            "angle_err": angle_err,
+            "stage": stage_of(rin),
+            "reward_input": rin,
+            **extra,
+            **self._common_info(),
+        }

@@ -32,7 +32,6 @@ door link's speeds for the static term. Success (paper §IV-A): the door opened 
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -41,18 +40,9 @@ from genrob.geometry import mat_to_quat, rodrigues
 from genrob.scenes.door import SUCCESS_ANGLE, DoorSpec
 from genrob.scenes.objects import door_objects
 from genrob.sim.task_scenes import DoorScene, build_door_scene
-from genrob.tasks.cabinet_reward import (
-    CLOSE_DIST,
-    STATIC_ANG,
-    STATIC_LIN,
-    CabinetRewardInput,
-    dense_reward,
-    normalized_reward,
-    stage_of,
-)
+from genrob.tasks.cabinet_reward import dense_reward, normalized_reward
 from genrob.tasks.cabinet_task import CabinetTaskEnv
 from genrob.tasks.hand_task import AgentStart
-from genrob.tasks.handle_distance import handle_box_sdf
 
 DOOR_OBS_LAYOUT: dict[str, slice] = {
     "cab": slice(0, 7),
@@ -179,32 +169,13 @@ class OpenDoorEnv(CabinetTaskEnv):
         qdot = float(sc.qvel[sc.hinge_dof])
         hpos = sc.site_xpos[sc.handle_site]
         hrot = sc.site_xmat[sc.handle_site].reshape(3, 3)
-        sdf = handle_box_sdf(sc.site_xpos[self._probe_sites], hpos, hrot, self._handle_half_t)
-        finger_dists = (max(sdf[0], 0.0), max(sdf[1], 0.0))
-        mid_dist = sdf[2]
         # The door turns, so its grasp frames do too: angle to G_k via the TCP rotation in the handle frame.
         tcp_rot = sc.site_xmat[sc.agent.tcp_site].reshape(3, 3)
         rel = (hrot.T @ tcp_rot).reshape(9)
         cos = (float((self._grasps9 @ rel).max()) - 1.0) / 2.0
-        angle_err = math.acos(min(max(cos, -1.0), 1.0))
         ang_speed = abs(qdot)
-        lin_speed = ang_speed * self._link_radius
-        rin = CabinetRewardInput(angle_err=angle_err, finger_dists=finger_dists, mid_dist=mid_dist, q=q, qdot=qdot,
-                                 q_target=SUCCESS_ANGLE, link_lin_speed=lin_speed, link_ang_speed=ang_speed)
-        open_enough = q >= SUCCESS_ANGLE
-        static = lin_speed <= STATIC_LIN and ang_speed <= STATIC_ANG
-        return {
-            "success": bool(open_enough and static),
-            "open_enough": bool(open_enough),
-            "open_fraction": q / (hi - lo),
-            "open_angle": q,
-            "is_close": bool(max(finger_dists) <= CLOSE_DIST and mid_dist > 0),
-            "handle_distance": max(sdf[3], 0.0),
-            "angle_err": angle_err,
-            "stage": stage_of(rin),
-            "reward_input": rin,
-            **self._common_info(),
-        }
+        return self._cabinet_info(hpos, hrot, cos, q, qdot, SUCCESS_ANGLE, hi - lo, ang_speed * self._link_radius,
+                                  ang_speed, open_angle=q)
 
     def _get_obs_extra(self) -> tuple:
         sc = self.scene

@@ -13,7 +13,7 @@ import numpy as np
 from genrob.geometry import rodrigues
 from genrob.scenes.door import SUCCESS_ANGLE
 from genrob.tasks.door import OpenDoorEnv
-from genrob.tasks.expert import PRE_GRASP, DrawerExpert
+from genrob.tasks.expert import DrawerExpert
 
 #: Door angular speed (rad/s) the swing aims at, and how far past pi/4 it opens before holding still.
 SWING_SPEED = 0.7
@@ -23,49 +23,30 @@ OVERSHOOT = 0.15
 class DoorExpert(DrawerExpert):
     """Stateful per-episode policy; call :meth:`reset` at every episode start (or it resets itself)."""
 
+    GRASPED_PHASE = "swing"
+
     def reset(self) -> None:
         super().reset()
         self.grasp_k: int | None = None
         self.grip_local: np.ndarray | None = None
 
-    def act(self, env: OpenDoorEnv) -> np.ndarray:
-        env = env.unwrapped
-        if env._t == 0 and self.phase != "align":
-            self.reset()
-        hpos, hrot = env.handle_frame()
-        normal = hrot[:, 0]
-        d = env.scene.data
-        tcp = d.site_xpos[env.scene.agent.tcp_site]
-        tcp_rot = d.site_xmat[env.scene.agent.tcp_site].reshape(3, 3)
+    def _grasp_rotation(self, env: OpenDoorEnv, hrot: np.ndarray, tcp_rot: np.ndarray) -> np.ndarray:
+        """The grasp (chosen at the first step, nearest the TCP's rotation) in the door's frame now: it turns."""
         options = env.grasp_rotations(hrot)
         if self.grasp_k is None:
             self.grasp_k = int(np.argmax([np.sum(g * tcp_rot) for g in options]))
-        g_rot = options[self.grasp_k]
-        fingers = 1.0
-        self.timer += 1
-        if self.phase == "align":
-            goal = hpos + PRE_GRASP * normal
-            if np.linalg.norm(goal - tcp) < 0.015 and np.sum(g_rot * tcp_rot) > 2.9:
-                self.phase, self.timer = "approach", 0
-        if self.phase == "approach":
-            goal = hpos.copy()
-            if np.linalg.norm(goal - tcp) < 0.006 or self.timer > 40:
-                self.phase, self.timer = "close", 0
-        if self.phase == "close":
-            goal, fingers = hpos.copy(), -1.0
-            if self.timer >= 6:
-                self.phase, self.timer = "swing", 0
-                self.grip_local = hrot.T @ (tcp - hpos)  # keep the offset the grasp ended up with
+        return options[self.grasp_k]
+
+    def _on_grasped(self, tcp: np.ndarray, hpos: np.ndarray, hrot: np.ndarray) -> None:
+        self.grip_local = hrot.T @ (tcp - hpos)  # keep the offset the grasp ended up with
+
+    def _move(self, env: OpenDoorEnv, hpos: np.ndarray, hrot: np.ndarray,
+              g_rot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Swing along the arc, leading the handle by a small turn, until past the success angle; then hold."""
         if self.phase == "swing" and env.door_angle() >= SUCCESS_ANGLE + OVERSHOOT:
             self.phase, self.timer = "hold", 0
         if self.phase == "swing":
-            fingers = -1.0
             anchor, axis = env.hinge_axis()
             turn = rodrigues(axis, SWING_SPEED * env.dt / self.gain)
-            goal = anchor + turn @ (hpos + hrot @ self.grip_local - anchor)
-            g_rot = turn @ g_rot
-        if self.phase == "hold":
-            fingers = -1.0
-            goal = hpos + hrot @ self.grip_local
-        a6 = self._servo(env, self._joint_targets(env, goal, g_rot))
-        return np.concatenate([a6, [fingers, fingers]]).astype(np.float32)
+            return anchor + turn @ (hpos + hrot @ self.grip_local - anchor), turn @ g_rot
+        return hpos + hrot @ self.grip_local, g_rot

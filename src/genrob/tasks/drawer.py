@@ -29,7 +29,6 @@ Success: the target joint at >= 90 % of its range and the link static (<= 0.1 m/
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -39,15 +38,7 @@ from genrob.scenes.cabinet_mix import sample_mix_cabinet
 from genrob.scenes.cabinet_jitter import perturb_cabinet
 from genrob.scenes.objects import drawer_objects
 from genrob.sim.scene import CabinetScene, build_cabinet_scene
-from genrob.tasks.cabinet_reward import (
-    CLOSE_DIST,
-    STATIC_ANG,
-    STATIC_LIN,
-    CabinetRewardInput,
-    dense_reward,
-    normalized_reward,
-    stage_of,
-)
+from genrob.tasks.cabinet_reward import dense_reward, normalized_reward
 from genrob.tasks.hand_task import (  # noqa: F401  (re-exported: the drawer's names predate the base class)
     ACT_DIM,
     HAND_MOUNT,
@@ -59,7 +50,6 @@ from genrob.tasks.hand_task import (  # noqa: F401  (re-exported: the drawer's n
     hand_rotation,
 )
 from genrob.tasks.cabinet_task import CabinetTaskEnv
-from genrob.tasks.handle_distance import handle_box_sdf
 
 OBS_LAYOUT: dict[str, slice] = {
     "cab": slice(0, 7),
@@ -202,32 +192,12 @@ class OpenDrawerEnv(CabinetTaskEnv):
         q_target = OPEN_FRACTION * (hi - lo)
         hpos = sc.site_xpos[dr.handle_site]
         hrot = sc.site_xmat[dr.handle_site].reshape(3, 3)
-        # Signed distances of fingertips, grip midpoint and TCP to the handle box.
-        sdf = handle_box_sdf(sc.site_xpos[self._probe_sites], hpos, hrot, self._handle_half_t)
-        finger_dists = (max(sdf[0], 0.0), max(sdf[1], 0.0))
-        mid_dist = sdf[2]
         tcp_rot = sc.site_xmat[sc.agent.tcp_site].reshape(3, 3)
         # cos of the angle to each grasp frame G_k: (trace(R_tcp^T G_k) - 1) / 2, all k in one product. A drawer
         # keeps its orientation, so the grasps' world frames are fixed for the episode (computed at reset).
         cos = (float((self._grasps_world9 @ tcp_rot.reshape(9)).max()) - 1.0) / 2.0
-        angle_err = math.acos(min(max(cos, -1.0), 1.0))
-        lin_speed, ang_speed = abs(qdot), 0.0  # a drawer is prismatic on a fixed cabinet
-        rin = CabinetRewardInput(angle_err=angle_err, finger_dists=finger_dists, mid_dist=mid_dist, q=q, qdot=qdot,
-                                 q_target=q_target, link_lin_speed=lin_speed, link_ang_speed=ang_speed)
-        open_enough = q >= q_target
-        static = lin_speed <= STATIC_LIN and ang_speed <= STATIC_ANG
-        return {
-            "success": bool(open_enough and static),
-            "open_enough": bool(open_enough),
-            "open_fraction": q / (hi - lo),
-            "is_close": bool(max(finger_dists) <= CLOSE_DIST and mid_dist > 0),
-            "handle_distance": max(sdf[3], 0.0),
-            "angle_err": angle_err,
-            "stage": stage_of(rin),
-            "reward_input": rin,
-            "drawer": self.drawer,
-            **self._common_info(),
-        }
+        # A drawer is prismatic on a fixed cabinet: its link turns at 0 rad/s.
+        return self._cabinet_info(hpos, hrot, cos, q, qdot, q_target, hi - lo, abs(qdot), 0.0, drawer=self.drawer)
 
     def _get_obs_extra(self) -> tuple:
         sc = self.scene

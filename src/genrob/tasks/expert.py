@@ -18,7 +18,13 @@ PULL_SPEED = 0.6  # fraction of the max slide speed while pulling
 
 
 class DrawerExpert:
-    """Stateful per-episode policy; call :meth:`reset` at every episode start (or it resets itself)."""
+    """Stateful per-episode policy; call :meth:`reset` at every episode start (or it resets itself).
+
+    A task's expert overrides :meth:`_grasp_rotation`, :meth:`_on_grasped` and :meth:`_move`, the phases after the
+    grasp closes (the first is :attr:`GRASPED_PHASE`)."""
+
+    #: The phase that follows ``close``.
+    GRASPED_PHASE = "pull"
 
     def __init__(self, gain: float = 0.6):
         self.gain = gain
@@ -41,23 +47,38 @@ class DrawerExpert:
         q = env.ee_qpos()[:6]
         return np.clip(self.gain * (q_des - q) / (MAX_VEL * env.dt), -1.0, 1.0)
 
+    def _grasp_rotation(self, env: OpenDrawerEnv, hrot: np.ndarray, tcp_rot: np.ndarray) -> np.ndarray:
+        """The grasp rotation to servo to: the one nearest the TCP's at the first step, kept for the episode (a
+        drawer does not turn)."""
+        if self.grasp_rot is None:
+            options = env.grasp_rotations(hrot)
+            self.grasp_rot = max(options, key=lambda g: np.sum(g * tcp_rot))
+        return self.grasp_rot
+
+    def _on_grasped(self, tcp: np.ndarray, hpos: np.ndarray, hrot: np.ndarray) -> None:
+        self.grasp_pos = tcp - hpos  # keep the offset the grasp ended up with
+
+    def _move(self, env: OpenDrawerEnv, hpos: np.ndarray, hrot: np.ndarray,
+              g_rot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(TCP goal, hand rotation) once grasped: pull along the drawer's axis."""
+        return hpos + self.grasp_pos + hrot[:, 0] * PULL_SPEED * MAX_VEL[0] * env.dt / self.gain, g_rot
+
     def act(self, env: OpenDrawerEnv) -> np.ndarray:
+        """The action for this step: align in front of the handle, approach, close the fingers, then the task's
+        own motion (:meth:`_move`) with the fingers closed."""
         env = env.unwrapped
         if env._t == 0 and self.phase != "align":
             self.reset()
         hpos, hrot = env.handle_frame()
-        axis = hrot[:, 0]
         d = env.scene.data
         tcp = d.site_xpos[env.scene.agent.tcp_site]
         tcp_rot = d.site_xmat[env.scene.agent.tcp_site].reshape(3, 3)
-        if self.grasp_rot is None:
-            options = env.grasp_rotations(hrot)
-            self.grasp_rot = max(options, key=lambda g: np.sum(g * tcp_rot))
+        g_rot = self._grasp_rotation(env, hrot, tcp_rot)
         fingers = 1.0
         self.timer += 1
         if self.phase == "align":
-            goal = hpos + PRE_GRASP * axis
-            if np.linalg.norm(goal - tcp) < 0.015 and np.sum(self.grasp_rot * tcp_rot) > 2.9:
+            goal = hpos + PRE_GRASP * hrot[:, 0]
+            if np.linalg.norm(goal - tcp) < 0.015 and np.sum(g_rot * tcp_rot) > 2.9:
                 self.phase, self.timer = "approach", 0
         if self.phase == "approach":
             goal = hpos.copy()
@@ -66,10 +87,10 @@ class DrawerExpert:
         if self.phase == "close":
             goal, fingers = hpos.copy(), -1.0
             if self.timer >= 6:
-                self.phase, self.timer = "pull", 0
-                self.grasp_pos = tcp - hpos  # keep the offset the grasp ended up with
-        if self.phase == "pull":
+                self.phase, self.timer = self.GRASPED_PHASE, 0
+                self._on_grasped(tcp, hpos, hrot)
+        if self.phase not in ("align", "approach", "close"):
             fingers = -1.0
-            goal = hpos + self.grasp_pos + axis * PULL_SPEED * MAX_VEL[0] * env.dt / self.gain
-        a6 = self._servo(env, self._joint_targets(env, goal, self.grasp_rot))
+            goal, g_rot = self._move(env, hpos, hrot, g_rot)
+        a6 = self._servo(env, self._joint_targets(env, goal, g_rot))
         return np.concatenate([a6, [fingers, fingers]]).astype(np.float32)
