@@ -318,6 +318,12 @@ def parse_urdf(source: str | Path) -> URDFModel:
         root = ET.fromstring(text)
     except ET.ParseError as err:
         raise URDFError(f"{label}: malformed XML: {err}") from None
+    return read_robot_element(root, label, base)
+
+
+def read_robot_element(root: ET.Element, label: str, base: Path) -> URDFModel:
+    """The model of a parsed ``<robot>`` element: ``label`` names it in errors, ``base`` is the folder relative mesh
+    paths start from. Raises :class:`URDFError` naming the problem; other readers (furniture import) build on it."""
     if root.tag != "robot":
         raise URDFError(f"{label}: top element is <{root.tag}>, expected <robot>")
     model = URDFModel(name=root.get("name", "robot"), source=label)

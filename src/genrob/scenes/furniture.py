@@ -40,6 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from genrob.geometry import rodrigues
+from genrob.robots.urdf import MOVABLE, Joint
 from genrob.scenes.cabinet import PANEL
 from genrob.scenes.decompose import (
     FLAT_THICKNESS,
@@ -53,7 +54,7 @@ from genrob.scenes.decompose import (
 )
 from genrob.scenes.furniture_visuals import MergeStats, VisualPart, merged_visual
 from genrob.scenes.partnet_annotations import read_part_names
-from genrob.scenes.urdf_model import MOVABLE, FurnitureImportError, Joint, UrdfModel, read_urdf
+from genrob.scenes.urdf_model import FurnitureImportError, UrdfModel, read_urdf
 
 #: Height PartNet-Mobility objects (normalised, no metric size) are scaled to (m); the probe in DESIGN §2 used it.
 PARTNET_HEIGHT = 0.70

@@ -1,24 +1,23 @@
-"""A small reader for articulated URDF furniture: links, their mesh visuals and collisions, joints, and forward
-kinematics at the joints' zero positions.
+"""Articulated URDF furniture: the robot reader's kinematic tree (:func:`genrob.robots.urdf.read_robot_element`)
+with the furniture rules as a layer on it, and each link's mesh visuals and collisions.
 
-Why our own reader: furniture URDFs (PartNet-Mobility's ``mobility.urdf`` and hand-written ones) use a small subset
-of URDF (fixed, prismatic, revolute and continuous joints; mesh and box geometry), and every error has to name the
-file and the link it is about, which a generic robot parser does not do. Pure NumPy: nothing here imports MuJoCo.
+The layer: every error is a :class:`FurnitureImportError` naming the file (and the link or joint); a continuous
+joint opens over [0, 2 pi]; a revolute or prismatic joint's range must not be empty; every ``<visual>`` and
+``<collision>`` mesh file must exist (a robot's missing mesh is only noted), ``package://PKG/rest`` meaning
+``rest`` beside the URDF (PartNet-Mobility's ``mobility.urdf`` and hand-written files); a mesh element keeps its
+name attribute (handles are found by name). Pure NumPy: nothing here imports MuJoCo.
 """
 
 from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
-from genrob.robots.urdf import parse_floats, parse_origin
-
-MOVABLE = ("prismatic", "revolute", "continuous")
-KNOWN_JOINTS = ("fixed",) + MOVABLE
+from genrob.robots.urdf import MOVABLE, Joint, URDFError, parse_floats, parse_origin, read_robot_element
 
 
 class FurnitureImportError(ValueError):
@@ -44,49 +43,17 @@ class Link:
 
 
 @dataclass
-class Joint:
-    name: str
-    type: str
-    parent: str
-    child: str
-    origin: np.ndarray  # (4, 4) child frame in the parent frame at q = 0
-    axis: np.ndarray  # (3,) unit axis in the child (= joint) frame
-    lower: float
-    upper: float
-
-
-@dataclass
 class UrdfModel:
+    """An imported object's tree: its links with their meshes, its joints (the furniture rules applied) and the
+    root link."""
+
     path: Path
     links: dict[str, Link]
     joints: list[Joint]
-
-    @property
-    def root(self) -> str:
-        children = {j.child for j in self.joints}
-        roots = [n for n in self.links if n not in children]
-        if len(roots) != 1:
-            raise FurnitureImportError(f"{self.path}: expected one root link, found {roots}")
-        return roots[0]
+    root: str
 
     def parent_joint(self, link: str) -> Joint | None:
         return next((j for j in self.joints if j.child == link), None)
-
-    def link_poses(self) -> dict[str, np.ndarray]:
-        """(4, 4) pose of every link in the root frame with all joints at zero."""
-        poses = {self.root: np.eye(4)}
-        pending = list(self.joints)
-        while pending:
-            progressed = False
-            for j in list(pending):
-                if j.parent in poses:
-                    poses[j.child] = poses[j.parent] @ j.origin
-                    pending.remove(j)
-                    progressed = True
-            if not progressed:
-                raise FurnitureImportError(f"{self.path}: joints {[j.name for j in pending]} form a loop or name "
-                                           f"unknown parent links")
-        return poses
 
 
 def _floats(text: str | None, n: int, default: tuple, where: str) -> tuple:
@@ -119,6 +86,18 @@ def _meshes(link_el: ET.Element, tag: str, urdf: Path, link: str) -> list[MeshRe
     return out
 
 
+def _furniture_joint(j: Joint, where: str) -> Joint:
+    """The furniture rules on one joint of the tree: a continuous joint's range [0, 2 pi], a non-empty range for
+    the other movable ones, a fixed joint's range [0, 0] and its axis a unit vector too."""
+    if j.type == "continuous":
+        return replace(j, lower=0.0, upper=2 * math.pi)
+    if j.type in MOVABLE:
+        if not (math.isfinite(j.lower) and math.isfinite(j.upper)) or j.upper - j.lower <= 1e-6:
+            raise FurnitureImportError(f"{where}: joint range [{j.lower}, {j.upper}] is empty")
+        return j
+    return replace(j, lower=0.0, upper=0.0, axis=j.axis / max(np.linalg.norm(j.axis), 1e-12))
+
+
 def read_urdf(path: Path | str) -> UrdfModel:
     """Parse an articulated URDF; raise :class:`FurnitureImportError` naming file and link for bad input."""
     path = Path(path)
@@ -128,41 +107,11 @@ def read_urdf(path: Path | str) -> UrdfModel:
         root = ET.parse(path).getroot()
     except ET.ParseError as err:
         raise FurnitureImportError(f"{path}: not valid XML: {err}") from err
-    links = {}
-    for el in root.findall("link"):
-        name = el.get("name")
-        if not name:
-            raise FurnitureImportError(f"{path}: a <link> without a name")
-        links[name] = Link(name, _meshes(el, "visual", path, name), _meshes(el, "collision", path, name))
-    joints = []
-    for el in root.findall("joint"):
-        name, jtype = el.get("name", "?"), el.get("type", "?")
-        where = f"{path}: joint {name!r}"
-        if jtype not in KNOWN_JOINTS:
-            raise FurnitureImportError(f"{where}: type {jtype!r} is not supported (one of {KNOWN_JOINTS})")
-        parent, child = el.find("parent"), el.find("child")
-        if parent is None or child is None or parent.get("link") not in links or child.get("link") not in links:
-            raise FurnitureImportError(f"{where}: parent/child must name links of this file")
-        axis = np.array(_floats(el.find("axis").get("xyz") if el.find("axis") is not None else None, 3,
-                                (1.0, 0.0, 0.0), where))
-        if jtype in MOVABLE and np.linalg.norm(axis) < 1e-9:
-            raise FurnitureImportError(f"{where}: zero joint axis")
-        lower, upper = 0.0, 0.0
-        lim = el.find("limit")
-        if jtype == "continuous":
-            lower, upper = 0.0, 2 * math.pi
-        elif jtype in MOVABLE:
-            if lim is None:
-                raise FurnitureImportError(f"{where}: a {jtype} joint needs <limit lower= upper=>")
-            lower = _floats(lim.get("lower"), 1, (0.0,), f"{where} <limit lower>")[0]
-            upper = _floats(lim.get("upper"), 1, (0.0,), f"{where} <limit upper>")[0]
-            if not (math.isfinite(lower) and math.isfinite(upper)) or upper - lower <= 1e-6:
-                raise FurnitureImportError(f"{where}: joint range [{lower}, {upper}] is empty")
-        joints.append(Joint(name=name, type=jtype, parent=parent.get("link"), child=child.get("link"),
-                            origin=_origin(el.find("origin"), where), axis=axis / max(np.linalg.norm(axis), 1e-12),
-                            lower=lower, upper=upper))
-    if not links:
-        raise FurnitureImportError(f"{path}: no links")
-    model = UrdfModel(path=path, links=links, joints=joints)
-    model.link_poses()  # checks the tree
-    return model
+    try:
+        tree = read_robot_element(root, str(path), path.parent)
+    except URDFError as err:
+        raise FurnitureImportError(str(err)) from err
+    links = {name: Link(name, _meshes(el, "visual", path, name), _meshes(el, "collision", path, name))
+             for el in root.findall("link") for name in [el.get("name")]}
+    joints = [_furniture_joint(j, f"{path}: joint {j.name!r}") for j in tree.joints.values()]
+    return UrdfModel(path=path, links=links, joints=joints, root=tree.root)
