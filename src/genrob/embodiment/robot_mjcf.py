@@ -1,4 +1,4 @@
-"""MJCF of a physically simulated robot, generated from its URDF and ``Robot`` chain (issue 12 §3).
+"""MJCF of a physically simulated robot, generated from its URDF and ``Robot`` chain.
 
 What is built, and the defaults where a URDF is silent (each default logs one warning per robot):
 
@@ -36,7 +36,7 @@ What is built, and the defaults where a URDF is silent (each default logs one wa
 - **Contacts**: robot links collide with furniture, objects, the floor and each other (``contype=4
   conaffinity=5``); the hand collides with furniture and objects as the free hand does. Filtered: the base bodies
   against the floor (the base glides on its planar joints), bodies up to :data:`SELF_CONTACT_WINDOW` joints apart
-  (MuJoCo filters only direct parents; our URDF primitives of neighbouring links overlap, DESIGN §9), and any pair
+  (MuJoCo filters only direct parents; the URDF primitives of neighbouring links overlap), and any pair
   already touching at the home posture (:func:`genrob.sim.robot_servos.touching_pairs`).
 """
 

@@ -4,7 +4,7 @@ A run's ``metrics.jsonl`` has two kinds of rows: training rows every ``log_every
 ``charts/elapsed_s``, the run's wall-clock summed over resumes) and evaluation rows (``eval/success_rate`` on the
 held-out split). An evaluation row carries no clock of its own; it is written right after the training row of the
 same step, so its wall-clock is that row's (the evaluation's own few seconds are counted in the next row).
-Issue 14's "time to 68 % held-out" is the wall-clock of the first evaluation at or above 68 %.
+The time to a level (e.g. 68 % held-out) is the wall-clock of the first evaluation at or above it.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The fine-tuning levers of a recipe that does no harm (issue 28), one option each, all off by default.
+"""The fine-tuning levers of a recipe that does no harm, one option each, all off by default.
 
 ``genrob finetune --recipe.*`` (docs/learning.md § A fine-tuning recipe that does no harm). Each lever is an
 ablation row of ``experiments/grids/adapt-ablation.toml``; the two levers that live in ``SACConfig`` are the
@@ -23,7 +23,7 @@ VALIDATION_SEED_OFFSET = 20_000
 
 @dataclass
 class RecipeConfig:
-    """Fine-tuning levers (issue 28): reward terms, a prior buffer, fresh cabinets, "do no harm" early stopping."""
+    """Fine-tuning levers: reward terms, a prior buffer, fresh cabinets, "do no harm" early stopping."""
 
     reward: RewardChoice = "follower"
     """Which reward terms the robot's runs learn from: 'follower' (w_ms R_ms + w_ik R_ik as --follower-kwargs

@@ -6,7 +6,7 @@ tensors so the loop can log them without a host sync per update.
 
 The update runs through autograd here, or, where nothing but plain networks is trained (pre-training, full
 fine-tuning) or LoRA on a frozen base (``lora`` fine-tuning), through ``genrob.rl.sac_by_hand``: the same losses with
-their gradients written out, ~1.3-1.6x faster (docs/benchmarks.md § SAC updates) and equal to this path to float
+their gradients written out, faster (docs/benchmarks.md § SAC updates) and equal to this path to float
 rounding (tests/rl/test_sac_by_hand.py, tests/rl/test_sac_lora_by_hand.py).
 
 Adapters are injected into ``actor`` and ``critic`` *before* this class builds the target copy and the
@@ -65,18 +65,16 @@ class SACConfig:
     anchor_weight: float = 0.0
     """Fine-tuning: weight of a penalty keeping the actor's mean action near the initial (base) actor's, in units
     of the batch's mean |Q| (scale-free, as TD3+BC normalises): actor loss += w * mean|Q| * ||tanh(mu) -
-    tanh(mu_base)||^2. Measured: without it every fine-tune from the shipped base first loses the skill (episode
-    length 68 -> 130 in 10k steps, even with the pre-training reward) while the fresh critic is wrong off the
-    base's actions; 0 = plain SAC (the paper)."""
+    tanh(mu_base)||^2: it keeps a fresh critic's early, wrong gradients off the base's actions from undoing the
+    skill (docs/learning.md § Why fine-tuning needs an anchor); 0 = plain SAC (the paper)."""
     anchor_decay: int = 0
     """Updates over which the anchor weight falls linearly from ``anchor_weight`` to 0 (0 = constant): protection
     while the new critic is wrong, freedom once it has caught up (a constant anchor also holds back the change the
-    robot needs: at w = 0.3 its pull balances the HSR critic's preference for a slower approach at ~0.03 of
-    action)."""
+    robot needs; docs/learning.md)."""
     anchor_floor: float = 0.0
     """Lowest value the decaying anchor weight falls to: at update n it is max(anchor_floor, anchor_weight * (1 -
-    n / anchor_decay)), so the anchor never vanishes (issue 28: every physical HSR fine-tune held 90-95 % while
-    the anchor lasted and fell to 0-10 % once it had decayed to 0). 0 = decays to 0 (as before). Must lie in [0,
+    n / anchor_decay)), so the anchor never vanishes (docs/learning.md: fine-tunes that held while the anchor
+    lasted fell once it had decayed to 0). 0 = decays to 0 (as before). Must lie in [0,
     anchor_weight]; without ``anchor_decay`` the weight is ``anchor_weight`` throughout. Read by every update path
     (autograd, hand-written, compiled) through ``SACAgent.anchor_weight_now``."""
     fused_adam: bool = True

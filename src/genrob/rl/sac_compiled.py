@@ -1,13 +1,12 @@
 """The hand-written SAC update compiled into one graph: ``torch.compile`` with inductor's C++ backend.
 
-Why: written out by hand (``genrob.rl.sac_by_hand``), an update is still ~250 small operations of a few us each
-between its matrix products (docs/benchmarks.md § SAC updates), and the time goes to their dispatch, not their
+Why: written out by hand (``genrob.rl.sac_by_hand``), an update is still a few hundred small operations between
+its matrix products (docs/benchmarks.md § SAC updates), and the time goes to their dispatch, not their
 arithmetic. Inductor fuses those element-wise chains (ReLU masks, bias sums, casts, the squashed Gaussian and its
 derivative) into a few C++ loops and leaves the products to the BLAS; compiled with them are the three Adam steps
 and the Polyak average, so an update is one call. The graph is ``HandWrittenUpdate._arithmetic`` as it stands: one
-arithmetic, run eager or compiled. Measured (``benchmarks/sac_updates.py``, commit 2f51df4, idle machine, median
-chunk): 208.5 vs 162.9 updates per CPU-second eager (1.28x; 3.21x the plain fp32 reference at equal work), and with
-the LayerNorm critic 181.2 vs 134.9 (1.34x).
+arithmetic, run eager or compiled. Its speed against the eager update: docs/benchmarks.md § SAC updates
+(``benchmarks/sac_updates.py``).
 
 What differs from the eager update:
 
@@ -18,10 +17,10 @@ What differs from the eager update:
   rounds after each, so a compiled run is not bit-equal to an eager one (tests/rl/test_sac_compiled.py holds it to
   the eager update in float64).
 * **Guards.** A call whose signature (``_signature``) equals one that already passed dynamo's full check runs with
-  only the guards that tell this update's graphs apart: the full walk over every tensor and module the update reads
-  was ~6 % of an update.
-* **Cost.** A C++ compiler at run time, and ~30 s of compiling at the first updates (one graph; two with a
-  delayed actor); inductor caches what it compiled on disk (a few seconds the next time). If compiling fails, the
+  only the guards that tell this update's graphs apart (the full walk over every tensor and module the update reads
+  costs a noticeable share of an update).
+* **Cost.** A C++ compiler at run time, and tens of seconds of compiling at the first updates (one graph; two
+  with a delayed actor); inductor caches what it compiled on disk (a few seconds the next time). If compiling fails, the
   update warns once and stays eager.
 """
 

@@ -368,7 +368,7 @@ def _klampt_solve(robot, q0, targets, lo, hi, pos_tol, rot_tol, max_iters):
     if model is None or model.robot is not robot:
         model = KlamptModel(robot)
         _KLAMPT_MODELS[id(robot)] = model
-    # Klampt's tol bounds the largest residual component (DESIGN §2); a Euclidean error within our tolerances
+    # Klampt's tol bounds the largest residual component (not the Euclidean norm); a Euclidean error within our tolerances
     # is guaranteed by asking for tol / sqrt(3) on the tighter of the two.
     k_tol = min(pos_tol, rot_tol) / np.sqrt(3.0)
     return solve_klampt(model, q0, targets, lo, hi, k_tol, max_iters)

@@ -1,4 +1,4 @@
-"""A robot given by name or by a small spec file: what ``--robot`` accepts everywhere (issue 12 §3).
+"""A robot given by name or by a small spec file: what ``--robot`` accepts everywhere.
 
 A spec file is JSON naming a URDF (relative paths are relative to the spec file) and the arguments of
 ``Robot.from_urdf``::
@@ -11,9 +11,8 @@ then runs kinematically (the follower) and physically (``--embodiment physical``
 
 ``ee_link`` is the link genrob's hand is mounted on (a flange, a tool frame), its z the approach direction. The
 TCP then defaults to the hand's own, :data:`HAND_TCP_OFFSET` along that z (``tcp_xyz`` = ``[0, 0, 0.1034]``), so
-the hand's base sits on the link. Issue 30 measured why: with the TCP on the link itself the hand sat 0.1034 m
-inside the arm and the wrist rammed the drawer (physical expert success on the 10 test cabinets, 2 episodes each:
-TIAGo 0 -> 90 %, Kinova 45 -> 100 %, Panda 60 -> 85 %; docs/robots.md). Give ``"tcp_xyz": [0, 0, 0]`` to put
+the hand's base sits on the link (with the TCP on the link itself the hand would sit inside the arm: docs/robots.md
+"The hand mounted inside the arm"). Give ``"tcp_xyz": [0, 0, 0]`` to put
 the TCP on the link.
 """
 
@@ -25,7 +24,7 @@ from pathlib import Path
 from genrob.robots.registry import ROBOTS, UnknownRobotError, make_robot
 from genrob.robots.robot import Robot
 
-#: The hand's TCP along its base z (m): the Franka hand's TCP, 0.1034 m from the flange (DESIGN §4, docs/robots.md
+#: The hand's TCP along its base z (m): the Franka hand's TCP, 0.1034 m from the flange (docs/robots.md
 #: "All three end in the same hand"); the same number as :data:`genrob.scenes.mjcf.TCP_OFFSET` (a test pins it).
 HAND_TCP_OFFSET = 0.1034
 SPEC_KEYS = {"urdf", "base", "ee_link", "tcp_xyz", "tcp_rpy", "name", "base_limits", "base_velocity", "home"}

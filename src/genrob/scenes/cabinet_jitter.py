@@ -1,8 +1,6 @@
 """Per-episode geometry randomisation: a cabinet spec and a seed -> a nearby cabinet spec.
 
-Why: the shipped base opens 95 % of the 15 training cabinets but 74 % of the 10 held-out ones (docs/results.md
-§1), and on real furniture it was seen to lean on the cabinet's pose rather than on the handle (DESIGN.md §2).
-Showing it a slightly different cabinet every episode, around each training spec, is the usual cure for such a
+Why: the shipped base opens fewer held-out cabinets than training ones (docs/results.md §1). Showing it a slightly different cabinet every episode, around each training spec, is the usual cure for such a
 gap (domain randomisation). The held-out split is untouched: only training envs opt in
 (``OpenDrawerEnv(geometry_jitter=...)``, default off).
 

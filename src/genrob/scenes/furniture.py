@@ -56,7 +56,7 @@ from genrob.scenes.furniture_visuals import MergeStats, VisualPart, merged_visua
 from genrob.scenes.partnet_annotations import read_part_names
 from genrob.scenes.urdf_model import FurnitureImportError, UrdfModel, read_urdf
 
-#: Height PartNet-Mobility objects (normalised, no metric size) are scaled to (m); the probe in DESIGN §2 used it.
+#: Height PartNet-Mobility objects (normalised, no metric size) are scaled to (m) when neither a scale nor a height is given.
 PARTNET_HEIGHT = 0.70
 WOOD_DENSITY = 400.0
 MASS_RANGE = (0.3, 10.0)

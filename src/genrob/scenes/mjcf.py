@@ -263,8 +263,8 @@ def scene_xml(worldbody: str, actuators: str, timestep: float, extra_worldbody_x
     (diagonally from in front: a whole-body robot beside the cabinet's drawer fronts, so a physically simulated
     robot's rollout shows both the robot and the drawer it pulls out).
 
-    Shadows and MSAA are off (``shadowsize=0 offsamples=0``): rendering is ~25x faster headless, which makes
-    videos cheap (DESIGN §2).
+    Shadows and MSAA are off (``shadowsize=0 offsamples=0``): headless rendering is then much faster, which makes
+    videos cheap.
     """
     return f"""<mujoco model={quoteattr(model_name)}>
   <compiler angle="radian" autolimits="true"/>

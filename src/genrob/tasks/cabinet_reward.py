@@ -1,6 +1,6 @@
 """ManiSkill's staged dense reward for opening a cabinet joint (paper eq. 1), as a pure function.
 
-Facts from ManiSkill 1/2 ``OpenCabinetEnv`` (DESIGN §3): the stage term starts at -7; "close" means both fingers
+Facts from ManiSkill 1/2 ``OpenCabinetEnv``: the stage term starts at -7; "close" means both fingers
 within 1 cm of the handle and the point between the fingertips outside it; once close, the joint's velocity and
 position are rewarded; once open enough, velocity is replaced by a penalty on link motion; once also static, one
 more stage bonus. Being a function of plain numbers, the same code serves drawers and doors and is tested on

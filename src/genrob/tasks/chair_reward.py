@@ -1,6 +1,6 @@
 """ManiSkill's staged dense reward for pushing a chair to a target, as a pure function of plain numbers.
 
-Facts from ManiSkill 1's ``PushChairEnv.compute_dense_reward`` (DESIGN §3; the paper trains on ManiSkill's
+Facts from ManiSkill 1's ``PushChairEnv.compute_dense_reward`` (the paper trains on ManiSkill's
 reward): with ``d`` the mean distance of the end-effector points to the chair, ``tilt`` the angle between the chair's
 z axis and the world's, ``dist`` the chair's xy distance to the target and ``v``, ``w`` its linear and angular speed:
 

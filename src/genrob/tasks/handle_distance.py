@@ -1,7 +1,7 @@
 """Signed distances of points to a handle's box: the one helper the drawer and door rewards measure with.
 
 Why a box: ManiSkill measures fingertip distances to the handle's point cloud; our handles are bars, knobs and
-lips whose grasp region is well described by one oriented box (DESIGN §3), and a box's signed distance is exact
+lips whose grasp region is well described by one oriented box, and a box's signed distance is exact
 and cheap.
 """
 
