@@ -10,7 +10,7 @@ Fig 8 shows the robot itself: after the runs, each run's policy is executed once
 simulated* robot (``--show physical``, the default; its own joints, servos and fingers open the drawer, camera
 ``robot``), at 640x480, and the report labels those panels "trained kinematic, executed by the physical robot".
 The fine-tuning itself stays on the kinematic follower (the paper's scheme) by default: a physical fine-tune of
-the same budget would not fit the job's 15 minutes (the physical env steps at 0.40-0.47x the hand env's rate,
+the same budget would not fit the job's 15 minutes (the physical env steps at about half the hand env's rate,
 docs/benchmarks.md), though ``--embodiment physical`` runs one.
 
 Time on a 2-core laptop CPU (the job's parts; ``make demo`` adds the install): Direct-Transfer evaluation, LoRA

@@ -55,8 +55,8 @@ _MKLDNN = _mkldnn_works()
 
 
 def linear_relu(x: torch.Tensor, w: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
-    """``relu(x @ w.T + b)``. oneDNN's fused op wins in bf16 (38 vs 64 us at 256x61, 52 vs 76 at 256x256 here) but
-    not in fp32, which takes ``addmm``. Under ``torch.compile`` too: inductor cannot lower oneDNN's op on weights
+    """``relu(x @ w.T + b)``. oneDNN's fused op is faster than ``addmm`` + ReLU in bf16 (docs/benchmarks.md
+    § SAC updates) but not in fp32, which takes ``addmm``. Under ``torch.compile`` too: inductor cannot lower oneDNN's op on weights
     it has not packed itself, and fuses the bias and ReLU into its own kernels instead."""
     if _MKLDNN and x.dtype == torch.bfloat16 and x.device.type == "cpu" and not torch.compiler.is_compiling():
         return _linear_relu_mkldnn(x, w, b)

@@ -72,7 +72,7 @@ class MLP(nn.Module):
             params += [self.head.weight, self.head.bias]
             if not torch.is_grad_enabled():
                 # No graph to build (SAC's target: next action and target critic; acting): the same arithmetic
-                # without the autograd node: 218 vs 299 us for a 61-256-256-1 critic at batch 256 (best of 10 rounds).
+                # without the autograd node, which is faster (docs/benchmarks.md § SAC updates).
                 return mlp_by_hand.forward(mlp_by_hand.CastMLP.of_params(params, _compute_dtype(self.bf16, x)), x)[0]
             return FusedMLP.apply(self.bf16, x, *params)
         # Modular path (adapters injected, LayerNorm): the same arithmetic through ordinary modules.
@@ -93,9 +93,9 @@ def _compute_dtype(bf16: bool, x: torch.Tensor) -> torch.dtype:
 class FusedMLP(torch.autograd.Function):
     """Linear-ReLU stack + fp32 head as one autograd node, its backward written out (``mlp_by_hand``).
 
-    Why: at batch 256 an update is dominated by per-op overhead, not by FLOPs (a bf16 256x256x256 matmul takes
-    ~50 us here, while autocast re-casts every weight on every call and autograd adds a node per op). One node per
-    network with weights cast once per call roughly halves the time of an update. The arithmetic is the one
+    Why: at batch 256 an update is dominated by per-op overhead, not by FLOPs (autocast re-casts every weight on
+    every call and autograd adds a node per op). One node per network with weights cast once per call cuts the
+    time of an update (docs/benchmarks.md § SAC updates). The arithmetic is the one
     autocast would do: bf16 ``addmm`` and ReLU in the body, fp32 head, fp32 weight gradients; it is
     ``mlp_by_hand.forward`` / ``backward``, which the hand-written SAC update calls without any graph.
 

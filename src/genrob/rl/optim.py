@@ -1,8 +1,7 @@
 """Adam with PyTorch's fused CPU kernel, minus the per-step bookkeeping.
 
 ``torch.optim.Adam(fused=True).step()`` spends more time regrouping its tensors by device and dtype and in
-hooks than in the kernel itself for our small networks (~350 us of Python around a ~150 us kernel per step,
-profiled). ``FastAdam`` is a drop-in subclass: the first step (which also creates the state) goes through
+hooks than in the kernel itself for our small networks (profiled: docs/benchmarks.md § SAC updates). ``FastAdam`` is a drop-in subclass: the first step (which also creates the state) goes through
 ``torch.optim.Adam``; later steps call the same two kernels Adam's fused path calls
 (``_foreach_add_`` on the step counters, then ``_fused_adam_``) on lists gathered once. Same state layout, so
 ``state_dict`` / ``load_state_dict`` and checkpoints are unchanged, and the arithmetic is identical (tested).

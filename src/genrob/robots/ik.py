@@ -10,10 +10,9 @@ Feasibility (the one definition every backend is judged by; ``feasibility`` belo
 
 Backends (``backend="auto"``, the default, is ``numba`` when numba is importable, else ``dls``):
     ``numba``: the ``dls`` algorithm below compiled per row (``ik_numba``): same steps, same stops, same verdicts,
-        q equal up to floating-point rounding; 2-6x the NumPy throughput at B = 256 and 35-120x at B = 1 (no
-        per-iteration NumPy overhead; a finished row costs nothing more), 11-51x Klampt's. Its verdict is this
-        rule evaluated in compiled code (``ik_numba._feasible``), tested equal to ``judge``. Measured figures:
-        docs/benchmarks.md ## IK.
+        q equal up to floating-point rounding; faster than the NumPy backend at every batch size, most at B = 1 (no
+        per-iteration NumPy overhead; a finished row costs nothing more). Its verdict is this rule evaluated in
+        compiled code (``ik_numba._feasible``), tested equal to ``judge``. Throughput: docs/benchmarks.md ## IK.
     ``dls``: batched damped least squares (Levenberg-Marquardt damping) in NumPy. Each iteration solves
         ``dq = J^T (J J^T + lambda^2 I)^-1 e`` over the joints not pinned against the box, puts joints that
         would leave the box onto its face and re-solves the rest (a projected step), and keeps the step only

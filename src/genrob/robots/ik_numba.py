@@ -1,10 +1,10 @@
 """The ``numba`` IK backend: genrob's damped-least-squares solver compiled per problem (one row at a time).
 
-Why this exists: the NumPy DLS (``ik._dls``) is batched, so each iteration pays ~250 us of fixed NumPy call
-overhead however few rows are still active, and a batch runs as long as its slowest row. That made it 2.5-10x
-Klampt at B = 256 and ~0.7 ms for a single solve (the follower's case), against goals of >= 10x and a follower
-step within 1.3x of the bare hand env. Compiled, an iteration of one row costs ~1-2 us and a row that is done
-stops costing anything, so throughput hardly depends on the batch size (measured: docs/benchmarks.md ## IK).
+Why this exists: the NumPy DLS (``ik._dls``) is batched, so each iteration pays a fixed NumPy call overhead
+however few rows are still active, and a batch runs as long as its slowest row; a single solve (the follower's
+case, every control step) is then dominated by that overhead. Compiled, an iteration of one row costs only its
+arithmetic and a row that is done stops costing anything, so throughput hardly depends on the batch size
+(docs/benchmarks.md ## IK).
 
 Semantics are the NumPy backend's, step for step (same projected box step, Levenberg-Marquardt damping schedule,
 accept-only-if-better rule, stall stop and best-iterate output), so the two give the same success mask and
@@ -13,17 +13,17 @@ products and a Cholesky instead of an LU solve of the 6x6 damped normal equation
 test_ik_numba.py`` checks the agreement and its tolerance).
 
 ``solve`` (what ``ik.solve_nearby`` calls when there are no restarts) also does the input preparation and the
-feasibility verdict in the same compiled call, because at B = 1 the ~40 NumPy calls of ``ik._prepare`` and
-``ik.judge`` cost several times the solve. The verdict (``_feasible``) is ``ik.judge``'s rule in compiled form;
+feasibility verdict in the same compiled call, because at B = 1 the NumPy calls of ``ik._prepare`` and
+``ik.judge`` cost more than the solve. The verdict (``_feasible``) is ``ik.judge``'s rule in compiled form;
 one table of boundary cases (tests/robots/test_feasibility.py) checks both against the definition in ``ik``. It is
 written here, not imported: ``cache=True`` reuses a kernel until *this* file changes, so a rule compiled in from
 another file could go stale on disk after an edit. Bad input is never reported here: the kernels return a status and
 ``ik`` reruns the NumPy path, which raises the error that names the problem.
 
 Compilation: ``cache=True`` keeps the machine code on disk (``__pycache__`` next to this file, or numba's cache
-dir), so only the first process ever compiles (~11 s, once); later processes load it in ~0.2 s on first use.
+dir), so only the first process ever compiles (seconds, once); later processes only load it on first use.
 ``warmup()`` forces that on purpose (the benchmark reports both times). Rows run on one thread by default: the
-``prange`` variants were 1.4-39x slower on our 2 cores shared with training (see ``PARALLEL_MIN_ROWS``).
+``prange`` variants were slower on 2 cores shared with training (see ``PARALLEL_MIN_ROWS``).
 """
 
 from __future__ import annotations
@@ -472,8 +472,8 @@ def prepare(lower, upper, q, target_pose, max_dev, eps):
     return q0, targets, devs, lo, hi, rot_t
 
 
-#: Rows from which ``parallel=None`` (auto) uses the prange kernels. Default: never. Measured on our 2 cores
-#: shared with training (docs/benchmarks.md ## IK), 2 threads were 1.4-39x slower than one: the threads wait on
+#: Rows from which ``parallel=None`` (auto) uses the prange kernels. Default: never: on 2 cores shared with
+#: training, 2 threads were slower than one at every batch size (docs/benchmarks.md ## IK); the threads wait on
 #: each other and on the other processes. A thread pool in every env process is also a hazard next to torch's.
 PARALLEL_MIN_ROWS = None
 

@@ -41,9 +41,9 @@ FLAT_THICKNESS = 0.004
 SMALL = 0.025
 #: CoACD parameters (a fast setting: a handle in ~0.5 s). Part of the cache key. ``max_convex_hull`` 4 (CoACD
 #: merges its pieces down to that many per part): every collision geom costs the hand env at every physics
-#: substep, ~12 ns in kinematics and ~28 ns in collision even when nothing touches. PartNet 41083 (44 concave
-#: parts): 283 geoms and 2.3x the procedural env's time per step at 8 hulls, 207 geoms and 2.0x at 4, with the
-#: scripted expert still opening every drawer (docs/benchmarks.md § Furniture import).
+#: substep, in kinematics and in collision, even when nothing touches; 4 hulls keep a many-part PartNet object's
+#: step time near the procedural env's with the scripted expert still opening every drawer (docs/benchmarks.md
+#: § Furniture import).
 COACD_PARAMS = {"threshold": 0.08, "preprocess_resolution": 30, "resolution": 1000, "mcts_iterations": 60,
                 "mcts_max_depth": 2, "max_convex_hull": 4, "seed": 0}
 
