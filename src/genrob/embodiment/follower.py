@@ -75,8 +75,8 @@ class FollowerCore:
     def follow(self, tcp_poses: np.ndarray, rows: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """Solve IK nearby for ``rows`` (default all) toward ``tcp_poses`` (len(rows), 7); update q.
 
-        All rows (every single-env step) take a path without fancy indexing: at one env the IK itself is ~15 us
-        and the index bookkeeping around it cost as much again."""
+        All rows (every single-env step) take a path without fancy indexing: at one env the index bookkeeping
+        around the IK would cost about as much as the IK itself."""
         hold = self.cfg.on_infeasible == "hold"
         if rows is None or len(rows) == self.n and np.array_equal(rows, np.arange(self.n)):
             res = solve_nearby(self.robot, self.q, tcp_poses, self.max_dev, self.cfg.tol, self.cfg.max_iters,

@@ -95,7 +95,7 @@ class Kinematics:
     def _frames(self, q: np.ndarray, want_jac: bool, want_links: bool):
         # A frame [R | p] is stored by columns, shape (4, 3, B): column k of every batch element is one contiguous
         # (3, B) block. Then [R | p] @ F (F a constant 4x4) is the single BLAS product F^T @ C on (4, 3B), and a
-        # joint rotation touches two contiguous blocks. This layout is ~10x faster than (B, 3, 4) in NumPy.
+        # joint rotation touches two contiguous blocks. This layout is much faster than (B, 3, 4) in NumPy.
         b = q.shape[0]
         cols = np.zeros((4, 3, b))
         cols[0, 0] = cols[1, 1] = cols[2, 2] = 1.0

@@ -106,7 +106,7 @@ class TaskScene:
 
     def __post_init__(self) -> None:
         # NumPy views of MjData's arrays, taken once: every ``data.xpos``-style attribute access builds a new view
-        # through pybind (~1 µs), which adds up to a large share of a control step in the task's hot path.
+        # through pybind, which adds up to a large share of a control step in the task's hot path.
         d = self.data
         self.qpos, self.qvel, self.ctrl = d.qpos, d.qvel, d.ctrl
         self.xpos, self.xquat, self.xmat = d.xpos, d.xquat, d.xmat

@@ -144,7 +144,7 @@ class OpenDrawerEnv(CabinetTaskEnv):
 
     def _episode_scene(self, oid: str, rng: np.random.Generator) -> CabinetScene:
         """The cached scene, or with ``geometry_jitter`` > 0 a scene of a cabinet near ``oid``'s spec, new every
-        episode (built in ~4 ms, not cached)."""
+        episode (built each time, not cached)."""
         if self.geometry_jitter == 0:
             return self._scene(oid)
         return self._build_scene(perturb_cabinet(self._specs[oid], int(rng.integers(2**31)), self.geometry_jitter))
