@@ -286,7 +286,7 @@ def effective_weight(weight: torch.Tensor, a: torch.Tensor, b: torch.Tensor, sca
 
 class Weights:
     """One MLP's parameters, gathered once: ``cast()`` then reads their current values without walking the
-    modules (those lookups cost ~50 us an update). Holds the parameter tensors themselves, which optimizer steps
+    modules (those lookups add up to a share of an update). Holds the parameter tensors themselves, which optimizer steps
     and ``load_state_dict`` update in place; an MLP whose parameters are replaced needs a new ``Weights``.
     A LoRA stack (``lora_layers``) is held as its frozen base plus each linear's (A, B, s)."""
 

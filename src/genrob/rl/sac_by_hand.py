@@ -247,7 +247,7 @@ def _lora_of(net) -> list[mlp.LoraParts]:
 
 
 def _lora_unchanged(parts: mlp.LoraParts) -> bool:
-    """Whether a LoRA layer still computes what ``parts`` (read when the update was built) say: ~1 us."""
+    """Whether a LoRA layer still computes what ``parts`` (read when the update was built) say; cheap enough to ask every update."""
     layer = parts.layer
     return (layer.active_adapters == [parts.adapter] and not layer.merged_adapters and not layer.disable_adapters
             and layer.scaling.get(parts.adapter) == parts.scaling)
