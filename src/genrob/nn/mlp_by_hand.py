@@ -55,8 +55,8 @@ _MKLDNN = _mkldnn_works()
 
 
 def linear_relu(x: torch.Tensor, w: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
-    """``relu(x @ w.T + b)``. oneDNN's fused op wins in bf16 (38 vs 64 us at 256x61, 52 vs 76 at 256x256 here) but
-    not in fp32, which takes ``addmm``. Under ``torch.compile`` too: inductor cannot lower oneDNN's op on weights
+    """``relu(x @ w.T + b)``. oneDNN's fused op is faster than ``addmm`` + ReLU in bf16 (docs/benchmarks.md
+    § SAC updates) but not in fp32, which takes ``addmm``. Under ``torch.compile`` too: inductor cannot lower oneDNN's op on weights
     it has not packed itself, and fuses the bias and ReLU into its own kernels instead."""
     if _MKLDNN and x.dtype == torch.bfloat16 and x.device.type == "cpu" and not torch.compiler.is_compiling():
         return _linear_relu_mkldnn(x, w, b)
@@ -286,7 +286,7 @@ def effective_weight(weight: torch.Tensor, a: torch.Tensor, b: torch.Tensor, sca
 
 class Weights:
     """One MLP's parameters, gathered once: ``cast()`` then reads their current values without walking the
-    modules (those lookups cost ~50 us an update). Holds the parameter tensors themselves, which optimizer steps
+    modules (those lookups add up to a share of an update). Holds the parameter tensors themselves, which optimizer steps
     and ``load_state_dict`` update in place; an MLP whose parameters are replaced needs a new ``Weights``.
     A LoRA stack (``lora_layers``) is held as its frozen base plus each linear's (A, B, s)."""
 

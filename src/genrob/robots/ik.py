@@ -10,10 +10,9 @@ Feasibility (the one definition every backend is judged by; ``feasibility`` belo
 
 Backends (``backend="auto"``, the default, is ``numba`` when numba is importable, else ``dls``):
     ``numba``: the ``dls`` algorithm below compiled per row (``ik_numba``): same steps, same stops, same verdicts,
-        q equal up to floating-point rounding; 2-6x the NumPy throughput at B = 256 and 35-120x at B = 1 (no
-        per-iteration NumPy overhead; a finished row costs nothing more), 11-51x Klampt's. Its verdict is this
-        rule evaluated in compiled code (``ik_numba._feasible``), tested equal to ``judge``. Measured figures:
-        docs/benchmarks.md ## IK.
+        q equal up to floating-point rounding; faster than the NumPy backend at every batch size, most at B = 1 (no
+        per-iteration NumPy overhead; a finished row costs nothing more). Its verdict is this rule evaluated in
+        compiled code (``ik_numba._feasible``), tested equal to ``judge``. Throughput: docs/benchmarks.md ## IK.
     ``dls``: batched damped least squares (Levenberg-Marquardt damping) in NumPy. Each iteration solves
         ``dq = J^T (J J^T + lambda^2 I)^-1 e`` over the joints not pinned against the box, puts joints that
         would leave the box onto its face and re-solves the rest (a projected step), and keeps the step only
@@ -368,7 +367,7 @@ def _klampt_solve(robot, q0, targets, lo, hi, pos_tol, rot_tol, max_iters):
     if model is None or model.robot is not robot:
         model = KlamptModel(robot)
         _KLAMPT_MODELS[id(robot)] = model
-    # Klampt's tol bounds the largest residual component (DESIGN §2); a Euclidean error within our tolerances
+    # Klampt's tol bounds the largest residual component (not the Euclidean norm); a Euclidean error within our tolerances
     # is guaranteed by asking for tol / sqrt(3) on the tighter of the two.
     k_tol = min(pos_tol, rot_tol) / np.sqrt(3.0)
     return solve_klampt(model, q0, targets, lo, hi, k_tol, max_iters)
