@@ -209,9 +209,26 @@ class PhysicalRobot:
         d.qpos[ids.finger_qpos] = fingers
         d.ctrl[ids.finger_ctrl] = fingers
         self._q_target = q.copy()
+        self.tune_servos(scene, q)
         scene.forward()
         self._coords = self._measure_coords(scene, None)
         self._cmd = self._coords.copy()
+
+    def tune_servos(self, scene, q: np.ndarray) -> None:
+        """Servo gains from each joint's inertia at ``q``, the episode's start configuration (issue 30).
+
+        Tuned once at the home posture, they were as soft as that posture's inertia: a user robot's default home
+        (zeros clipped into the limits) is an arm pointing up, whose joints about vertical axes carry a fraction
+        of the inertia they carry stretched towards a drawer. example-robot-data's Panda: ``panda_joint1``'s
+        inertia 0.19 kg m² at home, servo lag 17.8 mm mean and 17/20 drawers opened; tuned at the start pose 2.9 mm
+        and 20/20 (xArm7: 15.8 -> 2.7 mm, 16 -> 20/20). The built-ins, whose homes are working postures, kept
+        their figures (docs/robots.md, "Real robots tried")."""
+        ids, built = scene.agent, self._built
+        kp, kv = tune_position_servos(scene.model, built.joint_names, built.actuator_names, q, self.servo.omega,
+                                      self.servo.zeta)
+        ids.kp[:] = kp
+        ids.kv[:] = kv
+        ids.ff_gain[:] = self.servo.feedforward * (kv / kp) / self.dt
 
     def start_info(self) -> dict[str, Any]:
         info = self._ik_info(self.infeasible == 0, 0.0, 0.0, 0)
