@@ -72,3 +72,23 @@ def test_gains_follow_the_start_configuration_not_the_upright_home(tmp_path):
     a = scene.model.actuator(emb._built.actuator_names[pan]).id
     assert scene.model.actuator_gainprm[a, 0] == ids.kp[pan] == -scene.model.actuator_biasprm[a, 1]
     env.close()
+
+
+def test_base_slides_push_with_the_robots_weight_where_that_exceeds_the_default(tmp_path):
+    """TIAGo dual (100 kg) had its base slides at the fixed 300 N on most steps (14/20 drawers opened physically,
+    18/20 with the weight rule); a light robot keeps 300 N."""
+    from genrob.embodiment.robot_mjcf import DEFAULT_EFFORT
+
+    for base_mass, heavy in ((5.0, False), (80.0, True)):
+        (tmp_path / "arm.urdf").write_text(ARM.replace('<mass value="5"/>', f'<mass value="{base_mass}"/>'))
+        robot = Robot.from_urdf(tmp_path / "arm.urdf", base="xy_yaw", ee_link="flange", name="arm")
+        env = OpenDrawerEnv(embodiment="physical", robot=robot, split="all", cabinets=["cab-00"], randomize=False)
+        env.reset(seed=0)
+        m, built = env.scene.model, env.embodiment._built
+        weight = m.body_subtreemass[m.body(built.body_names[0]).id] * 9.81
+        assert (weight > DEFAULT_EFFORT["base"]) == heavy
+        limits = [m.actuator_forcerange[m.actuator(a).id, 1] for a in built.actuator_names[: robot.n_base]]
+        expected_slide = weight if heavy else DEFAULT_EFFORT["base"]
+        np.testing.assert_allclose(limits[:2], expected_slide, rtol=1e-6)  # x, y
+        assert limits[2] == DEFAULT_EFFORT["base"]  # the yaw hinge keeps its torque limit
+        env.close()

@@ -159,6 +159,7 @@ class PhysicalRobot:
         world = np.array([int(geom_body[g]) == 0 for g in range(model.ngeom)])
         kp, kv = tune_position_servos(model, built.joint_names, built.actuator_names, self.robot.home,
                                       self.servo.omega, self.servo.zeta)
+        base_slide_force(model, built, self.robot)
         return RobotIds(qpos=spans["qpos"], qvel=spans["qvel"], ctrl=spans["ctrl"], finger_qpos=spans["finger qpos"],
                         finger_qvel=spans["finger qvel"], finger_ctrl=spans["finger ctrl"],
                         tcp_site=model.site("tcp").id, left_tip=model.site("left_tip").id,
@@ -348,6 +349,24 @@ class PhysicalRobot:
         if previous is not None:  # keep the angles continuous (no jumps of 2 pi in the observation)
             angles = previous[3:] + (angles - previous[3:] + math.pi) % (2 * math.pi) - math.pi
         return np.concatenate([hand_base(scene.site_xpos[scene.agent.tcp_site], rot), angles])
+
+
+def base_slide_force(model, built: RobotMjcf, robot: Robot) -> float:
+    """Raise the force limit of the base's slides (x, y, a lift z) to the robot's weight, ``m·g``, where that is
+    more than the default (:data:`genrob.embodiment.robot_mjcf.DEFAULT_EFFORT` ``"base"``, 300 N): genrob's rule,
+    a wheeled base pushing with at most its weight (friction coefficient 1). A fixed 300 N let a 100 kg robot
+    accelerate at 3 m/s² only: example-robot-data's TIAGo dual (mass 100 kg) had its base slides at their force limit
+    on most steps and opened 14/20 drawers physically, 20/20 with the weight rule (docs/robots.md). Robots under
+    30.6 kg keep 300 N. Returns the force limit set (N)."""
+    mass = float(model.body_subtreemass[model.body(built.body_names[0]).id])
+    force = 0.0
+    for i in range(robot.n_base):
+        if robot.joint_types[i] != "prismatic":
+            continue
+        a = model.actuator(built.actuator_names[i]).id
+        force = max(float(model.actuator_forcerange[a, 1]), mass * float(-model.opt.gravity[2]))
+        model.actuator_forcerange[a] = (-force, force)
+    return force
 
 
 def _dist(p1: list[float], p2: list[float]) -> float:
