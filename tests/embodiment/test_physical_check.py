@@ -67,7 +67,7 @@ def test_each_cause_is_named_with_what_to_change(tmp_path):
     stats = PhysicalStats(episodes=4, successes=3, steps=100, tracking_mm=[12.0] * 100,
                           contact_steps=30, contact_force=80.0, contact_bodies=Counter({"robot_l2": 30}),
                           self_steps=5, self_pairs=Counter({("robot_l1", "robot_l2"): 5}),
-                          at_limit=Counter({"j2": 40, "j1": 2}))
+                          at_limit=Counter({"j2": 40, "j1": 2}), at_force=Counter({"base_x": 60, "j1": 3}))
     usable, lines = physical_verdict(_robot(tmp_path), stats)
     text = "\n".join(lines)
     assert usable and lines[0].endswith("opened 3/4 drawers with the robot's own body")
@@ -75,7 +75,10 @@ def test_each_cause_is_named_with_what_to_change(tmp_path):
     assert "self contacts on 5% of steps (l1-l2)" in text
     assert "mean 12.0 mm" in text and "the joints lag their targets" in text
     assert "joints at their limits: j2 (40% of steps)" in text and "j1" not in text.split("limits:")[1]
+    assert "joints at their force limit: base_x (60% of steps)" in text and "<limit effort>" in text
+    assert "j1" not in text.split("force limit:")[1]
     assert "out of reach" not in text and "IK misses" not in text
     calm = PhysicalStats(episodes=1, successes=0, steps=10, tracking_mm=[2.0] * 10, closest=[0.01])
     usable, lines = physical_verdict(_robot(tmp_path), calm)
     assert not usable and "lag" not in "\n".join(lines) and "out of reach" not in "\n".join(lines)
+    assert "force limit" not in "\n".join(lines)

@@ -109,6 +109,8 @@ def _report(robot: Robot, out: Path | None) -> None:
 TRACKING_LAG_MM = 10.0  # mean servo tracking error
 AT_LIMIT_SHARE = 0.1  # share of steps a joint's target sits on a limit
 LIMIT_EPS = 1e-3  # rad or m from a limit counts as on it
+AT_FORCE = 0.99  # an actuator at this share of its force limit or more counts as at it (issue 30: TIAGo's base
+# slides at 300 N, arm_5 at its URDF's 3 N m)
 OUT_OF_REACH = 0.05  # m: a failed episode whose TCP never came closer to the handle did not reach it
 
 
@@ -128,6 +130,7 @@ class PhysicalStats:
     self_steps: int = 0
     self_pairs: Counter = field(default_factory=Counter)
     at_limit: Counter = field(default_factory=Counter)  # joint -> steps its target sat on a limit
+    at_force: Counter = field(default_factory=Counter)  # joint -> steps its actuator pushed at its force limit
     closest: list[float] = field(default_factory=list)  # per failed episode: the TCP's closest approach to the handle
     handle_z: list[float] = field(default_factory=list)  # handle heights at the episodes' starts (m)
 
@@ -181,6 +184,10 @@ def run_physical(robot: Robot, episodes: int, seed: int = 0, picture_path: Path 
                 if pairs:
                     stats.self_steps += 1
                     stats.self_pairs.update(pairs)
+                frc = scene.data.actuator_force[scene.agent.ctrl]
+                cap = scene.model.actuator_forcerange[scene.agent.ctrl, 1]
+                for i in np.flatnonzero(np.abs(frc) >= AT_FORCE * cap):
+                    stats.at_force[robot.joint_names[i]] += 1
                 q = info["robot_q"]
                 for i, name in bounded:
                     lo, hi = robot.lower[i], robot.upper[i]
@@ -251,6 +258,11 @@ def physical_verdict(robot: Robot, stats: PhysicalStats) -> tuple[bool, list[str
     if stuck:
         lines.append("- joints at their limits: " + ", ".join(f"{j} ({f:.0%} of steps)" for j, f in stuck) +
                      ": the expert's path needs range they lack (check their <limit> and the home posture)")
+    pushed = [(j, c / steps) for j, c in stats.at_force.most_common() if c / steps >= AT_LIMIT_SHARE]
+    if pushed:
+        lines.append("- joints at their force limit: " + ", ".join(f"{j} ({f:.0%} of steps)" for j, f in pushed) +
+                     ": their actuators cannot give the force the motion or a contact asks for (check their <limit "
+                     "effort>, the <inertial> masses they carry, and for base_x/base_y the robot's weight)")
     return ok > 0, lines
 
 
