@@ -27,8 +27,9 @@ What is built, and the defaults where a URDF is silent (each default logs one wa
   run gravity-compensating joint controllers, and without it the servo gains below would be spent holding weight.
 - **Joints and actuators**: the URDF limits as ranges (x, y and yaw unbounded), armature :data:`ARMATURE`; one
   position actuator per joint whose force limit is the URDF's ``<limit effort>`` (:data:`DEFAULT_EFFORT` when
-  absent). Gains are set after compiling from each joint's inertia at the home posture
-  (:func:`genrob.sim.robot_servos.tune_position_servos`). Velocity limits are enforced on the joint targets
+  absent). Gains are set after compiling from each joint's inertia at the home posture, then at each episode's start
+  configuration (:func:`genrob.sim.robot_servos.tune_position_servos`,
+  :meth:`genrob.embodiment.physical.PhysicalRobot.tune_servos`). Velocity limits are enforced on the joint targets
   (:class:`genrob.embodiment.physical.PhysicalRobot`): a target moves at most ``velocity · dt`` per control step.
 - **The hand**: the free hand's own body (:func:`genrob.scenes.mjcf.hand_body_xml`: palm, fingers, sites, contact
   settings) mounted at the TCP frame moved back by ``TCP_OFFSET`` along its z (for the built-ins: the URDF's
