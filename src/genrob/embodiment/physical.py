@@ -211,7 +211,8 @@ class PhysicalRobot:
         d.qpos[ids.finger_qpos] = fingers
         d.ctrl[ids.finger_ctrl] = fingers
         self._q_target = q.copy()
-        self.tune_servos(scene, q)
+        if not is_builtin(self.robot):
+            self.tune_servos(scene, q)
         scene.forward()
         self._coords = self._measure_coords(scene, None)
         self._cmd = self._coords.copy()
@@ -223,8 +224,10 @@ class PhysicalRobot:
         (zeros clipped into the limits) is an arm pointing up, whose joints about vertical axes carry a fraction
         of the inertia they carry stretched towards a drawer. example-robot-data's Panda: ``panda_joint1``'s
         inertia 0.19 kg m² at home, servo lag 17.8 mm mean and 17/20 drawers opened; tuned at the start pose 2.9 mm
-        and 20/20 (xArm7: 15.8 -> 2.7 mm, 16 -> 20/20). The built-ins, whose homes are working postures, kept
-        their figures (docs/robots.md, "Real robots tried")."""
+        and 20/20 (xArm7: 15.8 -> 2.7 mm, 16 -> 20/20). Not called for the built-ins (:func:`is_builtin`), whose
+        homes are working postures: re-tuned they kept their expert figures (hsr, a2single 20/20, aliengo_z1 2/20)
+        but hsr's episodes moved enough that tests/deploy/test_sim.py's runtime-vs-evaluate agreement on lengths
+        fell from 3 to 2 of 5; they keep their home-tuned gains (docs/robots.md, "Real robots tried")."""
         ids, built = scene.agent, self._built
         kp, kv = tune_position_servos(scene.model, built.joint_names, built.actuator_names, q, self.servo.omega,
                                       self.servo.zeta)
@@ -352,6 +355,13 @@ class PhysicalRobot:
         return np.concatenate([hand_base(scene.site_xpos[scene.agent.tcp_site], rot), angles])
 
 
+def is_builtin(robot: Robot) -> bool:
+    """A registered robot built from its registry URDF (not a spec file or URDF that only shares its name)."""
+    from genrob.robots.registry import ROBOTS, urdf_path
+
+    return robot.name in ROBOTS and Path(robot.source) == Path(urdf_path(ROBOTS[robot.name].urdf))
+
+
 def base_slide_force(model, built: RobotMjcf, robot: Robot) -> float:
     """Raise the force limit of the base's slides (x, y, a lift z) to the robot's weight, ``m·g``, where that is
     more than the default (:data:`genrob.embodiment.robot_mjcf.DEFAULT_EFFORT` ``"base"``, 300 N): genrob's rule,
@@ -362,9 +372,7 @@ def base_slide_force(model, built: RobotMjcf, robot: Robot) -> float:
     wired into the physics yet; hsr at 702 N pressed a closed drawer 4 mm into its soft limit, over the 3 mm
     tests/embodiment/test_physical.py allows): the rule applies to robots from URDFs and spec files, where it is
     needed. Returns the force limit set (N), 0 where none changed."""
-    from genrob.robots.registry import ROBOTS, urdf_path
-
-    if robot.name in ROBOTS and Path(robot.source) == Path(urdf_path(ROBOTS[robot.name].urdf)):
+    if is_builtin(robot):
         return 0.0
     mass = float(model.body_subtreemass[model.body(built.body_names[0]).id])
     force = 0.0
