@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import logging
 import math
+from pathlib import Path
 from dataclasses import dataclass
 from typing import Any
 
@@ -159,6 +160,7 @@ class PhysicalRobot:
         world = np.array([int(geom_body[g]) == 0 for g in range(model.ngeom)])
         kp, kv = tune_position_servos(model, built.joint_names, built.actuator_names, self.robot.home,
                                       self.servo.omega, self.servo.zeta)
+        base_slide_force(model, built, self.robot)
         return RobotIds(qpos=spans["qpos"], qvel=spans["qvel"], ctrl=spans["ctrl"], finger_qpos=spans["finger qpos"],
                         finger_qvel=spans["finger qvel"], finger_ctrl=spans["finger ctrl"],
                         tcp_site=model.site("tcp").id, left_tip=model.site("left_tip").id,
@@ -209,9 +211,29 @@ class PhysicalRobot:
         d.qpos[ids.finger_qpos] = fingers
         d.ctrl[ids.finger_ctrl] = fingers
         self._q_target = q.copy()
+        if not is_builtin(self.robot):
+            self.tune_servos(scene, q)
         scene.forward()
         self._coords = self._measure_coords(scene, None)
         self._cmd = self._coords.copy()
+
+    def tune_servos(self, scene, q: np.ndarray) -> None:
+        """Servo gains from each joint's inertia at ``q``, the episode's start configuration (issue 30).
+
+        Tuned once at the home posture, they were as soft as that posture's inertia: a user robot's default home
+        (zeros clipped into the limits) is an arm pointing up, whose joints about vertical axes carry a fraction
+        of the inertia they carry stretched towards a drawer. example-robot-data's Panda: ``panda_joint1``'s
+        inertia 0.19 kg m² at home, servo lag 17.8 mm mean and 17/20 drawers opened; tuned at the start pose 2.9 mm
+        and 20/20 (xArm7: 15.8 -> 2.7 mm, 16 -> 20/20). Not called for the built-ins (:func:`is_builtin`), whose
+        homes are working postures: re-tuned they kept their expert figures (hsr, a2single 20/20, aliengo_z1 2/20)
+        but hsr's episodes moved enough that tests/deploy/test_sim.py's runtime-vs-evaluate agreement on lengths
+        fell from 3 to 2 of 5; they keep their home-tuned gains (docs/robots.md, "Real robots tried")."""
+        ids, built = scene.agent, self._built
+        kp, kv = tune_position_servos(scene.model, built.joint_names, built.actuator_names, q, self.servo.omega,
+                                      self.servo.zeta)
+        ids.kp[:] = kp
+        ids.kv[:] = kv
+        ids.ff_gain[:] = self.servo.feedforward * (kv / kp) / self.dt
 
     def start_info(self) -> dict[str, Any]:
         info = self._ik_info(self.infeasible == 0, 0.0, 0.0, 0)
@@ -331,6 +353,36 @@ class PhysicalRobot:
         if previous is not None:  # keep the angles continuous (no jumps of 2 pi in the observation)
             angles = previous[3:] + (angles - previous[3:] + math.pi) % (2 * math.pi) - math.pi
         return np.concatenate([hand_base(scene.site_xpos[scene.agent.tcp_site], rot), angles])
+
+
+def is_builtin(robot: Robot) -> bool:
+    """A registered robot built from its registry URDF (not a spec file or URDF that only shares its name)."""
+    from genrob.robots.registry import ROBOTS, urdf_path
+
+    return robot.name in ROBOTS and Path(robot.source) == Path(urdf_path(ROBOTS[robot.name].urdf))
+
+
+def base_slide_force(model, built: RobotMjcf, robot: Robot) -> float:
+    """Raise the force limit of the base's slides (x, y, a lift z) to the robot's weight, ``m·g``, where that is
+    more than the default (:data:`genrob.embodiment.robot_mjcf.DEFAULT_EFFORT` ``"base"``, 300 N): genrob's rule,
+    a wheeled base pushing with at most its weight (friction coefficient 1). A fixed 300 N let a 100 kg robot
+    accelerate at 3 m/s² only: example-robot-data's TIAGo dual (mass 100 kg) had its base slides at their force limit
+    on most steps and opened 14/20 drawers physically, 20/20 with the weight rule (docs/robots.md). Robots under
+    30.6 kg keep 300 N. The built-ins keep 300 N too (their registry ``base_effort`` figures, cited there, are not
+    wired into the physics yet; hsr at 702 N pressed a closed drawer 4 mm into its soft limit, over the 3 mm
+    tests/embodiment/test_physical.py allows): the rule applies to robots from URDFs and spec files, where it is
+    needed. Returns the force limit set (N), 0 where none changed."""
+    if is_builtin(robot):
+        return 0.0
+    mass = float(model.body_subtreemass[model.body(built.body_names[0]).id])
+    force = 0.0
+    for i in range(robot.n_base):
+        if robot.joint_types[i] != "prismatic":
+            continue
+        a = model.actuator(built.actuator_names[i]).id
+        force = max(float(model.actuator_forcerange[a, 1]), mass * float(-model.opt.gravity[2]))
+        model.actuator_forcerange[a] = (-force, force)
+    return force
 
 
 def _dist(p1: list[float], p2: list[float]) -> float:
