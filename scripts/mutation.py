@@ -66,6 +66,10 @@ TARGETS = {
     "run_compute": Target("src/genrob/rl/run_compute.py", ["tests/rl/test_run_compute.py::"
                                                            "test_run_dtype_reads_older_runs_and_ignores_fresh_ones",
                                                            "tests/rl/test_run_compute.py::test_planned_updates"]),
+    "selection": Target("src/genrob/rl/selection.py", ["tests/rl/test_selection.py"]),
+    "cabinet_sets": Target("src/genrob/rl/cabinet_sets.py", ["tests/rl/test_cabinet_sets.py"]),
+    "shaping": Target("src/genrob/rl/shaping.py", ["tests/rl/test_shaping.py"]),
+    "prior": Target("src/genrob/rl/prior.py", ["tests/rl/test_prior.py"]),
     "cabinet_reward": Target("src/genrob/tasks/cabinet_reward.py", ["tests/tasks/test_staged_rewards.py",
                                                                     "tests/tasks/test_cabinet_reward.py"]),
     "door": Target("src/genrob/tasks/door.py", ["tests/tasks/test_staged_rewards.py", "tests/tasks/test_door.py::"
