@@ -1,4 +1,4 @@
-"""IK benchmark: genrob's numba and NumPy DLS backends beside Klampt's solve-nearby, identical targets, one run.
+"""IK benchmark: genrob's compiled DLS and its NumPy test oracle beside Klampt's solve-nearby, identical targets.
 
 For each robot, targets come in three kinds, all from random start configurations q0 inside the limits:
   small  - a 20 Hz hand step: TCP moved 0.5-3 cm and turned 0.01-0.05 rad from fk(q0)
@@ -6,10 +6,12 @@ For each robot, targets come in three kinds, all from random start configuration
   hard   - beyond the deviation box: 40-60 cm and 0.3-0.6 rad (mostly infeasible with max_dev = 0.1)
 Every solver gets the same (q0, target) pairs and the same box (max_dev = 0.1 per joint), tolerance
 (1 mm, 1e-3 rad, Euclidean / geodesic) and iteration budget, and every answer is judged by the same rule
-(genrob.robots.ik.judge; the numba backend evaluates it compiled). Prints solves/s and success rate per robot x
-kind x batch size (each timing the best of --rounds interleaved rounds: the machine is shared), the numba
-kernels' compile and cache-load times, then the follower overhead (follower env step time / bare hand env step
-time, median of paired rounds) with the numba and the NumPy backend.
+(genrob.robots.ik's, compiled; the oracle applies its NumPy form). The NumPy solver is no package backend any
+more: it is the test oracle (tests/robots/ik_oracle.py), imported from the checkout and timed as "NumPy". Prints
+solves/s and success rate per robot x kind x batch size (each timing the best of --rounds interleaved rounds: the
+machine is shared), the numba kernels' compile and cache-load times, then the follower overhead (follower env step
+time / bare hand env step time, median of paired rounds) with the compiled IK; the follower has no NumPy column
+since the NumPy backend was removed.
 
     python benchmarks/ik.py            # full run (several minutes on 2 cores)
     python benchmarks/ik.py --quick    # smaller target sets
@@ -22,6 +24,7 @@ import os
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -32,6 +35,18 @@ from genrob.geometry import matrix_to_quat, quat_to_matrix
 KINDS = {"small": ((0.005, 0.03), (0.01, 0.05)), "large": ((0.05, 0.15), (0.1, 0.3)),
          "hard": ((0.4, 0.6), (0.3, 0.6))}
 MAX_DEV, TOL, MAX_ITERS = 0.1, 1e-3, 100
+
+
+def _solver(backend: str):
+    """``solve_nearby`` for a backend name, or the NumPy test oracle's for ``"oracle"`` (from this checkout)."""
+    if backend != "oracle":
+        return lambda *args: solve_nearby(*args, backend=backend)
+    root = str(Path(__file__).resolve().parents[1])
+    if root not in sys.path:
+        sys.path.insert(0, root)
+    from tests.robots import ik_oracle
+
+    return ik_oracle.solve_nearby
 
 
 def _rotvec_to_matrix(v: np.ndarray) -> np.ndarray:
@@ -64,16 +79,16 @@ def run_backend(robot, q0, targets, batch: int, backend: str, rounds: int,
 
     old = ik_numba.PARALLEL_MIN_ROWS
     ik_numba.PARALLEL_MIN_ROWS = 1 if parallel else None
+    solve = _solver(backend)
     try:
         warm = min(batch, 16)
-        solve_nearby(robot, q0[:warm], targets[:warm], MAX_DEV, TOL, MAX_ITERS, backend=backend)  # warm caches
+        solve(robot, q0[:warm], targets[:warm], MAX_DEV, TOL, MAX_ITERS)  # warm caches
         best, ok = 0.0, None
         for _ in range(rounds):
             masks = []
             t0 = time.perf_counter()
             for i in range(0, len(q0), batch):
-                res = solve_nearby(robot, q0[i : i + batch], targets[i : i + batch], MAX_DEV, TOL, MAX_ITERS,
-                                   backend=backend)
+                res = solve(robot, q0[i : i + batch], targets[i : i + batch], MAX_DEV, TOL, MAX_ITERS)
                 masks.append(res.success)
             best = max(best, len(q0) / (time.perf_counter() - t0))
             ok = np.concatenate(masks)
@@ -97,7 +112,7 @@ def compile_times() -> tuple[float, float]:
 
 
 def follower_overhead(steps: int, num_envs: int, rounds: int,
-                      backends=("numba", "dls")) -> list[tuple[str, int, float, dict[str, float]]]:
+                      backends=("numba",)) -> list[tuple[str, int, float, dict[str, float]]]:
     """Step time of the bare hand env and of each robot's follower (per IK backend) on the same actions, single
     and vectorised: medians over ``rounds`` rounds, and the median of the per-round ratios follower / bare (a
     best-of-N bare time was once a lucky 0.19 ms against a usual 0.25 and made one ratio 1.58 instead of ~1.2)."""
@@ -177,7 +192,7 @@ def main() -> None:
             sub = slice(0, n_klampt)
             k_rate, k_ok = run_backend(robot, q0[sub], tgt[sub], n_klampt, "klampt", args.rounds)
             rates, oks = {}, {}
-            for backend in ("numba", "dls"):
+            for backend in ("numba", "oracle"):
                 for batch in batches:
                     n = n_dls // 8 if batch == 1 else n_dls
                     rates[backend, batch], oks[backend, batch] = run_backend(robot, q0[:n], tgt[:n], batch, backend,
@@ -185,16 +200,16 @@ def main() -> None:
             for batch in (256, 4096):
                 rates["par", batch], _ = run_backend(robot, q0, tgt, batch, "numba", args.rounds, parallel=True)
             cells = [rates["numba", b] for b in batches] + [rates["par", 256], rates["par", 4096]] + \
-                [rates["dls", b] for b in batches]
+                [rates["oracle", b] for b in batches]
             print(f"| {name} | {kind} | {k_rate:,.0f} | " + " | ".join(f"{c:,.0f}" for c in cells) + " |", flush=True)
             same_n = oks["numba", 4096][sub]
-            same_d = oks["dls", 4096][sub]
+            same_d = oks["oracle", 4096][sub]
             summary.append((name, kind, k_ok.mean(), same_n.mean(), same_d.mean(), oks["numba", 4096].mean(),
-                            bool(np.array_equal(oks["numba", 4096], oks["dls", 4096])),
-                            rates["numba", 256] / k_rate, rates["dls", 256] / k_rate))
+                            bool(np.array_equal(oks["numba", 4096], oks["oracle", 4096])),
+                            rates["numba", 256] / k_rate, rates["oracle", 256] / k_rate))
     if summary:
-        print("\n| robot | targets | Klampt success | numba success (same targets / all) | NumPy DLS success (same) | "
-              "numba mask = NumPy mask | numba B=256 vs Klampt | NumPy B=256 vs Klampt |")
+        print("\n| robot | targets | Klampt success | numba success (same targets / all) | "
+              "NumPy oracle success (same) | numba mask = NumPy mask | numba B=256 vs Klampt | NumPy B=256 vs Klampt |")
         print("|---|---|---|---|---|---|---|---|")
         for name, kind, k_ok, s_n, s_d, all_n, same, up_n, up_d in summary:
             print(f"| {name} | {kind} | {k_ok:.3f} | {s_n:.3f} / {all_n:.3f} | {s_d:.3f} | "
@@ -203,13 +218,11 @@ def main() -> None:
         rounds = max(args.rounds, 5)
         print(f"\n# follower: {args.env_steps} steps per timing, medians of {rounds} rounds; ratio = median of the "
               "per-round ratios")
-        print("| robot | envs | bare hand env step (ms) | follower, numba (ms) | ratio | follower, NumPy DLS (ms) | "
-              "ratio |")
-        print("|---|---|---|---|---|---|---|")
+        print("| robot | envs | bare hand env step (ms) | follower, numba (ms) | ratio |")
+        print("|---|---|---|---|---|")
         for name, n, bare, follow in follower_overhead(args.env_steps, args.num_envs, rounds):
-            (t_n, r_n), (t_d, r_d) = follow["numba"], follow["dls"]
-            print(f"| {name} | {n} | {bare * 1e3:.3f} | {t_n * 1e3:.3f} | {r_n:.2f} | {t_d * 1e3:.3f} | {r_d:.2f} |",
-                  flush=True)
+            t_n, r_n = follow["numba"]
+            print(f"| {name} | {n} | {bare * 1e3:.3f} | {t_n * 1e3:.3f} | {r_n:.2f} |", flush=True)
 
 
 if __name__ == "__main__":

@@ -1,20 +1,20 @@
-"""The follower's default IK (the compiled numba DLS) follows a hand episode exactly as the NumPy DLS does."""
+"""The follower's IK (the compiled DLS) follows a hand episode exactly as the NumPy oracle of it does
+(tests/robots/ik_oracle.py, put in the follower's place for the reference episode)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from genrob.embodiment import FollowerConfig, make_follower_env
+from genrob.embodiment import FollowerConfig, follower, make_follower_env
+from tests.robots import ik_oracle
 
-pytest.importorskip("numba")
 
-
-def _episode(robot: str, backend: str, steps: int = 60):
+def _episode(robot: str, steps: int = 60):
     from genrob.tasks.expert import DrawerExpert
 
-    env = make_follower_env("genrob/OpenDrawer-v0", robot, FollowerConfig(unreachable_start="nearest",
-                                                                          backend=backend), cabinets=["cab-00"])
+    env = make_follower_env("genrob/OpenDrawer-v0", robot, FollowerConfig(unreachable_start="nearest"),
+                            cabinets=["cab-00"])
     _, info = env.reset(seed=1)
     expert, rows = DrawerExpert(), [(info["ik_feasible"], info["robot_q"])]
     for _ in range(steps):
@@ -26,8 +26,17 @@ def _episode(robot: str, backend: str, steps: int = 60):
 
 
 @pytest.mark.parametrize("robot", ["a2single", "hsr"])
-def test_numba_and_numpy_backends_follow_identically(robot):
-    fast, ref = _episode(robot, "numba"), _episode(robot, "dls")
+def test_compiled_ik_and_its_numpy_oracle_follow_identically(robot, monkeypatch):
+    fast = _episode(robot)
+    calls = []
+
+    def oracle(*args, backend):
+        calls.append(backend)
+        return ik_oracle.solve_nearby(*args)
+
+    monkeypatch.setattr(follower, "solve_nearby", oracle)
+    ref = _episode(robot)
+    assert calls and set(calls) == {"auto"}  # the follower's every IK call went to the oracle
     assert len(fast) == len(ref) > 10
     for a, b in zip(fast, ref):
         assert a[0] == b[0]  # feasible at the same steps

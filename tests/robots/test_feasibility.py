@@ -1,12 +1,15 @@
-"""The IK feasibility rule (``genrob.robots.ik``'s definition) on hand-made boundary cases: its NumPy form
-(``ik.judge``) and its compiled form (``ik_numba._feasible``) are both held to the same expected verdicts."""
+"""The IK feasibility rule (``genrob.robots.ik``'s definition) on hand-made boundary cases: the package's one form
+(``ik_numba._feasible``, and ``ik.judge``, a batch of it) and the test oracle's NumPy form (``ik_oracle.judge``)
+are held to the same expected verdicts."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from genrob.robots import ik
+from genrob.robots import ik, ik_numba
+
+from . import ik_oracle
 
 LOWER, UPPER = np.array([-1.0, -2.0]), np.array([1.0, 2.0])
 Q0, DEVS = np.array([0.5, 0.0]), np.array([0.1, np.inf])
@@ -34,16 +37,14 @@ class _Robot:
     lower, upper = LOWER, UPPER
 
 
-def test_numpy_form_follows_the_rule():
+@pytest.mark.parametrize("form", [ik.judge, ik_oracle.judge], ids=["batch", "oracle"])
+def test_batch_forms_follow_the_rule(form):
     q = np.array([c[0] for c in CASES])
-    got = ik.judge(_Robot, Q0, q, np.array([c[1] for c in CASES]), np.array([c[2] for c in CASES]), DEVS, TOL)
+    got = form(_Robot, Q0, q, np.array([c[1] for c in CASES]), np.array([c[2] for c in CASES]), DEVS, TOL)
     assert got.tolist() == WANT
 
 
 def test_compiled_form_follows_the_rule():
-    pytest.importorskip("numba")
-    from genrob.robots import ik_numba
-
     par = np.array([*TOL, 0, 0, 0, 0, ik.EPS, ik.START_EPS, 1e-6])  # the fused call's layout (par[6] = EPS)
     got = [bool(ik_numba._feasible(np.array(q), Q0, DEVS, LOWER, UPPER, pe, re, par)) for q, pe, re, _ in CASES]
     assert got == WANT

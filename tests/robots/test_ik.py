@@ -8,7 +8,7 @@ import pytest
 from genrob.robots.ik import IKResult, feasibility, solve_nearby
 from genrob.robots.registry import make_robot
 
-BACKENDS = ["numba", "dls", "klampt"]
+BACKENDS = ["numba", "klampt"]
 
 
 def _nearby_case(robot, n: int, seed: int, delta: float = 0.02):
@@ -56,7 +56,7 @@ def test_unreachable_target_fails_with_finite_errors(robot_name, backend):
 def test_limits_and_box_are_never_violated(robot_name, backend):
     robot = make_robot(robot_name)
     rng = np.random.default_rng(11)
-    n = 24 if backend == "dls" else 12
+    n = 12
     q0 = robot.sample_q(rng, n)  # anywhere, including right at the limits
     bounded = np.isfinite(robot.lower)
     q0[: n // 4, bounded] = robot.lower[bounded] + rng.uniform(0, 1e-3, (n // 4, bounded.sum()))
@@ -125,6 +125,8 @@ def test_bad_arguments_raise():
     target = robot.fk(robot.home)[0]
     with pytest.raises(ValueError, match="unknown IK backend"):
         solve_nearby(robot, robot.home, target, backend="pinv")
+    with pytest.raises(ValueError, match=r"'dls' IK backend was removed.*use backend='auto' or 'numba'"):
+        solve_nearby(robot, robot.home, target, backend="dls")
     with pytest.raises(ValueError, match="shape"):
         solve_nearby(robot, robot.home[:4], target)
     with pytest.raises(ValueError, match="shape"):
@@ -138,7 +140,7 @@ def test_bad_arguments_raise():
 
 
 def test_feasibility_is_one_definition_for_both_backends():
-    """A Klampt answer and a DLS answer to the same target are judged by the same function and agree."""
+    """A Klampt answer and a compiled-DLS answer to the same target are judged by the same function and agree."""
     pytest.importorskip("klampt")
     robot = make_robot("hsr")
     q0, targets = _nearby_case(robot, 16, seed=13, delta=0.05)

@@ -1,4 +1,5 @@
-"""The compiled ``numba`` IK backend is the NumPy ``dls`` backend, faster: same verdicts, same iterations, same q.
+"""The compiled IK solver (``numba``, the package's one) gives its NumPy oracle's answers (tests/robots/ik_oracle.py):
+same verdicts, same iterations, same q.
 
 Tolerance (docs/robots.md): success masks and iteration counts are identical; q agrees to 1e-9 wherever a row
 converged in a few well-conditioned steps and to 1e-6 everywhere (observed <= 4e-8 on the benchmark targets).
@@ -12,12 +13,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-pytest.importorskip("numba")
+from genrob.robots import ik, ik_numba
+from genrob.robots.ik import judge, solve_nearby
+from genrob.robots.registry import make_robot
+from genrob.geometry import matrix_to_quat, quat_to_matrix, rotation_angle
 
-from genrob.robots import ik, ik_numba  # noqa: E402
-from genrob.robots.ik import judge, solve_nearby  # noqa: E402
-from genrob.robots.registry import make_robot  # noqa: E402
-from genrob.geometry import matrix_to_quat, quat_to_matrix, rotation_angle  # noqa: E402
+from . import ik_oracle as oracle
 
 #: (TCP shift in m, turn in rad) ranges: the IK benchmark's three kinds of targets
 KINDS = {"small": ((0.005, 0.03), (0.01, 0.05)), "large": ((0.05, 0.15), (0.1, 0.3)), "hard": ((0.4, 0.6), (0.3, 0.6))}
@@ -39,12 +40,12 @@ def _targets(robot, kind: str, n: int, seed: int):
 
 
 @pytest.mark.parametrize("kind", list(KINDS))
-def test_same_answers_as_the_numpy_backend(robot_name, kind):
+def test_same_answers_as_the_numpy_oracle(robot_name, kind):
     robot = make_robot(robot_name)
     q0, targets = _targets(robot, kind, 128, seed=30 + list(KINDS).index(kind))
-    ref = solve_nearby(robot, q0, targets, 0.1, 1e-3, 100, backend="dls")
+    ref = oracle.solve_nearby(robot, q0, targets, 0.1, 1e-3, 100)
     res = solve_nearby(robot, q0, targets, 0.1, 1e-3, 100, backend="numba")
-    assert res.backend == "numba" and ref.backend == "dls"
+    assert res.backend == "numba" and ref.backend == "oracle"
     np.testing.assert_array_equal(res.success, ref.success)
     np.testing.assert_array_equal(res.iterations, ref.iterations)
     np.testing.assert_allclose(res.q, ref.q, rtol=0, atol=1e-6)
@@ -63,7 +64,7 @@ def test_same_answers_with_per_joint_boxes_unbounded_joints_and_restarts(robot_n
     dev = rng.uniform(0.02, 0.3, (48, robot.dof))
     dev[:8] = np.inf  # limits only
     for kwargs in ({}, {"restarts": 2, "seed": 9}, {"tol": (2e-3, 5e-3), "max_iters": 30, "stall_window": 5}):
-        ref = solve_nearby(robot, q0, targets, dev, backend="dls", **kwargs)
+        ref = oracle.solve_nearby(robot, q0, targets, dev, **kwargs)
         res = solve_nearby(robot, q0, targets, dev, backend="numba", **kwargs)
         np.testing.assert_array_equal(res.success, ref.success)
         np.testing.assert_array_equal(res.iterations, ref.iterations)
@@ -97,6 +98,7 @@ def test_success_is_the_one_judge_and_errors_are_the_real_pose_errors():
     q0, targets = _targets(robot, "large", 64, seed=8)
     res = solve_nearby(robot, q0, targets, 0.1, 1e-3, 100, backend="numba")
     np.testing.assert_array_equal(res.success, judge(robot, q0, res.q, res.pos_err, res.rot_err, 0.1, 1e-3))
+    np.testing.assert_array_equal(res.success, oracle.judge(robot, q0, res.q, res.pos_err, res.rot_err, 0.1, 1e-3))
     ok, pe, re = ik.feasibility(robot, q0, res.q, targets, 0.1, 1e-3)
     np.testing.assert_array_equal(ok, res.success)
     np.testing.assert_allclose(pe, res.pos_err, atol=1e-12)
@@ -160,10 +162,10 @@ def test_compiled_prepare_equals_numpy_prepare(q_shape, t_shape, dev):
     np.testing.assert_allclose(got[5], quat_to_matrix(want[1][:, 3:]), rtol=0, atol=1e-15)
 
 
-def test_compiled_verdict_is_judge_at_every_boundary():
-    """The fused numba path decides success with ik_numba._feasible, a transcription of ik.judge: same answer on
-    rows placed exactly on, just inside and just outside every bound of the rule (tolerances, limits, box), and
-    on non-finite rows."""
+def test_compiled_verdict_is_the_oracles_at_every_boundary():
+    """The fused path decides success with ik_numba._feasible, ik.judge applies it to a batch; both give the NumPy
+    oracle's answer on rows placed exactly on, just inside and just outside every bound of the rule (tolerances,
+    limits, box), and on non-finite rows."""
     robot = make_robot("hsr")
     n, eps = robot.dof, ik.EPS
     rng = np.random.default_rng(0)
@@ -191,11 +193,12 @@ def test_compiled_verdict_is_judge_at_every_boundary():
     boxes = np.where(np.abs(rows - q0) <= 0.2, dev, np.inf)
     pos_err = rng.choice([0.0, 1e-3, 1e-3 + 1e-16, 5e-4, np.nan], m)
     rot_err = rng.choice([0.0, 2e-3, 2e-3 - 1e-16, 2e-3 + 1e-15], m)
-    want = judge(robot, starts, rows, pos_err, rot_err, boxes, (1e-3, 2e-3))
+    want = oracle.judge(robot, starts, rows, pos_err, rot_err, boxes, (1e-3, 2e-3))
     par = np.array([1e-3, 2e-3, 0, 0, 0, 0, ik.EPS, ik.START_EPS, 1e-6])
     got = np.array([ik_numba._feasible(rows[i], starts[i], boxes[i], robot.lower, robot.upper, pos_err[i],
                                        rot_err[i], par) for i in range(m)])
     np.testing.assert_array_equal(got, want)
+    np.testing.assert_array_equal(judge(robot, starts, rows, pos_err, rot_err, boxes, (1e-3, 2e-3)), want)
     assert 0.1 < want.mean() < 0.9  # both sides of the boundaries were hit
 
 
@@ -225,9 +228,10 @@ def test_bad_input_raises_the_same_errors():
         (np.stack([robot.home] * 2), np.stack([target] * 3), 0.1, "batch sizes differ"),
     ]
     for q, t, dev, message in cases:
-        for backend in ("dls", "numba"):
-            with pytest.raises(ValueError, match=message):
-                solve_nearby(robot, q, t, dev, backend=backend)
+        with pytest.raises(ValueError, match=message):
+            solve_nearby(robot, q, t, dev, backend="numba")
+        with pytest.raises(ValueError, match=message):
+            oracle.solve_nearby(robot, q, t, dev)
     with pytest.raises(ValueError, match="stall_window"):
         solve_nearby(robot, robot.home, target, backend="numba", stall_window=0)
 
@@ -249,33 +253,14 @@ def test_parallel_kernel_gives_the_serial_answers():
         np.testing.assert_array_equal(a, b)
 
 
-def test_auto_picks_numba_and_falls_back_to_numpy(monkeypatch):
+def test_auto_is_numba_and_the_removed_numpy_backend_says_what_to_use():
     robot = make_robot("hsr")
-    assert ik.DEFAULT_BACKEND == "numba"
+    assert ik.resolve_backend("auto") == "numba"
     assert solve_nearby(robot, robot.home, robot.fk(robot.home)).backend == "numba"
-    monkeypatch.setattr(ik, "DEFAULT_BACKEND", "dls")  # what a machine without numba sees
-    assert ik.resolve_backend("auto") == "dls"
-    assert solve_nearby(robot, robot.home, robot.fk(robot.home)).backend == "dls"
-    with pytest.raises(ImportError, match="pip install numba"):
-        solve_nearby(robot, robot.home, robot.fk(robot.home), backend="numba")
-
-
-def test_auto_falls_back_when_numba_does_not_import(monkeypatch):
-    def broken():
-        raise ImportError("numba built for another numpy")
-
-    monkeypatch.setattr(ik, "_IK_NUMBA", None)
-    monkeypatch.setattr(ik, "_numba_module", broken)
-    monkeypatch.setattr(ik, "DEFAULT_BACKEND", "numba")
-    robot = make_robot("hsr")
-    with pytest.warns(UserWarning, match="falls back to the NumPy DLS"):
-        res = solve_nearby(robot, robot.home, robot.fk(robot.home))
-    assert res.backend == "dls" and res.success[0]
-    assert ik.DEFAULT_BACKEND == "dls"
-
-
-def test_constants_match_the_numpy_backend():
-    assert ik_numba._PIN_EPS == ik.PIN_EPS
+    with pytest.raises(ValueError, match=r"'dls' IK backend was removed.*use backend='auto' or 'numba'"):
+        solve_nearby(robot, robot.home, robot.fk(robot.home), backend="dls")
+    with pytest.raises(ValueError, match="unknown IK backend"):
+        ik.resolve_backend("numpy")
 
 
 def test_warmup_compiles_the_kernels_solve_nearby_uses():
@@ -283,5 +268,6 @@ def test_warmup_compiles_the_kernels_solve_nearby_uses():
     claim: none is asserted here)."""
     seconds = ik_numba.warmup()
     assert isinstance(seconds, float) and seconds >= 0.0
-    for kernel in (ik_numba._fused_serial, ik_numba._solve_serial, ik_numba._prepare_kernel):
+    for kernel in (ik_numba._fused_serial, ik_numba._solve_serial, ik_numba._prepare_kernel,
+                   ik_numba._judge_kernel):
         assert kernel.signatures, kernel

@@ -1,8 +1,9 @@
 """The IK verdict judges the *solution* against the joint limits, not the start configuration.
 
-Both implementations of the rule are checked, ``ik.feasibility``/``ik.judge`` (NumPy) and ``ik_numba._feasible``
-(compiled, what the default backend's fused call uses), on solutions whose pose errors are zero by construction
-(the target is the solution's own forward kinematics), so only limits and box can decide.
+The rule is checked through both ways in, ``ik.feasibility``/``ik.judge`` (batches, what Klampt's answers and
+restarts are judged by) and ``ik_numba._feasible`` called directly (what the fused solve uses), on solutions whose
+pose errors are zero by construction (the target is the solution's own forward kinematics), so only limits and box
+can decide.
 """
 
 from __future__ import annotations
@@ -29,12 +30,10 @@ def _inside(robot) -> np.ndarray:
 
 
 def _verdicts(robot, q0, q, max_dev=np.inf) -> tuple[bool, bool]:
-    """(NumPy verdict, compiled verdict) for one solution q from start q0, target = fk(q)."""
+    """(``feasibility``'s verdict, ``_feasible``'s verdict) for one solution q from start q0, target = fk(q)."""
     target = robot.fk(q[None])
     ok, pos_err, rot_err = feasibility(robot, q0[None], q[None], target, max_dev, TOL)
     assert pos_err[0] < 1e-12 and rot_err[0] < 1e-6
-    numba = pytest.importorskip("numba")
-    del numba
     from genrob.robots import ik_numba
 
     par = np.array([TOL[0], TOL[1], 0, 0, 0, 0, ik.EPS, ik.START_EPS, 1e-6])

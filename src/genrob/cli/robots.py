@@ -90,7 +90,7 @@ def _report(robot: Robot, out: Path | None) -> None:
     r = reach(robot)
     print(f"  reach (base at origin): TCP within {r['horizontal_max']:.2f} m of the base axis, "
           f"height {r['z_min']:.2f} .. {r['z_max']:.2f} m")
-    print(f"  IK self-test (small nearby targets, dls): {self_test(robot):.0%} solved")
+    print(f"  IK self-test (small nearby targets): {self_test(robot):.0%} solved")
     model = robot.urdf_model
     n_meshes = sum(len(v) for v in model.visuals.values())
     print(f"  visual meshes: {n_meshes} on {len(model.visuals)} link(s) (renders draw the rest with collision "

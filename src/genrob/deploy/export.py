@@ -150,7 +150,7 @@ def _ik_section(robot, follower_kwargs: dict, period: float) -> dict:
 
     cfg = FollowerConfig(**follower_kwargs)
     tol = cfg.tol if isinstance(cfg.tol, (tuple, list)) else (cfg.tol, cfg.tol)
-    return {"backend": resolve_backend(cfg.backend) if cfg.backend == "auto" else cfg.backend,
+    return {"backend": resolve_backend(cfg.backend),
             "tol": [float(t) for t in tol], "max_iters": int(cfg.max_iters), "max_dev": ik_box(robot, cfg, period).tolist(),
             "placement_candidates": int(cfg.placement_candidates)}
 

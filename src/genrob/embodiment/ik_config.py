@@ -37,8 +37,7 @@ class FollowerConfig:
     max_iters: int = 100
     """IK iteration budget k_maxiter"""
     backend: str = "auto"
-    """IK backend: 'auto' (the compiled 'numba' DLS when numba is importable, else 'dls'), 'numba', 'dls' (batched
-    NumPy) or 'klampt' (reference)"""
+    """IK backend: 'auto' or 'numba' (the compiled DLS, the default) or 'klampt' (reference; the test extra)"""
     on_infeasible: str = "best"
     """what the robot does when IK fails: 'best' (move to the best-effort solution, inside limits and box) or
     'hold' (stay where it is)"""

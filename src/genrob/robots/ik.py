@@ -1,68 +1,57 @@
 """`solve_nearby`: IK that stays near the current configuration (paper eq. 7), with one feasibility definition.
 
-Feasibility (the one definition every backend is judged by; ``feasibility`` below computes it):
+Feasibility (the one definition every backend is judged by; ``judge`` and ``feasibility`` below apply it):
     a solution ``q`` for start ``q0`` and target pose ``x*`` is feasible iff
     1. ``q`` is finite,
     2. position error ``||p(q) - p*||_2 <= pos_tol`` (metres, Euclidean; not Klampt's per-component residual),
     3. rotation error ``angle(R(q)^T R*) <= rot_tol`` (radians, the geodesic angle),
     4. ``lower - eps <= q <= upper + eps`` (joint limits), and
     5. ``|q - q0| <= max_dev + eps`` per joint (the deviation box), with ``eps = 1e-9``.
+    The rule is written once, compiled: ``ik_numba._feasible``. ``judge`` applies it to a batch.
 
-Backends (``backend="auto"``, the default, is ``numba`` when numba is importable, else ``dls``):
-    ``numba``: the ``dls`` algorithm below compiled per row (``ik_numba``): same steps, same stops, same verdicts,
-        q equal up to floating-point rounding; faster than the NumPy backend at every batch size, most at B = 1 (no
-        per-iteration NumPy overhead; a finished row costs nothing more). Its verdict is this rule evaluated in
-        compiled code (``ik_numba._feasible``), tested equal to ``judge``. Throughput: docs/benchmarks.md ## IK.
-    ``dls``: batched damped least squares (Levenberg-Marquardt damping) in NumPy. Each iteration solves
-        ``dq = J^T (J J^T + lambda^2 I)^-1 e`` over the joints not pinned against the box, puts joints that
-        would leave the box onto its face and re-solves the rest (a projected step), and keeps the step only
-        if the residual fell (otherwise it raises lambda). Rows stop when feasible, when they stall (residual
-        not 5 % lower than three iterations earlier: an infeasible target then costs a few iterations instead
-        of the whole budget) or at ``max_iters``. Optional random restarts
-        inside the box retry the rows that failed.
+Backends (``backend="auto"``, the default, is ``numba``):
+    ``numba``: batched damped least squares (Levenberg-Marquardt damping), compiled and run one row at a time
+        (``ik_numba``). Each iteration solves ``dq = J^T (J J^T + lambda^2 I)^-1 e`` over the joints not pinned
+        against the box, puts joints that would leave the box onto its face and re-solves the rest (a projected
+        step), and keeps the step only if the residual fell (otherwise it raises lambda). Rows stop when
+        feasible, when they stall (residual not 5 % lower than three iterations earlier: an infeasible target then
+        costs a few iterations instead of the whole budget) or at ``max_iters``. Optional random restarts inside
+        the box retry the rows that failed. Throughput: docs/benchmarks.md ## IK. Its NumPy transcription is the
+        test oracle (tests/robots/ik_oracle.py), not part of the package.
     ``klampt``: Klampt's Newton-Raphson solver (the paper's), one target at a time; the reference.
+    ``dls`` (the NumPy solver) was removed: asking for it raises a ``ValueError`` that says to use ``auto``.
 
 Whatever happens, the result has finite errors and a success flag per row: never None.
 """
 
 from __future__ import annotations
 
-import importlib.util
 from dataclasses import dataclass
 
 import numpy as np
 
 from genrob.robots.robot import Robot
-from genrob.geometry import QUAT_NORM_TOL, check_poses, quat_to_matrix, rotation_angle, rotation_log
+from genrob.geometry import QUAT_NORM_TOL, check_poses, quat_to_matrix, rotation_angle
 
 EPS = 1e-9
 #: How far outside the joint limits a start configuration may be (it is then clipped onto them) before it is an error.
 START_EPS = 1e-6
-BACKENDS = ("numba", "dls", "klampt")
-#: What ``backend="auto"`` means: the compiled DLS when numba can be imported, the NumPy one otherwise.
-DEFAULT_BACKEND = "numba" if importlib.util.find_spec("numba") is not None else "dls"
+BACKENDS = ("numba", "klampt")
+#: What ``backend="auto"`` means.
+DEFAULT_BACKEND = "numba"
+#: Backends that existed once: name -> what to say to a caller who still asks for one.
+REMOVED_BACKENDS = {"dls": "the NumPy 'dls' IK backend was removed (the compiled solver is the one implementation, "
+                           "with the same steps, stops and verdicts); use backend='auto' or 'numba'"}
 
 
 def resolve_backend(backend: str) -> str:
-    """``auto`` -> ``DEFAULT_BACKEND``; an unknown name raises; ``numba`` without numba installed raises.
-
-    A numba that is installed but does not import (e.g. built for another NumPy) turns ``auto`` into ``dls`` for
-    the rest of the process, with one warning, instead of failing every solve."""
-    global DEFAULT_BACKEND
+    """``auto`` -> ``DEFAULT_BACKEND``; a removed or unknown name raises ``ValueError``."""
     if backend == "auto":
-        if DEFAULT_BACKEND == "numba" and _IK_NUMBA is None:
-            try:
-                _numba_module()
-            except ImportError as err:
-                import warnings
-
-                warnings.warn(f"numba did not import ({err}); the IK falls back to the NumPy DLS", stacklevel=3)
-                DEFAULT_BACKEND = "dls"
         return DEFAULT_BACKEND
+    if backend in REMOVED_BACKENDS:
+        raise ValueError(REMOVED_BACKENDS[backend])
     if backend not in BACKENDS:
         raise ValueError(f"unknown IK backend {backend!r}; choose auto or one of {', '.join(BACKENDS)}")
-    if backend == "numba" and DEFAULT_BACKEND != "numba":
-        raise ImportError("the 'numba' IK backend needs numba: pip install numba (or use backend='dls')")
     return backend
 
 
@@ -73,7 +62,7 @@ class IKResult:
     pos_err: np.ndarray  # (B,) metres
     rot_err: np.ndarray  # (B,) radians
     iterations: np.ndarray  # (B,) int
-    backend: str = "dls"  # the backend that produced it (``auto`` resolved)
+    backend: str = DEFAULT_BACKEND  # the backend that produced it (``auto`` resolved)
 
     def __len__(self) -> int:
         return self.q.shape[0]
@@ -121,28 +110,20 @@ def _prepare(robot: Robot, q, target_pose, max_dev):
 
 
 def judge(robot: Robot, q0, q, pos_err, rot_err, max_dev, tol) -> np.ndarray:
-    """Items 1-5 of the definition, given the two pose errors (B,): the rule's NumPy form.
+    """Items 1-5 of the definition for each row, given the two pose errors (B,): (B,) bool.
 
-    Its compiled form is ``ik_numba._feasible``; both follow the definition in this module's docstring and one
-    table of boundary cases holds both to it (tests/robots/test_feasibility.py). They are not one shared function
-    on purpose: numba's on-disk cache of the fused kernels is keyed by the kernel's own file and would keep a stale
-    rule after an edit of a rule imported from another file.
-
-    Written with as few array calls as the rule allows: the follower calls it every control step at B = 1, where
-    each NumPy call costs about a microsecond whatever the size."""
+    ``q``, ``q0``, ``max_dev`` (n,)|(B, n) and the errors broadcast to B rows. The rule itself is
+    ``ik_numba._feasible``, the one the fused solve decides success with (it lives in the file numba caches, so an
+    edit of it recompiles every kernel that calls it); this applies it to a batch."""
     pos_tol, rot_tol = _tolerances(tol)
-    q = np.atleast_2d(q)
-    q0 = np.atleast_2d(q0)
-    finite = np.isfinite(q).all(axis=1)
-    ok = finite & (pos_err <= pos_tol) & (rot_err <= rot_tol)
-    if finite.all():
-        q_lim, dev = q, np.abs(q - q0)
-    else:  # a non-finite row fails anyway; test the start's limits instead and keep NaN arithmetic quiet
-        with np.errstate(invalid="ignore"):
-            q_lim, dev = np.where(finite[:, None], q, q0), np.abs(q - q0)
-    inside = (q_lim >= robot.lower - EPS) & (q_lim <= robot.upper + EPS)
-    inside &= dev <= np.asarray(max_dev, dtype=float) + EPS
-    return ok & inside.all(axis=1)
+    q, q0 = np.atleast_2d(np.asarray(q, dtype=float)), np.atleast_2d(np.asarray(q0, dtype=float))
+    pos_err, rot_err = np.asarray(pos_err, dtype=float), np.asarray(rot_err, dtype=float)
+    (b,) = np.broadcast_shapes(q.shape[:1], q0.shape[:1], np.shape(pos_err), np.shape(rot_err))
+    shape = (b, q.shape[1])
+    q, q0, devs = (np.broadcast_to(a, shape) for a in (q, q0, np.asarray(max_dev, dtype=float)))
+    pos_err, rot_err = np.broadcast_to(pos_err, (b,)), np.broadcast_to(rot_err, (b,))
+    return _numba_module().judge(q, q0, devs, robot.lower, robot.upper, pos_err, rot_err, pos_tol, rot_tol,
+                                 _EPSILONS)
 
 
 def feasibility(robot: Robot, q0, q, target_pose, max_dev, tol) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -175,14 +156,13 @@ def solve_nearby(
         max_dev: per-joint deviation allowed from ``q`` (scalar, (n,) or (B, n); ``inf`` = limits only).
         tol: ``pos_tol`` (m) = ``rot_tol`` (rad), or a pair ``(pos_tol, rot_tol)``.
         max_iters: iteration budget per attempt.
-        backend: ``auto`` (default: ``numba`` if importable, else ``dls``), ``numba`` (compiled DLS), ``dls``
-            (batched NumPy DLS) or ``klampt`` (reference; needs the test extra).
-        restarts: extra attempts from random starts inside the box for rows that failed (``dls``: batched;
-            ``klampt``: Klampt's own ``sampleInitial`` is not used, the same random starts are).
+        backend: ``auto`` (default) or ``numba`` (the compiled DLS), or ``klampt`` (reference; needs the test
+            extra). ``dls`` was removed and raises ``ValueError``.
+        restarts: extra attempts from random starts inside the box for rows that failed (``klampt``: Klampt's own
+            ``sampleInitial`` is not used, the same random starts are).
         seed: seeds the restart starts, so results are deterministic.
-        stall_window: ``dls`` stops a row whose residual is not 5 % lower than ``stall_window`` iterations
-            earlier. On the benchmark targets (1 % in 5 vs 5 % in 3) this lost at most 0.4 % of successes and
-            cut mean iterations by a third on hard targets.
+        stall_window: the DLS stops a row whose residual is not 5 % lower than ``stall_window`` iterations
+            earlier (docs/robots.md § IK gives the trade-off).
     """
     backend = resolve_backend(backend)
     if int(max_iters) < 1:
@@ -208,9 +188,8 @@ def solve_nearby(
             q_r, it_r = _klampt_solve(robot, start, targets[rows], lo[rows], hi[rows], pos_tol, rot_tol, max_iters)
             ok_r, pe_r, re_r = feasibility(robot, q0[rows], q_r, targets[rows], dev[rows], tols)
         else:  # the DLS's last residual is p* - p(q) and log(R* R(q)^T): the same two errors, no extra FK
-            solve = _dls_numba if backend == "numba" else _dls
-            q_r, it_r, pe_r, re_r = solve(robot, start, targets[rows, :3], rot_t[rows], lo[rows], hi[rows],
-                                          pos_tol, rot_tol, int(max_iters), int(stall_window))
+            q_r, it_r, pe_r, re_r = _dls_numba(robot, start, targets[rows, :3], rot_t[rows], lo[rows], hi[rows],
+                                               pos_tol, rot_tol, int(max_iters), int(stall_window))
             ok_r = judge(robot, q0[rows], q_r, pe_r, re_r, dev[rows], tols)
         return q_r, it_r, ok_r, pe_r, re_r
 
@@ -231,98 +210,15 @@ def solve_nearby(
     return IKResult(q_sol, ok, pos_err, rot_err, iters, backend)
 
 
-# ---------------------------------------------------------------------------------------------- DLS backend
+# ---------------------------------------------------------------------------------------------- numba backend
+#: The damping schedule (start, floor, ceiling) and the stall stop's required gain, handed to the compiled solver.
 LAMBDA0, LAMBDA_MIN, LAMBDA_MAX = 1e-2, 1e-5, 1e2
 STALL_GAIN = 0.05
-PIN_EPS = 1e-12  # a joint this close to a box face, pushed outward, is pinned (ik_numba._PIN_EPS must match)
-
-
-def _residual(robot: Robot, q, p_t, r_t):
-    rot, pos, jac = robot.kin.fk_jacobian(q)
-    e = np.empty((q.shape[0], 6))
-    e[:, :3] = p_t - pos
-    e[:, 3:] = rotation_log(r_t @ rot.transpose(0, 2, 1))
-    return e, jac
-
-
-def _damped_solve(jm, e, lam, eye6):
-    a = jm @ jm.transpose(0, 2, 1) + (lam * lam)[:, None, None] * eye6
-    return np.einsum("bij,bi->bj", jm, np.linalg.solve(a, e[..., None])[..., 0])
-
-
-def _box_step(jac, e, q, lo, hi, lam, eye6):
-    """A damped least-squares step that respects the box: joints whose step would leave it are set onto the
-    face they hit, and the remaining joints are re-solved for what those could not deliver (one projected
-    Newton pass). Plain clipping distorts the step and gets it rejected, which costs whole iterations."""
-    grad = np.einsum("bij,bi->bj", jac, e)
-    pinned = ((q <= lo + PIN_EPS) & (grad < 0)) | ((q >= hi - PIN_EPS) & (grad > 0))
-    free = ~pinned
-    dq = _damped_solve(jac * free[:, None, :], e, lam, eye6)
-    target = q + dq
-    hit = free & ((target < lo) | (target > hi))
-    rows = np.flatnonzero(hit.any(axis=1))
-    if rows.size:
-        fixed = np.clip(target[rows], lo[rows], hi[rows]) - q[rows]
-        fixed *= hit[rows]
-        j_r = jac[rows]
-        rest = e[rows] - np.einsum("bij,bj->bi", j_r, fixed)
-        free_r = free[rows] & ~hit[rows]
-        dq[rows] = fixed + _damped_solve(j_r * free_r[:, None, :], rest, lam[rows], eye6)
-    return dq
-
-
-def _dls(robot, q0, p_t, r_t, lo, hi, pos_tol, rot_tol, max_iters, window):
-    """Returns (q, iterations, pos_err, rot_err) per row; q is the best iterate found (inside the box)."""
-    b = q0.shape[0]
-    q_out = np.clip(q0, lo, hi)
-    iters = np.zeros(b, dtype=int)
-    e_out = np.empty((b, 6))
-    active = np.arange(b)
-    q = q_out.copy()
-    e, jac = _residual(robot, q, p_t, r_t)
-    norm = np.sqrt(np.einsum("bi,bi->b", e, e))
-    lam = np.full(b, LAMBDA0)
-    history = [norm]
-    eye6 = np.eye(6)
-    it = 0
-    while True:
-        pe = np.sqrt(np.einsum("bi,bi->b", e[:, :3], e[:, :3]))
-        re = np.sqrt(np.einsum("bi,bi->b", e[:, 3:], e[:, 3:]))
-        done = (pe <= pos_tol) & (re <= rot_tol)
-        if it >= max_iters:
-            done[:] = True
-        elif it >= window:
-            done |= norm > (1.0 - STALL_GAIN) * history[-window - 1]
-        if np.any(done):
-            rows = active[done]
-            q_out[rows], e_out[rows], iters[rows] = q[done], e[done], it
-            keep = ~done
-            active, q, e, jac, norm, lam = active[keep], q[keep], e[keep], jac[keep], norm[keep], lam[keep]
-            history = [h[keep] for h in history[-window - 1:]]
-            p_t, r_t, lo, hi = p_t[keep], r_t[keep], lo[keep], hi[keep]
-        if active.size == 0:
-            break
-        it += 1
-        dq = _box_step(jac, e, q, lo, hi, lam, eye6)
-        q_new = np.clip(q + dq, lo, hi)
-        e_new, jac_new = _residual(robot, q_new, p_t, r_t)
-        norm_new = np.sqrt(np.einsum("bi,bi->b", e_new, e_new))
-        better = norm_new < norm
-        q = np.where(better[:, None], q_new, q)
-        e = np.where(better[:, None], e_new, e)
-        jac = np.where(better[:, None, None], jac_new, jac)
-        norm = np.where(better, norm_new, norm)
-        lam = np.clip(np.where(better, lam * 0.5, lam * 4.0), LAMBDA_MIN, LAMBDA_MAX)
-        history.append(norm)
-    return q_out, iters, np.linalg.norm(e_out[:, :3], axis=1), np.linalg.norm(e_out[:, 3:], axis=1)
-
-
-# ---------------------------------------------------------------------------------------------- numba backend
 _IK_NUMBA = None
 
 
 def _numba_module():
-    """genrob.robots.ik_numba, imported on first use (importing numba costs ~0.3 s; dls/klampt users never pay)."""
+    """genrob.robots.ik_numba, imported on first use (importing numba costs ~0.3 s; importing ``ik`` does not)."""
     global _IK_NUMBA
     if _IK_NUMBA is None:
         from genrob.robots import ik_numba
@@ -336,9 +232,8 @@ _EPSILONS = (EPS, START_EPS, QUAT_NORM_TOL)  # the compiled code gets this modul
 
 def _solve_numba(robot, q, target_pose, max_dev, pos_tol, rot_tol, max_iters, window):
     """``solve_nearby`` without restarts as one compiled call: prepare, solve and judge each row, or None for input
-    the NumPy path must see (it raises the error that names the problem). At B = 1 the ~40 NumPy calls of the
-    general path (``_prepare``, ``judge``) cost ~10x the solve itself; the follower makes this call every step.
-    The verdict is ``judge``'s rule transcribed (``ik_numba._feasible``; the tests check the two agree)."""
+    the NumPy ``_prepare`` must see (it raises the error that names the problem). At B = 1 the ~40 NumPy calls of
+    the general path (``_prepare``, ``judge``) cost ~10x the solve itself; the follower makes this call every step."""
     return _numba_module().solve(robot.kin.packed(), robot.lower, robot.upper, q, target_pose, max_dev, pos_tol,
                                  rot_tol, max_iters, window, STALL_GAIN, (LAMBDA0, LAMBDA_MIN, LAMBDA_MAX),
                                  _EPSILONS)
@@ -351,7 +246,8 @@ def _prepare_numba(robot, q, target_pose, max_dev):
 
 
 def _dls_numba(robot, q0, p_t, r_t, lo, hi, pos_tol, rot_tol, max_iters, window):
-    """``_dls`` compiled (genrob.robots.ik_numba): same arguments, same returns."""
+    """The compiled solver on prepared rows: returns (q, iterations, pos_err, rot_err) per row, q the best iterate
+    found (inside the box [lo, hi])."""
     return _numba_module().dls(robot.kin.packed(), q0, p_t, r_t, lo, hi, pos_tol, rot_tol, max_iters, window,
                                STALL_GAIN, (LAMBDA0, LAMBDA_MIN, LAMBDA_MAX))
 

@@ -1,24 +1,23 @@
-"""The ``numba`` IK backend: genrob's damped-least-squares solver compiled per problem (one row at a time).
+"""The IK solver: genrob's damped-least-squares solver compiled per problem (one row at a time).
 
-Why this exists: the NumPy DLS (``ik._dls``) is batched, so each iteration pays a fixed NumPy call overhead
-however few rows are still active, and a batch runs as long as its slowest row; a single solve (the follower's
-case, every control step) is then dominated by that overhead. Compiled, an iteration of one row costs only its
-arithmetic and a row that is done stops costing anything, so throughput hardly depends on the batch size
-(docs/benchmarks.md ## IK).
+Why compiled: a batched NumPy DLS pays a fixed NumPy call overhead on each iteration however few rows are still
+active, and a batch runs as long as its slowest row; a single solve (the follower's case, every control step) is
+then dominated by that overhead. Compiled, an iteration of one row costs only its arithmetic and a row that is done
+stops costing anything, so throughput hardly depends on the batch size (docs/benchmarks.md ## IK).
 
-Semantics are the NumPy backend's, step for step (same projected box step, Levenberg-Marquardt damping schedule,
-accept-only-if-better rule, stall stop and best-iterate output), so the two give the same success mask and
-iterations and q up to floating-point rounding: the only differences are the summation order of small dot
-products and a Cholesky instead of an LU solve of the 6x6 damped normal equations (``tests/robots/
-test_ik_numba.py`` checks the agreement and its tolerance).
+The algorithm (projected box step, Levenberg-Marquardt damping schedule, accept-only-if-better rule, stall stop and
+best-iterate output) is described in ``ik``. Its batched NumPy transcription, kept as the test oracle in
+``tests/robots/ik_oracle.py``, gives the same success mask and iterations and q up to floating-point rounding: the
+only differences are the summation order of small dot products and a Cholesky instead of an LU solve of the 6x6
+damped normal equations (``tests/robots/test_ik_numba.py`` checks the agreement and its tolerance).
 
 ``solve`` (what ``ik.solve_nearby`` calls when there are no restarts) also does the input preparation and the
-feasibility verdict in the same compiled call, because at B = 1 the NumPy calls of ``ik._prepare`` and
-``ik.judge`` cost more than the solve. The verdict (``_feasible``) is ``ik.judge``'s rule in compiled form;
-one table of boundary cases (tests/robots/test_feasibility.py) checks both against the definition in ``ik``. It is
-written here, not imported: ``cache=True`` reuses a kernel until *this* file changes, so a rule compiled in from
-another file could go stale on disk after an edit. Bad input is never reported here: the kernels return a status and
-``ik`` reruns the NumPy path, which raises the error that names the problem.
+feasibility verdict in the same compiled call, because at B = 1 the NumPy calls of ``ik._prepare`` cost more than
+the solve. The verdict (``_feasible``) is the feasibility rule of ``ik``, written once, here: ``judge`` applies
+it to a batch (``ik.judge``, the verdict on Klampt's answers and on restarts). It lives in this file because
+``cache=True`` reuses a kernel until *this* file changes, so a rule compiled in from another file could go stale
+on disk after an edit. Bad input is never reported here: the kernels return a status and ``ik`` reruns the NumPy
+``_prepare``, which raises the error that names the problem.
 
 Compilation: ``cache=True`` keeps the machine code on disk (``__pycache__`` next to this file, or numba's cache
 dir), so only the first process ever compiles (seconds, once); later processes only load it on first use.
@@ -34,7 +33,7 @@ import time
 import numpy as np
 from numba import njit, prange
 
-#: ik._box_step's "at the face" slack (the other constants come from ik as arguments: one source each).
+#: A joint this close to a box face, pushed outward, is pinned (the other constants come from ik as arguments).
 _PIN_EPS = 1e-12
 
 
@@ -154,7 +153,8 @@ def _residual(fm, rev, tip, q, p_t, r_t, e, jac, rot, pos, axes, orgs, m, want_j
 @njit(cache=True)
 def _damped_solve(jac, use, e, lam, a, y, dq):
     """dq[j] = (J_use^T (J_use J_use^T + lam^2 I)^-1 e)[j] for joints with ``use[j]``, 0 elsewhere; J_use is J with
-    the other columns zeroed (ik._damped_solve). The 6x6 system is symmetric positive definite: Cholesky."""
+    the other columns zeroed (the oracle's ``_damped_solve``). The 6x6 system is symmetric positive definite:
+    Cholesky."""
     n = jac.shape[1]
     # A = sum over used joints of J_j J_j^T: joint-outer, so the 21 entries are independent accumulations (each
     # still summed in joint order) instead of 21 serial dot products
@@ -204,8 +204,8 @@ def _damped_solve(jac, use, e, lam, a, y, dq):
 
 @njit(cache=True)
 def _box_step(jac, e, q, lo, hi, lam, free, rest, a, y, dq, dq2):
-    """ik._box_step for one row: a DLS step over the joints not pinned against the box; joints the step would
-    carry out of it are put onto the face they hit and the rest re-solved for what those could not deliver."""
+    """The projected box step for one row: a DLS step over the joints not pinned against the box; joints the step
+    would carry out of it are put onto the face they hit and the rest re-solved for what those could not deliver."""
     n = q.shape[0]
     for j in range(n):
         g = 0.0
@@ -257,7 +257,7 @@ def _workspace(n, max_iters):
 @njit(cache=True)
 def _solve_row(fm, rev, tip, q0, p_t, r_t, lo, hi, pos_tol, rot_tol, max_iters, window, stall_gain,
                lam0, lam_min, lam_max, ws, q_out, e_out):
-    """ik._dls for one row. Writes the chosen iterate to q_out, its residual to e_out; returns the iterations."""
+    """The DLS for one row. Writes the chosen iterate to q_out, its residual to e_out; returns the iterations."""
     n = q0.shape[0]
     rot, rot_n, m, pos, pos_n, axes, orgs, axes_n, orgs_n, jac, jac_n, e, e_n, rest, y, a, q, q_n, dq, dq2, free, \
         history = ws
@@ -382,8 +382,9 @@ def _prepare_kernel(lower, upper, q, tgt, dev, par, q0, targets, devs, lo, hi, r
 
 @njit(cache=True)
 def _feasible(q, q0, devs, lower, upper, pos_err, rot_err, par):
-    """ik.judge's rule for one row, in compiled form (``par[0:2]`` tolerances, ``par[6]`` ik.EPS): q finite, both
-    errors within tolerance, limits and box hold. tests/robots/test_ik_numba.py checks it equals ik.judge."""
+    """The feasibility rule (``ik``'s definition) for one row (``par[0:2]`` tolerances, ``par[6]`` ik.EPS): q finite,
+    both errors within tolerance, limits and box hold. tests/robots/test_feasibility.py holds it to a table of
+    boundary cases, tests/robots/test_ik_numba.py to the oracle's NumPy form."""
     if not (pos_err <= par[0] and rot_err <= par[1]):
         return False
     eps = par[6]
@@ -393,6 +394,21 @@ def _feasible(q, q0, devs, lower, upper, pos_err, rot_err, par):
                 not (abs(v - q0[j]) <= devs[j] + eps):
             return False
     return True
+
+
+@njit(cache=True)
+def _judge_kernel(q, q0, devs, lower, upper, pos_err, rot_err, par, ok):
+    for r in range(q.shape[0]):
+        ok[r] = _feasible(q[r], q0[r], devs[r], lower, upper, pos_err[r], rot_err[r], par)
+
+
+def judge(q, q0, devs, lower, upper, pos_err, rot_err, pos_tol, rot_tol, eps):
+    """``_feasible`` for each row: q, q0, devs (B, n), pos_err, rot_err (B,); ``eps``: (EPS, START_EPS,
+    QUAT_NORM_TOL) from ik. Returns (B,) bool."""
+    ok = np.empty(q.shape[0], dtype=np.bool_)
+    par = np.array([pos_tol, rot_tol, 0.0, 0.0, 0.0, 0.0, *eps], dtype=np.float64)
+    _judge_kernel(_c(q), _c(q0), _c(devs), _c(lower), _c(upper), _c(pos_err), _c(rot_err), par, ok)
+    return ok
 
 
 @njit(cache=True)
@@ -485,7 +501,8 @@ def _use_parallel(parallel, b: int) -> bool:
 
 
 def dls(packed, q0, p_t, r_t, lo, hi, pos_tol, rot_tol, max_iters, window, stall_gain, lam, parallel=None):
-    """Compiled ``ik._dls``: returns (q, iterations, pos_err, rot_err) per row, q the best iterate (in the box)."""
+    """The solver on prepared rows (``ik._dls_numba``): returns (q, iterations, pos_err, rot_err) per row, q the
+    best iterate (in the box)."""
     fm, rev, tip = packed
     b, n = q0.shape
     q_out = np.empty((b, n))
@@ -549,4 +566,6 @@ def warmup(parallel: bool = False) -> float:
         solve(packed, lower, upper, np.zeros(1), target, 0.1, 1e-3, 1e-3, 2, 3, 0.05, lam, eps, parallel=par)
         q0, targets, dev, lo, hi, rot_t = prepare(lower, upper, np.zeros(1), target, 0.1, eps)
         dls(packed, q0, targets[:, :3], rot_t, lo, hi, 1e-3, 1e-3, 2, 3, 0.05, lam, parallel=par)
+    judge(np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)), lower, upper, np.zeros(1), np.zeros(1), 1e-3, 1e-3,
+          eps)
     return time.perf_counter() - t0
