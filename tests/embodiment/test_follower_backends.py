@@ -10,10 +10,10 @@ from genrob.embodiment import FollowerConfig, follower, make_follower_env
 from tests.robots import ik_oracle
 
 
-def _episode(robot: str, steps: int = 60):
+def _episode(robot: str, max_dev, steps: int = 60):
     from genrob.tasks.expert import DrawerExpert
 
-    env = make_follower_env("genrob/OpenDrawer-v0", robot, FollowerConfig(unreachable_start="nearest"),
+    env = make_follower_env("genrob/OpenDrawer-v0", robot, FollowerConfig(unreachable_start="nearest", max_dev=max_dev),
                             cabinets=["cab-00"])
     _, info = env.reset(seed=1)
     expert, rows = DrawerExpert(), [(info["ik_feasible"], info["robot_q"])]
@@ -25,9 +25,10 @@ def _episode(robot: str, steps: int = 60):
     return rows
 
 
+@pytest.mark.parametrize("max_dev", ["velocity", 0.004], ids=["default", "tight"])  # tight: infeasible, stalls
 @pytest.mark.parametrize("robot", ["a2single", "hsr"])
-def test_compiled_ik_and_its_numpy_oracle_follow_identically(robot, monkeypatch):
-    fast = _episode(robot)
+def test_compiled_ik_and_its_numpy_oracle_follow_identically(robot, max_dev, monkeypatch):
+    fast = _episode(robot, max_dev)
     calls = []
 
     def oracle(*args, backend):
@@ -35,7 +36,7 @@ def test_compiled_ik_and_its_numpy_oracle_follow_identically(robot, monkeypatch)
         return ik_oracle.solve_nearby(*args)
 
     monkeypatch.setattr(follower, "solve_nearby", oracle)
-    ref = _episode(robot)
+    ref = _episode(robot, max_dev)
     assert calls and set(calls) == {"auto"}  # the follower's every IK call went to the oracle
     assert len(fast) == len(ref) > 10
     for a, b in zip(fast, ref):
