@@ -91,3 +91,33 @@ def test_a_margin_outside_0_1_is_refused(margin):
         ValidationPlan(lambda: None, 10, 10, 0, (), margin)
     with pytest.raises(ValueError, match="selection_margin must lie in"):
         RecipeConfig(selection_margin=margin)
+
+
+def test_the_summary_is_exactly_what_eval_json_records():
+    sel = ValidationSelection(margin=0.25)
+    _offer(sel, 0, 0.5)
+    _offer(sel, 10_000, 0.75)
+    assert sel.summary((7, 8)) == {
+        "rule": RULE + "; a step after the base only at >= the base's success + 0.25", "margin": 0.25,
+        "selected_step": 10_000, "validation_success": 0.75, "selected_base": False,
+        "validation_cabinet_seeds": [7, 8], "last_policy": "policy_last",
+        "history": [{"step": 0, "success_rate": 0.5, "episodes": 50, "episode_length": 50.0},
+                    {"step": 10_000, "success_rate": 0.75, "episodes": 50, "episode_length": 50.0}]}
+    again = ValidationSelection()
+    again.load_state_dict(sel.state_dict())
+    assert again.best_state["actor"]["w"].item() == 10_000.0 and again.best_step == 10_000
+
+
+def test_a_fresh_selection_has_chosen_nothing():
+    sel = ValidationSelection()
+    assert sel.best_step is None and sel.best_state is None and sel.summary()["selected_step"] is None
+    assert sel._base_success() is None
+
+
+@pytest.mark.parametrize("every, episodes, ok", [(1, 1, True), (0, 1, False), (1, 0, False), (0, 0, False)])
+def test_a_validation_plan_needs_at_least_one_step_and_one_episode(every, episodes, ok):
+    if ok:
+        assert ValidationPlan(lambda: None, every, episodes, 0).episodes == episodes
+    else:
+        with pytest.raises(ValueError, match="every >= 1 and episodes >= 1"):
+            ValidationPlan(lambda: None, every, episodes, 0)

@@ -23,7 +23,7 @@ import torch
 RULE = "early stopping: the best validation success over the base (step 0) and every validated step; ties to the earlier"
 
 
-def rule(margin: float = 0.0) -> str:
+def rule(margin: float) -> str:
     """The rule in words, as eval.json records it."""
     if margin == 0:
         return RULE
