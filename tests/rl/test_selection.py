@@ -100,7 +100,7 @@ def test_the_summary_is_exactly_what_eval_json_records():
     assert sel.summary((7, 8)) == {
         "rule": RULE + "; a step after the base only at >= the base's success + 0.25", "margin": 0.25,
         "selected_step": 10_000, "validation_success": 0.75, "selected_base": False,
-        "validation_cabinet_seeds": [7, 8], "last_policy": "policy_last",
+        "validation_cabinet_seeds": [7, 8], "last_policy": "policy_last", "confirmation": None,
         "history": [{"step": 0, "success_rate": 0.5, "episodes": 50, "episode_length": 50.0},
                     {"step": 10_000, "success_rate": 0.75, "episodes": 50, "episode_length": 50.0}]}
     again = ValidationSelection()
@@ -121,3 +121,77 @@ def test_a_validation_plan_needs_at_least_one_step_and_one_episode(every, episod
     else:
         with pytest.raises(ValueError, match="every >= 1 and episodes >= 1"):
             ValidationPlan(lambda: None, every, episodes, 0)
+
+
+def _st(value):
+    return lambda: {"actor": {"w": torch.tensor([float(value)])}, "critic": {"w": torch.tensor([float(value)])}}
+
+
+def _res(success, episodes=40):
+    return {"success_rate": success, "episodes": episodes, "episode_length": 50.0}
+
+
+def test_a_confirmed_step_is_kept_and_an_unconfirmed_one_gives_way_to_the_base():
+    for step_success, kept in ((0.70, True), (0.69, False), (0.60, False)):  # base 0.60 + margin 0.10 = 0.70
+        sel = ValidationSelection(margin=0.1)
+        sel.consider(0, _res(0.5), _st(0))
+        sel.consider(10, _res(0.8), _st(10))
+        assert sel.needs_confirmation()
+        assert sel.confirm(_res(step_success), _res(0.60)) is kept
+        assert sel.best_step == (10 if kept else 0)
+        assert sel.best_state["actor"]["w"].item() == (10.0 if kept else 0.0)
+        assert sel.best_success == (0.8 if kept else 0.5)
+        assert sel.summary()["confirmation"] == {"step": 10, "episodes": 40, "step_success": step_success,
+                                                 "base_success": 0.60, "kept": kept}
+
+
+def test_without_a_margin_confirmation_needs_a_strict_gain():
+    sel = ValidationSelection()
+    sel.consider(0, _res(0.5), _st(0))
+    sel.consider(10, _res(0.6), _st(10))
+    assert not sel.confirm(_res(0.55), _res(0.55)) and sel.best_step == 0
+
+
+def test_the_base_needs_no_confirmation_and_its_state_survives_a_checkpoint():
+    sel = ValidationSelection()
+    sel.consider(0, _res(0.9), _st(0))
+    sel.consider(10, _res(0.8), _st(10))
+    assert not sel.needs_confirmation() and sel.summary()["confirmation"] is None
+    again = ValidationSelection()
+    again.load_state_dict(sel.state_dict())
+    assert again.base_state["actor"]["w"].item() == 0.0
+    legacy = {k: v for k, v in sel.state_dict().items() if k != "base_state"}
+    older = ValidationSelection()
+    older.load_state_dict(legacy)  # a checkpoint from before confirmation existed
+    assert older.base_state is None and not older.needs_confirmation()
+
+
+def test_the_trainer_confirms_on_other_episodes_of_the_validation_envs(monkeypatch):
+    from types import SimpleNamespace
+
+    from genrob.rl import trainer as trainer_module
+
+    sel = ValidationSelection(margin=0.0)
+    sel.consider(0, _res(0.5), _st(0))
+    sel.consider(10, _res(0.8), _st(10))
+    loaded, calls, logged = [], [], {}
+    actor = SimpleNamespace(load_state_dict=lambda sd: loaded.append(sd["w"].item()))
+
+    def fake_eval(act, envs, episodes, seed):
+        calls.append((envs, episodes, seed, loaded[-1]))
+        return _res({10.0: 0.55, 0.0: 0.6}[loaded[-1]], episodes)
+
+    monkeypatch.setattr(trainer_module, "evaluate_policy", fake_eval)
+    plan = ValidationPlan(lambda: None, 10, 20, seed=7, confirm_episodes=30)
+    fake = SimpleNamespace(validation=plan, selection=sel, agent=SimpleNamespace(actor=actor), val_envs="VAL",
+                           step=99)
+    trainer_module.Trainer._confirm(fake, SimpleNamespace(log=lambda step, row: logged.update(row)))
+    assert calls == [("VAL", 30, 7 + 50_000, 10.0), ("VAL", 30, 7 + 50_000, 0.0)]
+    assert sel.best_step == 0 and logged["confirm/kept"] == 0.0 and logged["confirm/step"] == 10.0
+
+
+def test_negative_confirmation_episodes_are_refused():
+    with pytest.raises(ValueError, match="confirm_episodes must be >= 0"):
+        ValidationPlan(lambda: None, 10, 10, 0, confirm_episodes=-1)
+    with pytest.raises(ValueError, match="recipe.confirm_episodes must be >= 0"):
+        RecipeConfig(confirm_episodes=-1)

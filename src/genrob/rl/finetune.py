@@ -210,7 +210,8 @@ def finetune(cfg: FinetuneConfig, factory: EnvFactory | None = None, use_default
 
         validation = ValidationPlan(make_val_envs, recipe.validation_every, recipe.validation_episodes,
                                     cfg.train.seed + recipes.VALIDATION_SEED_OFFSET,
-                                    tuple(val_kwargs["cabinet_seeds"]), recipe.selection_margin)
+                                    tuple(val_kwargs["cabinet_seeds"]), recipe.selection_margin,
+                                    recipe.confirm_episodes)
     trainer = Trainer(agent, make_envs, make_eval_envs, cfg.train, cfg.run, run_dir, save_policy, config,
                       prior=recipes.prior_plan(recipe), validation=validation)
     return run_dir, trainer.run()

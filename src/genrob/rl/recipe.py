@@ -66,10 +66,18 @@ class RecipeConfig:
     selection_margin: float = 0.0
     """With early_stopping: a policy after the base is kept only at a validation success of at least the base's
     plus this much (0: any strict gain; e.g. 0.06 is three episodes in fifty, about one standard error at 80 %)."""
+    confirm_episodes: int = 0
+    """With early_stopping: before a step after the base replaces it, the step and the base run this many other
+    episodes of the validation cabinets (another evaluation seed), and the step is kept only if it beats the base
+    there by the margin as well; else the base is the run's policy. 0 = no confirmation. The best of several
+    validations of one fixed episode set is biased up; this second draw is not (docs/results.md § "The do-no-harm
+    recipe")."""
 
     def __post_init__(self):
         if self.prior_steps < 0 or self.fresh_cabinets < 0:
             raise ValueError("recipe.prior_steps and recipe.fresh_cabinets must be >= 0")
+        if self.confirm_episodes < 0:
+            raise ValueError(f"recipe.confirm_episodes must be >= 0, got {self.confirm_episodes}")
         if not 0.0 <= self.selection_margin < 1.0:
             raise ValueError(f"recipe.selection_margin must lie in [0, 1), got {self.selection_margin}")
         if not 0.0 <= self.prior_share <= 1.0:

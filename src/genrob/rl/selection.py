@@ -23,6 +23,10 @@ import torch
 RULE = "early stopping: the best validation success over the base (step 0) and every validated step; ties to the earlier"
 
 
+#: Added to the validation seed for the confirmation episodes (other starts on the same cabinets).
+CONFIRM_SEED_OFFSET = 50_000
+
+
 def rule(margin: float) -> str:
     """The rule in words, as eval.json records it."""
     if margin == 0:
@@ -41,8 +45,19 @@ class ValidationPlan:
     seed: int
     cabinets: tuple[int, ...] = ()
     margin: float = 0.0
+    confirm_episodes: int = 0
+    """0, or: before a step after the base replaces it, both run this many *other* episodes of the validation
+    cabinets (evaluation seed ``seed + CONFIRM_SEED_OFFSET``) and the step is kept only if it beats the base there
+    by the margin too (``ValidationSelection.confirm``): the best of several looks at one fixed episode set is
+    biased up, a second draw is not."""
+
+    @property
+    def confirm_seed(self) -> int:
+        return self.seed + CONFIRM_SEED_OFFSET
 
     def __post_init__(self):
+        if self.confirm_episodes < 0:
+            raise ValueError(f"confirm_episodes must be >= 0, got {self.confirm_episodes}")
         if self.every < 1 or self.episodes < 1:
             raise ValueError(f"validation needs every >= 1 and episodes >= 1, got {self.every} and {self.episodes}")
         if not 0.0 <= self.margin < 1.0:
@@ -58,6 +73,8 @@ class ValidationSelection:
         self.best_step: int | None = None
         self.best_success = -math.inf
         self.best_state: dict[str, dict[str, torch.Tensor]] | None = None
+        self.base_state: dict[str, dict[str, torch.Tensor]] | None = None
+        self.confirmation: dict | None = None
 
     def validated(self, step: int) -> bool:
         return any(h["step"] == step for h in self.history)
@@ -66,6 +83,8 @@ class ValidationSelection:
         """Record a validation at ``step``; keep ``state()`` (cloned) when its success beats the best strictly
         (a NaN success never does). Returns whether it became the best."""
         success = float(result["success_rate"])
+        if step == 0:
+            self.base_state = _clone(state())
         self.history.append({"step": int(step), "success_rate": success, "episodes": int(result["episodes"]),
                              "episode_length": float(result["episode_length"])})
         if not success > self.best_success:
@@ -74,8 +93,25 @@ class ValidationSelection:
         if step != 0 and base is not None and not success >= base + self.margin - 1e-9:
             return False
         self.best_step, self.best_success = int(step), success
-        self.best_state = {name: {k: v.detach().clone() for k, v in part.items()} for name, part in state().items()}
+        self.best_state = _clone(state()) if step != 0 or self.base_state is None else self.base_state
         return True
+
+    def needs_confirmation(self) -> bool:
+        """Whether a step after the base is the best (and the base's state is at hand to compare it with)."""
+        return self.best_step not in (None, 0) and self.base_state is not None
+
+    def confirm(self, best: dict, base: dict) -> bool:
+        """Judge the best step against the base on confirmation episodes (results of ``evaluate_policy``): kept
+        if its success reaches the base's + margin there as well (and beats it strictly), else the base becomes
+        the choice again. Returns whether the step was kept; ``summary`` records both numbers."""
+        best_s, base_s = float(best["success_rate"]), float(base["success_rate"])
+        kept = best_s > base_s and best_s >= base_s + self.margin - 1e-9
+        self.confirmation = {"step": self.best_step, "episodes": int(best["episodes"]), "step_success": best_s,
+                             "base_success": base_s, "kept": kept}
+        if not kept:
+            self.best_step, self.best_state = 0, self.base_state
+            self.best_success = self._base_success()
+        return kept
 
     def _base_success(self) -> float | None:
         """The base's validation success (step 0's), None before it was validated or where it was NaN."""
@@ -86,13 +122,18 @@ class ValidationSelection:
         """The ``selection`` block of eval.json."""
         return {"rule": rule(self.margin), "margin": self.margin, "selected_step": self.best_step, "validation_success": self.best_success,
                 "selected_base": self.best_step == 0, "validation_cabinet_seeds": list(cabinets),
-                "history": list(self.history), "last_policy": "policy_last"}
+                "history": list(self.history), "last_policy": "policy_last", "confirmation": self.confirmation}
 
     def state_dict(self) -> dict:
         return {"history": list(self.history), "best_step": self.best_step, "best_success": self.best_success,
-                "best_state": self.best_state}
+                "best_state": self.best_state, "base_state": self.base_state}
 
     def load_state_dict(self, state: dict) -> None:
         self.history = list(state["history"])
         self.best_step, self.best_success = state["best_step"], float(state["best_success"])
         self.best_state = state["best_state"]
+        self.base_state = state.get("base_state")  # checkpoints written before confirmation existed have none
+
+
+def _clone(state: dict[str, dict[str, torch.Tensor]]) -> dict[str, dict[str, torch.Tensor]]:
+    return {name: {k: v.detach().clone() for k, v in part.items()} for name, part in state.items()}

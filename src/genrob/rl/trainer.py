@@ -248,11 +248,27 @@ class Trainer:
         if not self.selection.validated(self.step):
             self._validate(logger)
         self.save_policy(self.run_dir / "policy_last")
+        if self.validation.confirm_episodes > 0 and self.selection.needs_confirmation():
+            self._confirm(logger)
         best = self.selection.best_state
         if best is not None:  # None: no validation had a success rate (NaN): the last policy stays
             self.agent.actor.load_state_dict(best["actor"])
             self.agent.critic.load_state_dict(best["critic"])
         return self.selection.summary(self.validation.cabinets)
+
+    def _confirm(self, logger: MetricsLogger) -> None:
+        """The chosen step and the base, each on the same other episodes of the validation cabinets."""
+        plan, sel = self.validation, self.selection
+        results = {}
+        for name, state in (("step", sel.best_state), ("base", sel.base_state)):
+            self.agent.actor.load_state_dict(state["actor"])
+            results[name] = evaluate_policy(self.agent.actor, self.val_envs, plan.confirm_episodes,
+                                            seed=plan.confirm_seed)
+        step = sel.best_step
+        kept = sel.confirm(results["step"], results["base"])
+        logger.log(self.step, {"confirm/step_success_rate": results["step"]["success_rate"],
+                               "confirm/base_success_rate": results["base"]["success_rate"],
+                               "confirm/kept": float(kept), "confirm/step": float(step)})
 
     def _reseed(self, envs) -> np.ndarray:
         """Reset every env with a seed that is a function of (seed, step) only: makes checkpoints episode boundaries."""
