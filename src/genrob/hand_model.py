@@ -11,8 +11,10 @@ pose, and the torch-free deployment runtime all turn the policy's 8-float action
 - the finger mapping (:func:`finger_targets`): the action's two numbers in [-1, 1] -> openings in
   [0, ``finger_max``] m.
 
-Imports NumPy and genrob's geometry and MJCF constants only (no simulator, no torch, no task), so the deployment
-runtime uses it as it is.
+Also the hand's dimensions and joint names (:data:`TCP_OFFSET`, :data:`FINGER_BASE`, :data:`FINGER_MAX`,
+:data:`HAND_JOINTS`, :data:`FINGER_JOINTS`), which the hand's MJCF (:mod:`genrob.scenes.mjcf`), the tasks'
+experts and the robots read. Imports NumPy and genrob's geometry only (no simulator, no torch, no task, no scene),
+so every layer and the deployment runtime use it as it is.
 """
 
 from __future__ import annotations
@@ -20,7 +22,17 @@ from __future__ import annotations
 import numpy as np
 
 from genrob.geometry import euler_xyz_from_mat, rot_x, rot_y, rot_z
-from genrob.scenes.mjcf import FINGER_MAX, TCP_OFFSET
+
+# ---- the hand's dimensions (Panda hand: franka_description, hand and finger links) and joint names --------------
+#: Distance from the hand base to the tool centre point between the fingertip pads (Franka Panda docs).
+TCP_OFFSET = 0.1034
+#: Height of the finger joints above the hand base (franka_description hand.urdf, finger joint origin z).
+FINGER_BASE = 0.0584
+#: Largest opening of one finger (m): the finger slides' range and servo targets are [0, FINGER_MAX].
+FINGER_MAX = 0.04
+#: The free hand's 6 virtual joints (3 slides, then 3 hinges acting in series x, y, z) and its 2 finger slides.
+HAND_JOINTS = ("hand_x", "hand_y", "hand_z", "hand_rx", "hand_ry", "hand_rz")
+FINGER_JOINTS = ("finger_left", "finger_right")
 
 #: Length of the hand action: 6 virtual-joint velocity commands + 2 finger position targets, each in [-1, 1].
 ACT_DIM = 8
@@ -31,7 +43,7 @@ TARGET_BAND = np.array([0.05, 0.05, 0.05, 0.3, 0.3, 0.3])
 #: Hand frame at zero hinge angles (columns: hand x, y, z in world): approach along -x, fingers along +z.
 HAND_MOUNT = np.array([[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 
-__all__ = ["ACT_DIM", "FINGER_MAX", "HAND_MOUNT", "MAX_VEL", "TARGET_BAND", "TCP_OFFSET", "finger_targets",
+__all__ = ["ACT_DIM", "FINGER_BASE", "FINGER_JOINTS", "FINGER_MAX", "HAND_JOINTS", "HAND_MOUNT", "MAX_VEL", "TARGET_BAND", "TCP_OFFSET", "finger_targets",
            "hand_angles", "hand_base", "hand_rotation", "servo_targets"]
 
 

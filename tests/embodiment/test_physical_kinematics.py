@@ -9,7 +9,7 @@ import pytest
 from genrob.embodiment.joint_control import robot_joint_positions
 from genrob.robots.registry import ROBOTS
 from genrob.geometry import quat_to_matrix, rotation_log
-from genrob.scenes.mjcf import TCP_OFFSET
+from genrob.hand_model import TCP_OFFSET
 from genrob.tasks.drawer import OpenDrawerEnv
 
 #: Both are double-precision chains of the same transforms: observed <= 6e-16 m (three robots, 8 configurations).

@@ -232,7 +232,7 @@ def test_a_mujoco_compile_error_reaches_the_user_as_one_line_naming_file_element
 
 def test_a_spec_mounts_genrobs_hand_on_its_end_link_unless_told_otherwise(tmp_path):
     from genrob.robots.spec import HAND_TCP_OFFSET, load_robot
-    from genrob.scenes.mjcf import TCP_OFFSET
+    from genrob.hand_model import TCP_OFFSET
 
     assert HAND_TCP_OFFSET == TCP_OFFSET  # robots/ may not import scenes/: the two numbers are kept equal here
     _write(tmp_path)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from genrob.embodiment.base import JointControl
-from genrob.scenes.mjcf import FINGER_MAX
+from genrob.hand_model import FINGER_MAX
 
 
 def joint_control(env, what: str = "joint-level control") -> JointControl:

@@ -38,10 +38,19 @@ from genrob.embodiment.ik_config import FollowerConfig, ik_box
 from genrob.embodiment.placement import PlacementError, place_base, placement_rng
 from genrob.embodiment.robot_mjcf import PREFIX, RobotMjcf, robot_mjcf
 from genrob.geometry import mat_to_quat, matrix_to_quat
-from genrob.hand_model import MAX_VEL, finger_targets, hand_angles, hand_base, hand_rotation, servo_targets
+from genrob.hand_model import (
+    FINGER_MAX,
+    MAX_VEL,
+    TCP_OFFSET,
+    finger_targets,
+    hand_angles,
+    hand_base,
+    hand_rotation,
+    servo_targets,
+)
 from genrob.robots.ik import solve_nearby
 from genrob.robots.robot import Robot
-from genrob.scenes.mjcf import FINGER_MAX, TCP_OFFSET, AgentMjcf
+from genrob.scenes.mjcf import AgentMjcf
 from genrob.sim.robot_servos import touching_pairs, tune_position_servos
 
 log = logging.getLogger(__name__)

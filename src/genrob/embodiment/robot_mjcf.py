@@ -53,8 +53,9 @@ from genrob.robots.kinematics import LinkFrame
 from genrob.robots.meshes import usable_meshes
 from genrob.robots.robot import Robot
 from genrob.geometry import make_transform, matrix_to_quat
+from genrob.hand_model import TCP_OFFSET
 from genrob.scenes.decompose import default_cache_dir
-from genrob.scenes.mjcf import TCP_OFFSET, finger_actuators_xml, hand_body_xml
+from genrob.scenes.mjcf import finger_actuators_xml, hand_body_xml
 
 log = logging.getLogger(__name__)
 

@@ -25,7 +25,7 @@ from genrob.robots.registry import ROBOTS, UnknownRobotError, make_robot
 from genrob.robots.robot import Robot
 
 #: The hand's TCP along its base z (m): the Franka hand's TCP, 0.1034 m from the flange (docs/robots.md
-#: "All three end in the same hand"); the same number as :data:`genrob.scenes.mjcf.TCP_OFFSET` (a test pins it).
+#: "All three end in the same hand"); the same number as :data:`genrob.hand_model.TCP_OFFSET` (a test pins it).
 HAND_TCP_OFFSET = 0.1034
 SPEC_KEYS = {"urdf", "base", "ee_link", "tcp_xyz", "tcp_rpy", "name", "base_limits", "base_velocity", "home"}
 

@@ -16,16 +16,10 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from genrob.hand_model import FINGER_BASE, FINGER_JOINTS, FINGER_MAX, HAND_JOINTS, TCP_OFFSET
 from genrob.scenes.cabinet import PANEL, CabinetSpec
 
-# ---- the hand (Panda hand dimensions: franka_description, hand and finger links) --------------------------------
-#: Distance from the hand base to the tool centre point between the fingertip pads (Franka Panda docs).
-TCP_OFFSET = 0.1034
-#: Height of the finger joints above the hand base (franka_description hand.urdf, finger joint origin z).
-FINGER_BASE = 0.0584
-FINGER_MAX = 0.04
-HAND_JOINTS = ("hand_x", "hand_y", "hand_z", "hand_rx", "hand_ry", "hand_rz")
-FINGER_JOINTS = ("finger_left", "finger_right")
+# ---- the hand (its dimensions and joint names: genrob.hand_model) -------------------------------------------
 #: Hand frame at zero virtual-joint angles: approach (z) along world -x, finger axis (y) along world +z.
 #: MJCF ``xyaxes`` gives the body's x and y axes in its parent frame.
 HAND_MOUNT_XYAXES = "0 -1 0 0 0 1"

@@ -15,8 +15,9 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from genrob.hand_model import FINGER_JOINTS, HAND_JOINTS
 from genrob.scenes.cabinet import CabinetSpec
-from genrob.scenes.mjcf import FINGER_JOINTS, HAND_JOINTS, AgentMjcf, hand_mjcf, scene_xml
+from genrob.scenes.mjcf import AgentMjcf, hand_mjcf, scene_xml
 from genrob.scenes.objects import drawer_object_xml
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from genrob.geometry import euler_xyz_from_mat
-from genrob.scenes.mjcf import TCP_OFFSET
+from genrob.hand_model import TCP_OFFSET
 from genrob.tasks.drawer import HAND_MOUNT, MAX_VEL, OpenDrawerEnv
 
 PRE_GRASP = 0.09  # m in front of the handle before the straight approach

@@ -36,13 +36,13 @@ import numpy as np
 from genrob.geometry import quat_to_mat, rot_z
 from genrob.hand_model import (  # noqa: F401  (re-exported: the hand's names predate the hand model)
     ACT_DIM,
+    FINGER_MAX,
     HAND_MOUNT,
     MAX_VEL,
     TARGET_BAND,
     hand_angles,
     hand_rotation,
 )
-from genrob.scenes.mjcf import FINGER_MAX
 
 REWARD_MODES = ("dense", "normalized_dense", "sparse")
 #: A joint speed (m/s or rad/s) no embodiment or object reaches unless the simulation has blown up.
