@@ -12,7 +12,7 @@ pose, and the torch-free deployment runtime all turn the policy's 8-float action
   [0, ``finger_max``] m.
 
 Also the hand's dimensions and joint names (:data:`TCP_OFFSET`, :data:`FINGER_BASE`, :data:`FINGER_MAX`,
-:data:`HAND_JOINTS`, :data:`FINGER_JOINTS`), which the hand's MJCF (:mod:`genrob.scenes.mjcf`), the tasks'
+:data:`HAND_JOINTS`, :data:`FINGER_JOINTS`), which the hand's MJCF (:mod:`genrob.embodiment.hand_mjcf`), the tasks'
 experts and the robots read. Imports NumPy and genrob's geometry only (no simulator, no torch, no task, no scene),
 so every layer and the deployment runtime use it as it is.
 """

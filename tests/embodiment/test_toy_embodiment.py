@@ -12,8 +12,8 @@ import pytest
 
 from genrob.embodiment import registry
 from genrob.hand_model import finger_targets
-from genrob.scenes.mjcf import hand_mjcf
-from genrob.sim.scene import hand_ids
+from genrob.embodiment.hand import hand_ids
+from genrob.embodiment.hand_mjcf import hand_mjcf
 
 TASK = "genrob/OpenDrawer-v0"
 #: What the toy adds to every info: how many control periods it has acted this episode.

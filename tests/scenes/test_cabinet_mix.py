@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from genrob.embodiment.hand import FreeHand
 from genrob.policies import ScriptedPolicy
 from genrob.rollout import run_episode
 from genrob.scenes.cabinet import HandleSpec
@@ -77,7 +78,7 @@ def test_impossible_specs_are_refused_naming_the_value(change, match):
 @pytest.mark.parametrize("layout", MIX_LAYOUTS)
 def test_the_scene_puts_each_handle_where_the_spec_says(layout):
     spec = sample_mix_cabinet(11, layout)
-    sc = build_cabinet_scene(spec)
+    sc = build_cabinet_scene(spec, agent=FreeHand())
     mujoco.mj_forward(sc.model, sc.data)
     assert len(sc.drawers) == spec.n_drawers
     for i, dr in enumerate(sc.drawers):

@@ -3,6 +3,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+from genrob.embodiment.hand import FreeHand
 from genrob.scenes.chair import (
     CHAIR_BASES,
     N_TEST_CHAIRS,
@@ -100,7 +101,7 @@ def test_every_chair_compiles_and_stands_still(cid):
     from genrob.sim.task_scenes import build_chair_scene
 
     s = get_chair(cid)
-    sc = build_chair_scene(s)
+    sc = build_chair_scene(s, agent=FreeHand())
     m, d = sc.model, sc.data
     d.qpos[sc.hand.qpos[:3]] = [1.5, 0.0, 1.0]  # hand well away
     d.ctrl[sc.hand.ctrl] = d.qpos[sc.hand.qpos]
@@ -121,7 +122,7 @@ def test_freshly_sampled_chairs_compile_and_stand():
 
     for seed in range(100, 130):
         s = sample_chair(seed)
-        sc = build_chair_scene(s)
+        sc = build_chair_scene(s, agent=FreeHand())
         sc.data.qpos[sc.hand.qpos[:3]] = [1.5, 0.0, 1.0]
         sc.data.ctrl[sc.hand.ctrl] = sc.data.qpos[sc.hand.qpos]
         sc.step(100)

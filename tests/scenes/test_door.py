@@ -4,6 +4,7 @@ import math
 import numpy as np
 import pytest
 
+from genrob.embodiment.hand import FreeHand
 from genrob.scenes.door import (
     DOOR_HANDLE_KINDS,
     HINGE_SIDES,
@@ -141,7 +142,7 @@ def test_every_door_compiles_with_the_hinge_where_the_spec_says(did):
     from genrob.sim.task_scenes import build_door_scene
 
     s = get_door(did)
-    sc = build_door_scene(s)
+    sc = build_door_scene(s, agent=FreeHand())
     sc.forward()
     np.testing.assert_allclose(sc.xanchor[sc.hinge_joint], s.hinge_point(), atol=1e-4)  # MJCF keeps 5 decimals
     np.testing.assert_allclose(sc.site_xpos[sc.handle_site], s.handle_centre(), atol=1e-4)
@@ -158,6 +159,6 @@ def test_freshly_sampled_doors_compile():
     from genrob.sim.task_scenes import build_door_scene
 
     for seed in range(100, 130):
-        sc = build_door_scene(sample_door(seed))
+        sc = build_door_scene(sample_door(seed), agent=FreeHand())
         sc.step(5)
         assert np.isfinite(sc.data.qpos).all()

@@ -9,6 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from genrob.embodiment.hand import FreeHand
 from genrob.scenes.catalog import get_cabinet
 from genrob.scenes.decompose import FLAT_THICKNESS, classify, load_mesh
 from genrob.scenes.door import get_door
@@ -32,7 +33,7 @@ def test_export_import_round_trip_gives_the_same_drawers(tmp_path, cid):
     spec = get_cabinet(cid)
     obj = import_path(export_object(spec, tmp_path / cid, cid))
     assert obj.scale == 1.0 and obj.n_drawers == spec.n_drawers and not obj.doors
-    procedural = build_cabinet_scene(spec).model
+    procedural = build_cabinet_scene(spec, agent=FreeHand()).model
     for i in range(spec.n_drawers):
         assert obj.drawers[i].range == pytest.approx((0.0, spec.travel()), abs=1e-5)
         np.testing.assert_allclose(obj.handle_centre(i), spec.handle_centre(i), atol=2e-5)
@@ -55,7 +56,7 @@ def test_export_import_round_trip_gives_the_same_door(tmp_path):
     np.testing.assert_allclose(door.hinge_point(), spec.hinge_point(), atol=2e-5)
     assert door.handle_radius() == pytest.approx(spec.handle_radius(), abs=2e-5)
     assert door.handle.kind == spec.handle.kind
-    sc = build_door_scene(door)
+    sc = build_door_scene(door, agent=FreeHand())
     assert sc.hinge_range == pytest.approx((0.0, spec.range), abs=1e-5)
     np.testing.assert_allclose(sc.model.jnt_axis[sc.hinge_joint], (0, 0, spec.hinge_sign), atol=1e-6)
 
@@ -88,7 +89,7 @@ def test_a_coplanar_panel_becomes_a_thin_box_where_mujoco_refuses_the_mesh(tmp_p
     obj = import_path(urdf)
     thin = [b for b in obj.cabinet.boxes if 2 * b.half.min() == pytest.approx(FLAT_THICKNESS)]
     assert len(thin) == 1 and sorted(2 * thin[0].half)[1:] == pytest.approx([0.5, 0.5])
-    build_cabinet_scene(obj)  # visual copy of the sheet made 3-D too: the scene compiles
+    build_cabinet_scene(obj, agent=FreeHand())  # visual copy of the sheet made 3-D too: the scene compiles
 
 
 def _slide_under_force(sc, force: float, seconds: float) -> tuple[float, int]:
@@ -112,7 +113,7 @@ def test_parent_child_contacts_are_excluded_so_a_drawer_slides_to_its_limit(tmp_
     # The drawer's bottom reaches 1.5 cm into the frame's bottom panel, as real meshes do; a 5 N push (against
     # 10 N s/m damping and 0.1 N friction) still takes it to its limit, and the frame never touches it.
     obj = import_path(simple_drawer_urdf(tmp_path / "o", overlap=0.015))
-    sc = build_cabinet_scene(obj)
+    sc = build_cabinet_scene(obj, agent=FreeHand())
     q, contacts = _slide_under_force(sc, force=5.0, seconds=2.5)
     assert q == pytest.approx(0.3, abs=2e-3) and contacts == 0
 

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import genrob.scenes.furniture_visuals as fv
+from genrob.embodiment.hand import FreeHand
 from genrob.scenes.decompose import load_mesh
 from genrob.scenes.furniture import import_path
 from genrob.sim.scene import build_cabinet_scene
@@ -41,7 +42,7 @@ def test_each_body_gets_one_mesh_with_the_bounds_and_vertices_of_its_parts(tmp_p
     for body, names in ((cab, n_parts["cab"]), (drawer, n_parts["drawer"])):
         expected = sum(len(load_mesh(meshes / f"{n}.obj", "test")[0]) for n in names)
         assert len(fv.read_obj_vertices(body.visuals[0].file)) == expected
-    sc = build_cabinet_scene(obj)  # two visual meshes in the model, not eight
+    sc = build_cabinet_scene(obj, agent=FreeHand())  # two visual meshes in the model, not eight
     vis = [g for g in range(sc.model.ngeom) if sc.model.geom_group[g] == 1 and sc.model.geom_type[g] == 7]
     assert len(vis) == 2
 

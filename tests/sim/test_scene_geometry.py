@@ -4,6 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from genrob.embodiment.hand import FreeHand
 from genrob.scenes.catalog import cabinet_ids, get_cabinet
 from genrob.sim.scene import build_cabinet_scene
 
@@ -18,7 +19,7 @@ def _all_colliding(scene):
 
 @pytest.mark.parametrize("cid", cabinet_ids("all"))
 def test_drawers_do_not_interpenetrate_the_cabinet_at_any_opening(cid):
-    scene = build_cabinet_scene(get_cabinet(cid))
+    scene = build_cabinet_scene(get_cabinet(cid), agent=FreeHand())
     m, d = _all_colliding(scene), scene.data
     hand = set(scene.hand.geoms.tolist())
     floor = m.geom("floor").id
@@ -39,7 +40,7 @@ def test_drawers_do_not_interpenetrate_the_cabinet_at_any_opening(cid):
 
 
 def test_drawer_slides_freely_under_a_small_pull():
-    scene = build_cabinet_scene(get_cabinet("cab-00"))
+    scene = build_cabinet_scene(get_cabinet("cab-00"), agent=FreeHand())
     m, d = scene.model, scene.data
     dr = scene.drawers[0]
     d.qpos[scene.hand.qpos[0]] = 1.5

@@ -9,12 +9,16 @@ joint state.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from genrob.embodiment.hand_mjcf import hand_mjcf
 from genrob.hand_model import (  # noqa: F401  (re-exported: the hand's names predate the hand model)
     ACT_DIM,
+    FINGER_JOINTS,
+    HAND_JOINTS,
     HAND_MOUNT,
     MAX_VEL,
     TARGET_BAND,
@@ -23,8 +27,57 @@ from genrob.hand_model import (  # noqa: F401  (re-exported: the hand's names pr
     hand_rotation,
     servo_targets,
 )
-from genrob.scenes.mjcf import AgentMjcf, hand_mjcf
-from genrob.sim.scene import hand_ids
+from genrob.scenes.mjcf import AgentMjcf
+from genrob.sim.scene import subtree_geoms
+
+
+@dataclass
+class HandIds:
+    """Addresses of the hand's joints, actuators and sites in one compiled model."""
+
+    qpos: np.ndarray  # (8,) qpos addresses of the 6 virtual + 2 finger joints
+    qvel: np.ndarray  # (8,) dof addresses
+    ctrl: np.ndarray  # (8,) actuator ids
+    jnt_range: np.ndarray  # (8, 2)
+    tcp_site: int
+    left_tip: int
+    right_tip: int
+    grip_mid: int
+    hand_body: int
+    geoms: np.ndarray  # geom ids belonging to the hand
+    # The same addresses as slices (the hand is built first, so they are contiguous): indexing with a slice
+    # returns a view and costs a fraction of fancy indexing in the per-step hot path.
+    qpos_s: slice
+    qvel_s: slice
+    ctrl_s: slice
+
+
+def hand_ids(model) -> HandIds:
+    """The free hand's ids in a compiled ``mujoco.MjModel`` (its :meth:`FreeHand.bind`)."""
+    names = HAND_JOINTS + FINGER_JOINTS
+    jids = [model.joint(n).id for n in names]
+    hand_root = model.body("hand_root").id
+    qpos = np.array([model.jnt_qposadr[j] for j in jids])
+    qvel = np.array([model.jnt_dofadr[j] for j in jids])
+    ctrl = np.array([model.actuator(f"act_{n}").id for n in names])
+    for name, idx in (("qpos", qpos), ("qvel", qvel), ("ctrl", ctrl)):
+        if not np.array_equal(idx, np.arange(idx[0], idx[0] + 8)):
+            raise ValueError(f"hand {name} addresses are not contiguous: {idx.tolist()}")
+    return HandIds(
+        qpos=qpos,
+        qvel=qvel,
+        ctrl=ctrl,
+        jnt_range=np.array([model.jnt_range[j] for j in jids]),
+        tcp_site=model.site("tcp").id,
+        left_tip=model.site("left_tip").id,
+        right_tip=model.site("right_tip").id,
+        grip_mid=model.site("grip_mid").id,
+        hand_body=model.body("hand").id,
+        geoms=subtree_geoms(model, hand_root),
+        qpos_s=slice(int(qpos[0]), int(qpos[0]) + 8),
+        qvel_s=slice(int(qvel[0]), int(qvel[0]) + 8),
+        ctrl_s=slice(int(ctrl[0]), int(ctrl[0]) + 8),
+    )
 
 
 class FreeHand:

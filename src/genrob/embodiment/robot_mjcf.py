@@ -31,7 +31,7 @@ What is built, and the defaults where a URDF is silent (each default logs one wa
   configuration (:func:`genrob.sim.robot_servos.tune_position_servos`,
   :meth:`genrob.embodiment.physical.PhysicalRobot.tune_servos`). Velocity limits are enforced on the joint targets
   (:class:`genrob.embodiment.physical.PhysicalRobot`): a target moves at most ``velocity · dt`` per control step.
-- **The hand**: the free hand's own body (:func:`genrob.scenes.mjcf.hand_body_xml`: palm, fingers, sites, contact
+- **The hand**: the free hand's own body (:func:`genrob.embodiment.hand_mjcf.hand_body_xml`: palm, fingers, sites, contact
   settings) mounted at the TCP frame moved back by ``TCP_OFFSET`` along its z (for the built-ins: the URDF's
   ``hand`` link), its two finger servos the free hand's.
 - **Contacts**: robot links collide with furniture, objects, the floor and each other (``contype=4
@@ -49,13 +49,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from genrob.embodiment.hand_mjcf import finger_actuators_xml, hand_body_xml
 from genrob.robots.kinematics import LinkFrame
 from genrob.robots.meshes import usable_meshes
 from genrob.robots.robot import Robot
 from genrob.geometry import make_transform, matrix_to_quat
 from genrob.hand_model import TCP_OFFSET
 from genrob.scenes.decompose import default_cache_dir
-from genrob.scenes.mjcf import finger_actuators_xml, hand_body_xml
 
 log = logging.getLogger(__name__)
 

@@ -4,8 +4,8 @@ This module and :mod:`genrob.sim.render` are the only places that import mujoco,
 MuJoCo *model* fields (per-episode object pose, joint friction and damping, geom friction): tasks call the
 ``set_*`` methods of :class:`TaskScene` instead of touching ``model`` arrays.
 
-An *agent* is anything with ``mjcf() -> AgentMjcf`` and ``bind(model) -> ids`` (see :mod:`genrob.embodiment`); a
-builder called without one puts the free hand in the scene, exactly as before the embodiment seam existed.
+An *agent* is anything with ``mjcf() -> AgentMjcf`` and ``bind(model) -> ids`` (see :mod:`genrob.embodiment`);
+every builder takes it explicitly (``agent=``): this layer knows no embodiment, the free hand included.
 """
 
 from __future__ import annotations
@@ -15,59 +15,14 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from genrob.hand_model import FINGER_JOINTS, HAND_JOINTS
 from genrob.scenes.cabinet import CabinetSpec
-from genrob.scenes.mjcf import AgentMjcf, hand_mjcf, scene_xml
+from genrob.scenes.mjcf import AgentMjcf, scene_xml
 from genrob.scenes.objects import drawer_object_xml
 
 
-@dataclass
-class HandIds:
-    """Addresses of the hand's joints, actuators and sites in one compiled model."""
-
-    qpos: np.ndarray  # (8,) qpos addresses of the 6 virtual + 2 finger joints
-    qvel: np.ndarray  # (8,) dof addresses
-    ctrl: np.ndarray  # (8,) actuator ids
-    jnt_range: np.ndarray  # (8, 2)
-    tcp_site: int
-    left_tip: int
-    right_tip: int
-    grip_mid: int
-    hand_body: int
-    geoms: np.ndarray  # geom ids belonging to the hand
-    # The same addresses as slices (the hand is built first, so they are contiguous): indexing with a slice
-    # returns a view and costs a fraction of fancy indexing in the per-step hot path.
-    qpos_s: slice
-    qvel_s: slice
-    ctrl_s: slice
-
-
-def hand_ids(model: mujoco.MjModel) -> HandIds:
-    names = HAND_JOINTS + FINGER_JOINTS
-    jids = [model.joint(n).id for n in names]
-    hand_root = model.body("hand_root").id
-    geoms = [g for g in range(model.ngeom) if _is_descendant(model, model.geom_bodyid[g], hand_root)]
-    qpos = np.array([model.jnt_qposadr[j] for j in jids])
-    qvel = np.array([model.jnt_dofadr[j] for j in jids])
-    ctrl = np.array([model.actuator(f"act_{n}").id for n in names])
-    for name, idx in (("qpos", qpos), ("qvel", qvel), ("ctrl", ctrl)):
-        if not np.array_equal(idx, np.arange(idx[0], idx[0] + 8)):
-            raise ValueError(f"hand {name} addresses are not contiguous: {idx.tolist()}")
-    return HandIds(
-        qpos=qpos,
-        qvel=qvel,
-        ctrl=ctrl,
-        jnt_range=np.array([model.jnt_range[j] for j in jids]),
-        tcp_site=model.site("tcp").id,
-        left_tip=model.site("left_tip").id,
-        right_tip=model.site("right_tip").id,
-        grip_mid=model.site("grip_mid").id,
-        hand_body=model.body("hand").id,
-        geoms=np.array(geoms),
-        qpos_s=slice(int(qpos[0]), int(qpos[0]) + 8),
-        qvel_s=slice(int(qvel[0]), int(qvel[0]) + 8),
-        ctrl_s=slice(int(ctrl[0]), int(ctrl[0]) + 8),
-    )
+def subtree_geoms(model: mujoco.MjModel, root: int) -> np.ndarray:
+    """Ids of the geoms on body ``root`` and its descendants (an agent's own geoms, for contact checks)."""
+    return np.array([g for g in range(model.ngeom) if _is_descendant(model, model.geom_bodyid[g], root)])
 
 
 def _is_descendant(model: mujoco.MjModel, body: int, ancestor: int) -> bool:
@@ -92,7 +47,8 @@ class DrawerIds:
 class TaskScene:
     """A compiled scene with an agent (the free hand or a robot): the part every task shares.
 
-    ``agent`` holds the ids its embodiment looked up (:class:`HandIds` for the free hand); every agent has the sites
+    ``agent`` holds the ids its embodiment looked up (``genrob.embodiment.hand.HandIds`` for the free hand); every
+    agent has the sites
     ``tcp_site``, ``left_tip``, ``right_tip``, ``grip_mid`` and ``geoms`` that tasks measure with."""
 
     model: mujoco.MjModel
@@ -213,14 +169,14 @@ class TaskScene:
         return mid
 
 
-def compile_scene(object_xml: str, name: str, physics_hz: float, extra_worldbody_xml: str = "", agent=None,
+def compile_scene(object_xml: str, name: str, physics_hz: float, extra_worldbody_xml: str = "", *, agent,
                   top_xml: str = ""):
-    """(model, data, xml, agent ids) of ``agent`` (default: the free hand) beside ``object_xml`` at
+    """(model, data, xml, agent ids) of ``agent`` beside ``object_xml`` at
     ``physics_hz``; errors name the object. ``top_xml``: top-level MJCF sections the object needs (an imported
     object's mesh assets)."""
     if not (np.isfinite(physics_hz) and 20 <= physics_hz <= 5000):
         raise ValueError(f"physics_hz={physics_hz!r} must be within [20, 5000]")
-    frag: AgentMjcf = hand_mjcf() if agent is None else agent.mjcf()
+    frag: AgentMjcf = agent.mjcf()
     xml = scene_xml(frag.worldbody + "\n    " + object_xml, frag.actuators, timestep=1.0 / physics_hz,
                     extra_worldbody_xml=extra_worldbody_xml, model_name=name, contacts=frag.contacts,
                     top_xml=frag.assets + top_xml)
@@ -228,7 +184,7 @@ def compile_scene(object_xml: str, name: str, physics_hz: float, extra_worldbody
         model = mujoco.MjModel.from_xml_string(xml)
     except ValueError as err:  # MuJoCo's compile errors are ValueErrors; say which object failed.
         raise ValueError(f"could not build the scene {name}: {err}") from err
-    ids = hand_ids(model) if agent is None else agent.bind(model)
+    ids = agent.bind(model)
     return model, mujoco.MjData(model), xml, ids
 
 
@@ -242,12 +198,12 @@ class CabinetScene(TaskScene):
 
 
 def build_cabinet_scene(spec: CabinetSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "",
-                        agent=None, extra_top_xml: str = "") -> CabinetScene:
-    """Compile the agent (default: the free hand) + cabinet scene for ``spec`` (procedural, or an imported
+                        *, agent, extra_top_xml: str = "") -> CabinetScene:
+    """Compile the agent + cabinet scene for ``spec`` (procedural, or an imported
     cabinet: genrob.scenes.objects) at the given physics rate."""
     name, body_xml, top_xml = drawer_object_xml(spec)
-    model, data, xml, ids = compile_scene(body_xml, name, physics_hz, extra_worldbody_xml, agent,
-                                          top_xml + extra_top_xml)
+    model, data, xml, ids = compile_scene(body_xml, name, physics_hz, extra_worldbody_xml, agent=agent,
+                                          top_xml=top_xml + extra_top_xml)
     drawers = []
     for i in range(spec.n_drawers):
         j = model.joint(f"drawer{i}_slide")

@@ -1,4 +1,4 @@
-"""Compiled MuJoCo scenes for the door and chair tasks: the hand plus one object, ids looked up once.
+"""Compiled MuJoCo scenes for the door and chair tasks: an agent plus one object, ids looked up once.
 
 The counterparts of :mod:`genrob.sim.scene`'s ``CabinetScene`` for the other hand tasks; all of them extend
 :class:`genrob.sim.scene.TaskScene`, the interface the shared hand code in :mod:`genrob.tasks.hand_task` relies on. Like ``genrob.sim.scene`` this module
@@ -34,12 +34,12 @@ class DoorScene(TaskScene):
 
 
 def build_door_scene(spec: DoorSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "",
-                     agent=None, extra_top_xml: str = "") -> DoorScene:
-    """Compile the agent (default: the free hand) + door cabinet scene for ``spec`` (a DoorSpec or an imported
+                     *, agent, extra_top_xml: str = "") -> DoorScene:
+    """Compile the agent + door cabinet scene for ``spec`` (a DoorSpec or an imported
     door, genrob.scenes.objects)."""
     name, body_xml, top_xml = door_object_xml(spec)
-    model, data, xml, ids = compile_scene(body_xml, name, physics_hz, extra_worldbody_xml, agent,
-                                          top_xml + extra_top_xml)
+    model, data, xml, ids = compile_scene(body_xml, name, physics_hz, extra_worldbody_xml, agent=agent,
+                                          top_xml=top_xml + extra_top_xml)
     j = model.joint("door_hinge")
     return DoorScene(model=model, data=data, agent=ids, xml=xml, spec=spec,
                      cabinet_body=model.body("cabinet").id, door_body=model.body("door").id, hinge_joint=int(j.id),
@@ -61,10 +61,10 @@ class ChairScene(TaskScene):
 
 
 def build_chair_scene(spec: ChairSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "",
-                      agent=None, extra_top_xml: str = "") -> ChairScene:
-    """Compile the agent (default: the free hand) + chair scene for ``spec``."""
+                      *, agent, extra_top_xml: str = "") -> ChairScene:
+    """Compile the agent + chair scene for ``spec``."""
     model, data, xml, ids = compile_scene(chair_scene_xml(spec), f"chair_{spec.seed}", physics_hz,
-                                          extra_worldbody_xml, agent, extra_top_xml)
+                                          extra_worldbody_xml, agent=agent, top_xml=extra_top_xml)
     j = model.joint("chair_free")
     body = model.body("chair").id
     geoms = np.array([g for g in range(model.ngeom) if model.geom_bodyid[g] == body])
