@@ -24,9 +24,9 @@ def test_expert_demo_rejects_bad_options(tmp_path, capsys):
 
 def test_expert_demo_runs_a_catalogs_val_split(tmp_path, monkeypatch):
     from genrob.cli import main
-    from genrob.scenes.catalog import get_cabinet
+    from genrob.scenes.procedural.catalog import get_cabinet
     from genrob.scenes.export import export_object
-    from genrob.scenes.furniture_catalog import build_catalog
+    from genrob.scenes.imported.furniture_catalog import build_catalog
 
     monkeypatch.setenv("GENROB_CACHE_DIR", str(tmp_path / "cache"))
     export_object(get_cabinet("cab-07"), tmp_path / "objs" / "cab-07", "cab-07")

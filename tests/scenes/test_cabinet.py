@@ -3,8 +3,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from genrob.scenes.cabinet import HANDLE_KINDS, CabinetSpec, HandleSpec, sample_cabinet
-from genrob.scenes.catalog import N_TEST, N_TRAIN, cabinet_ids, get_cabinet, split_of
+from genrob.scenes.procedural.cabinet import HANDLE_KINDS, CabinetSpec, HandleSpec, sample_cabinet
+from genrob.scenes.procedural.catalog import N_TEST, N_TRAIN, cabinet_ids, get_cabinet, split_of
 
 
 def test_sampling_is_a_pure_function_of_the_seed():

@@ -2,9 +2,9 @@ import dataclasses
 
 import pytest
 
-from genrob.scenes.cabinet import CabinetSpec
-from genrob.scenes.cabinet_jitter import BOUNDS, SPREAD, perturb_cabinet
-from genrob.scenes.catalog import cabinet_ids, get_cabinet
+from genrob.scenes.procedural.cabinet import CabinetSpec
+from genrob.scenes.procedural.cabinet_jitter import BOUNDS, SPREAD, perturb_cabinet
+from genrob.scenes.procedural.catalog import cabinet_ids, get_cabinet
 
 BODY = ("width", "height", "depth", "plinth", "travel_frac")
 HANDLE = ("length", "thickness", "standoff", "y_frac", "z_frac")

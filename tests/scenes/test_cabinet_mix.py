@@ -11,8 +11,8 @@ import pytest
 from genrob.embodiment.hand import FreeHand
 from genrob.policies import ScriptedPolicy
 from genrob.rollout import run_episode
-from genrob.scenes.cabinet import HandleSpec
-from genrob.scenes.cabinet_mix import (
+from genrob.scenes.procedural.cabinet import HandleSpec
+from genrob.scenes.procedural.cabinet_mix import (
     MIX_HANDLE_KINDS,
     MIX_LAYOUTS,
     DrawerSlot,

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from genrob.embodiment.hand import FreeHand
-from genrob.scenes.chair import (
+from genrob.scenes.procedural.chair import (
     CHAIR_BASES,
     N_TEST_CHAIRS,
     N_TRAIN_CHAIRS,
@@ -13,7 +13,7 @@ from genrob.scenes.chair import (
     get_chair,
     sample_chair,
 )
-from genrob.scenes.chair_mjcf import chair_xml
+from genrob.scenes.procedural.chair_mjcf import chair_xml
 
 
 def test_sampling_is_a_pure_function_of_the_seed():

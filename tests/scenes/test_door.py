@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from genrob.embodiment.hand import FreeHand
-from genrob.scenes.door import (
+from genrob.scenes.procedural.door import (
     DOOR_HANDLE_KINDS,
     HINGE_SIDES,
     N_TEST_DOORS,
@@ -21,7 +21,7 @@ from genrob.scenes.door import (
     sample_door,
     stratified_door_seeds,
 )
-from genrob.scenes.door_mjcf import door_cabinet_xml
+from genrob.scenes.procedural.door_mjcf import door_cabinet_xml
 
 
 def test_sampling_is_a_pure_function_of_the_seed():

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from genrob.embodiment.hand import FreeHand
-from genrob.scenes.catalog import get_cabinet
-from genrob.scenes.decompose import FLAT_THICKNESS, classify, load_mesh
-from genrob.scenes.door import get_door
+from genrob.scenes.procedural.catalog import get_cabinet
+from genrob.scenes.imported.decompose import FLAT_THICKNESS, classify, load_mesh
+from genrob.scenes.procedural.door import get_door
 from genrob.scenes.export import export_object
-from genrob.scenes.furniture import FurnitureImportError, import_path
+from genrob.scenes.imported.furniture import FurnitureImportError, import_path
 from genrob.scenes.objects import ImportedDoor
 from genrob.sim.scene import build_cabinet_scene
 from genrob.sim.task_scenes import build_door_scene
@@ -62,7 +62,7 @@ def test_export_import_round_trip_gives_the_same_door(tmp_path):
 
 
 def test_an_imported_cabinet_observes_like_its_procedural_original(tmp_path):
-    from genrob.scenes.furniture_catalog import build_catalog
+    from genrob.scenes.imported.furniture_catalog import build_catalog
     from genrob.tasks.drawer import OpenDrawerEnv
 
     export_object(get_cabinet("cab-20"), tmp_path / "objs" / "cab-20", "cab-20")
@@ -134,7 +134,7 @@ def test_convex_decompositions_are_cached_by_the_mesh_bytes(tmp_path):
 
 
 def test_part_classifications_are_cached_by_the_placed_geometry(tmp_path, monkeypatch):
-    import genrob.scenes.decompose as dec
+    import genrob.scenes.imported.decompose as dec
 
     v, f = u_handle_mesh()
     shape, box = dec.classify_cached(v, f, tmp_path / "c")
@@ -175,7 +175,7 @@ def test_bad_objects_raise_errors_naming_file_and_link(tmp_path, kind, match):
 
 
 def test_a_bad_object_in_a_folder_is_reported_and_skipped(tmp_path):
-    from genrob.scenes.furniture_catalog import build_catalog, read_catalog
+    from genrob.scenes.imported.furniture_catalog import build_catalog, read_catalog
 
     simple_drawer_urdf(tmp_path / "objs" / "good")
     simple_drawer_urdf(tmp_path / "objs" / "bad", movable=False)
@@ -199,7 +199,7 @@ def test_gym_make_takes_a_catalog_for_drawers_and_doors(tmp_path):
     import gymnasium as gym
 
     import genrob  # noqa: F401  (registers the tasks)
-    from genrob.scenes.furniture_catalog import build_catalog
+    from genrob.scenes.imported.furniture_catalog import build_catalog
     from genrob.tasks.door import OpenDoorEnv
 
     export_object(get_cabinet("cab-07"), tmp_path / "objs" / "cab-07", "cab-07")

@@ -11,9 +11,9 @@ import pytest
 from genrob.embodiment.physical import PhysicalRobot
 from genrob.policies import ScriptedPolicy
 from genrob.rollout import run_episode
-from genrob.scenes.catalog import get_cabinet
+from genrob.scenes.procedural.catalog import get_cabinet
 from genrob.scenes.export import export_object
-from genrob.scenes.furniture_catalog import build_catalog
+from genrob.scenes.imported.furniture_catalog import build_catalog
 from genrob.tasks.drawer import OpenDrawerEnv
 from genrob.tasks.registry import register_all
 

@@ -9,10 +9,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import genrob.scenes.furniture_visuals as fv
+import genrob.scenes.imported.furniture_visuals as fv
 from genrob.embodiment.hand import FreeHand
-from genrob.scenes.decompose import load_mesh
-from genrob.scenes.furniture import import_path
+from genrob.scenes.imported.decompose import load_mesh
+from genrob.scenes.imported.furniture import import_path
 from genrob.sim.scene import build_cabinet_scene
 
 from .furniture_objects import simple_drawer_urdf

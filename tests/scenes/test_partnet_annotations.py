@@ -10,11 +10,11 @@ import shutil
 import numpy as np
 import pytest
 
-from genrob.scenes.catalog import get_cabinet
-from genrob.scenes.door import get_door
+from genrob.scenes.procedural.catalog import get_cabinet
+from genrob.scenes.procedural.door import get_door
 from genrob.scenes.export import export_object
-from genrob.scenes.furniture import FurnitureImportError, import_path
-from genrob.scenes.partnet_annotations import read_part_names
+from genrob.scenes.imported.furniture import FurnitureImportError, import_path
+from genrob.scenes.imported.partnet_annotations import read_part_names
 
 from .furniture_objects import older_layout
 

@@ -9,10 +9,10 @@ import subprocess
 
 import pytest
 
-from genrob.scenes.catalog import get_cabinet
+from genrob.scenes.procedural.catalog import get_cabinet
 from genrob.scenes.export import export_object
-from genrob.scenes.furniture_catalog import read_catalog
-from genrob.scenes.real_catalog import MANIFEST, read_manifest, real_split, rebuild
+from genrob.scenes.imported.furniture_catalog import read_catalog
+from genrob.scenes.imported.real_catalog import MANIFEST, read_manifest, real_split, rebuild
 
 from .furniture_objects import older_layout
 

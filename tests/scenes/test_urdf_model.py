@@ -7,7 +7,7 @@ import math
 import pytest
 
 from genrob.robots.urdf import Joint
-from genrob.scenes.urdf_model import FurnitureImportError, read_urdf
+from genrob.scenes.imported.urdf_model import FurnitureImportError, read_urdf
 
 
 def _urdf(tmp_path, joint: str, top: str = "robot"):

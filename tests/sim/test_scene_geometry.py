@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from genrob.embodiment.hand import FreeHand
-from genrob.scenes.catalog import cabinet_ids, get_cabinet
+from genrob.scenes.procedural.catalog import cabinet_ids, get_cabinet
 from genrob.sim.scene import build_cabinet_scene
 
 

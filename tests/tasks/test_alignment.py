@@ -13,7 +13,7 @@ from genrob.tasks.alignment import (
     align_door_obs,
     hand_tcp_position,
 )
-from genrob.scenes.door import SUCCESS_ANGLE
+from genrob.scenes.procedural.door import SUCCESS_ANGLE
 from genrob.tasks.chair import CHAIR_OBS_DIM, CHAIR_OBS_LAYOUT, PushChairEnv
 from genrob.tasks.door import DOOR_OBS_DIM, DOOR_OBS_LAYOUT, OpenDoorEnv
 from genrob.tasks.drawer import OBS_DIM, OPEN_FRACTION, OBS_LAYOUT as D

@@ -8,7 +8,7 @@ import genrob  # noqa: F401
 from genrob.geometry import quat_from_yaw
 from genrob.policies import ScriptedPolicy
 from genrob.rollout import run_episode
-from genrob.scenes.chair import chair_ids
+from genrob.scenes.procedural.chair import chair_ids
 from genrob.tasks.chair import CHAIR_OBS_LAYOUT, PushChairEnv
 from genrob.tasks.chair_reward import (
     DENSE_MAX,

@@ -5,7 +5,7 @@ import pytest
 
 from genrob.policies import ScriptedPolicy
 from genrob.rollout import run_episode
-from genrob.scenes.door import door_ids
+from genrob.scenes.procedural.door import door_ids
 from genrob.tasks.door import DOOR_OBS_LAYOUT, OpenDoorEnv
 
 FAST = ["door-02", "door-04", "door-01", "door-10", "door-16"]  # hbar left, knob, vbar right, hbar right, test hbar

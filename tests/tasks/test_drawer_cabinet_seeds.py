@@ -4,8 +4,8 @@ import gymnasium as gym
 import pytest
 
 import genrob  # noqa: F401  (registers the tasks)
-from genrob.scenes.cabinet import sample_cabinet
-from genrob.scenes.catalog import SEEDS
+from genrob.scenes.procedural.cabinet import sample_cabinet
+from genrob.scenes.procedural.catalog import SEEDS
 from genrob.tasks.drawer import OpenDrawerEnv
 
 

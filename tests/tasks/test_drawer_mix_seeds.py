@@ -5,9 +5,9 @@ import json
 
 import pytest
 
-from genrob.scenes.cabinet import sample_cabinet
-from genrob.scenes.cabinet_mix import sample_mix_cabinet
-from genrob.scenes.catalog import cabinet_ids
+from genrob.scenes.procedural.cabinet import sample_cabinet
+from genrob.scenes.procedural.cabinet_mix import sample_mix_cabinet
+from genrob.scenes.procedural.catalog import cabinet_ids
 from genrob.tasks.drawer import OpenDrawerEnv
 
 

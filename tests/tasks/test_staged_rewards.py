@@ -155,7 +155,7 @@ def test_drawer_success_and_static_stage_switch_at_the_same_speed():
 
 def test_door_success_and_reward_see_its_swing_speed():
     """A door's link moves at w * r (r: hinge to the door's front centre); both 0.1 m/s and 1 rad/s apply."""
-    from genrob.scenes.door import SUCCESS_ANGLE
+    from genrob.scenes.procedural.door import SUCCESS_ANGLE
     from genrob.tasks.door import OpenDoorEnv
 
     env = OpenDoorEnv(doors=["door-01"], randomize=False)
@@ -188,7 +188,7 @@ def test_door_success_and_reward_see_its_swing_speed():
 
 
 def test_door_thresholds_are_inclusive_and_the_info_reports_the_state():
-    from genrob.scenes.door import SUCCESS_ANGLE
+    from genrob.scenes.procedural.door import SUCCESS_ANGLE
     from genrob.tasks.door import OpenDoorEnv
 
     env = OpenDoorEnv(doors=["door-01"], randomize=False)
@@ -219,7 +219,7 @@ def test_door_thresholds_are_inclusive_and_the_info_reports_the_state():
 def test_every_door_binds_the_linear_limit_first():
     """The door's link moves at w r with r > 0.1 m for every door, so 1 rad/s never decides 'static' before
     0.1 m/s does (which makes a < / <= change of the angular limit undetectable on doors)."""
-    from genrob.scenes.door import door_ids, get_door
+    from genrob.scenes.procedural.door import door_ids, get_door
 
     assert min(get_door(d).link_radius() for d in door_ids("all")) > 0.1
 

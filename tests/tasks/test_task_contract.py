@@ -8,9 +8,9 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import genrob  # noqa: F401
-from genrob.scenes.catalog import cabinet_ids
-from genrob.scenes.chair import chair_ids
-from genrob.scenes.door import door_ids
+from genrob.scenes.procedural.catalog import cabinet_ids
+from genrob.scenes.procedural.chair import chair_ids
+from genrob.scenes.procedural.door import door_ids
 from genrob.tasks.chair import CHAIR_OBS_DIM, CHAIR_OBS_LAYOUT, PushChairEnv
 from genrob.tasks.door import DOOR_OBS_DIM, DOOR_OBS_LAYOUT, OpenDoorEnv
 from genrob.tasks.drawer import OBS_DIM, OBS_LAYOUT, OpenDrawerEnv

@@ -55,7 +55,7 @@ def main(argv: list[str], prog: str = "genrob expert-demo") -> int:
     from genrob.io import atomic_write_text, ensure_writable_dir
     from genrob.policies import ScriptedPolicy
     from genrob.rollout import run_episode
-    from genrob.scenes.catalog import cabinet_ids
+    from genrob.scenes.procedural.catalog import cabinet_ids
     from genrob.sim.video import write_mp4
     from genrob.tasks.cabinet_reward import STAGE_NAMES
     from genrob.tasks.drawer import OpenDrawerEnv
@@ -64,7 +64,7 @@ def main(argv: list[str], prog: str = "genrob expert-demo") -> int:
     ids = cabinet_ids(args.split) if args.objects is None else []
     render = dict(render_mode="rgb_array" if args.video else None, width=480, height=360)
     if args.objects is not None:
-        from genrob.scenes.furniture_catalog import read_catalog
+        from genrob.scenes.imported.furniture_catalog import read_catalog
 
         ids = read_catalog(args.objects).ids(args.split, "drawer")
         render["objects"] = args.objects

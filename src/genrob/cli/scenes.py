@@ -14,7 +14,7 @@ def list_scenes(split: str = "all", catalog: Path | None = None) -> None:
         catalog: a catalog written by `genrob scenes import` (default: the procedural named set).
     """
     if catalog is not None:
-        from genrob.scenes.furniture_catalog import read_catalog
+        from genrob.scenes.imported.furniture_catalog import read_catalog
 
         cat = read_catalog(catalog)
         print(f"{'id':<16} {'split':<6} {'drawers':>7} {'doors':>5} {'scale':>7} {'size w x h x d (m)':<20} source")
@@ -26,7 +26,7 @@ def list_scenes(split: str = "all", catalog: Path | None = None) -> None:
             print(f"{e.id:<16} {e.split:<6} {len(s.get('drawers', [])):>7} {len(s.get('doors', [])):>5} "
                   f"{s.get('scale', 0):>7.3f} {size:<20} {e.source}")
         return
-    from genrob.scenes.catalog import cabinet_ids, get_cabinet, split_of
+    from genrob.scenes.procedural.catalog import cabinet_ids, get_cabinet, split_of
 
     print(f"{'id':<8} {'split':<6} {'seed':>5} {'layout':<8} {'drawers':>7} {'handle':<6} {'size w x h x d (m)':<20}")
     for cid in cabinet_ids(split):
@@ -49,7 +49,7 @@ def show_scene(cabinet_id: str, /, out: Path = Path("out/scenes"), picture: bool
         import json
         from dataclasses import asdict
 
-        from genrob.scenes.furniture_catalog import read_catalog
+        from genrob.scenes.imported.furniture_catalog import read_catalog
 
         cat = read_catalog(catalog)
         e = cat.entry(cabinet_id)
@@ -58,7 +58,7 @@ def show_scene(cabinet_id: str, /, out: Path = Path("out/scenes"), picture: bool
         if picture and e.summary.get("drawers"):
             print(f"picture: {write_scene_picture(cabinet_id, out, catalog=cat.path)}")
         return
-    from genrob.scenes.catalog import get_cabinet, split_of
+    from genrob.scenes.procedural.catalog import get_cabinet, split_of
 
     spec = get_cabinet(cabinet_id)
     print(f"# {cabinet_id} ({split_of(cabinet_id)} split)")
@@ -104,7 +104,7 @@ def import_scenes(dirs: list[Path], /, out: Path = Path("furniture.json"), test_
         handle: regular expression naming the handle parts (visual or link names) where semantics do not.
         cache_dir: decomposition cache (default $GENROB_CACHE_DIR or ~/.cache/genrob).
     """
-    from genrob.scenes.furniture_catalog import build_catalog
+    from genrob.scenes.imported.furniture_catalog import build_catalog
 
     if split not in (None, "train", "test"):
         raise ValueError(f"split must be 'train' or 'test', got {split!r}")
@@ -124,8 +124,8 @@ def export_scene(object_id: str, out: Path, /) -> None:
         object_id: cab-03, door-17, ... (see `genrob scenes list`).
         out: the folder to write (mobility.urdf, textured_objs/, semantics.txt, mobility_v2.json, meta.json).
     """
-    from genrob.scenes.catalog import get_cabinet
-    from genrob.scenes.door import get_door
+    from genrob.scenes.procedural.catalog import get_cabinet
+    from genrob.scenes.procedural.door import get_door
     from genrob.scenes.export import export_object
 
     spec = get_door(object_id) if object_id.startswith("door-") else get_cabinet(object_id)
@@ -150,7 +150,7 @@ def rebuild_real(out: Path, /, source: tuple[str, ...] = (), manifest: Path | No
         cache_dir: decomposition cache (default $GENROB_CACHE_DIR or ~/.cache/genrob).
     """
     import genrob
-    from genrob.scenes.real_catalog import MANIFEST, rebuild, write_outcome
+    from genrob.scenes.imported.real_catalog import MANIFEST, rebuild, write_outcome
 
     sources = {}
     for item in source:

@@ -55,7 +55,7 @@ from genrob.robots.meshes import usable_meshes
 from genrob.robots.robot import Robot
 from genrob.geometry import make_transform, matrix_to_quat
 from genrob.hand_model import TCP_OFFSET
-from genrob.scenes.decompose import default_cache_dir
+from genrob.scenes.imported.decompose import default_cache_dir
 
 log = logging.getLogger(__name__)
 

@@ -15,7 +15,7 @@ from genrob.robots.kinematics import LinkFrame
 from genrob.robots.meshes import usable_meshes
 from genrob.robots.robot import Robot
 from genrob.geometry import matrix_to_quat
-from genrob.scenes.decompose import default_cache_dir
+from genrob.scenes.imported.decompose import default_cache_dir
 
 PREFIX = "genrob_robot_"
 COLOUR = "0.55 0.6 0.68 1"

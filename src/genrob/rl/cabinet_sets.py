@@ -1,13 +1,13 @@
 """Which procedural cabinets a fine-tuning run trains and selects on, beside the named train / test split.
 
-Every procedural cabinet is ``genrob.scenes.cabinet.sample_cabinet(seed)``; the drawer task takes any list of seeds
+Every procedural cabinet is ``genrob.scenes.procedural.cabinet.sample_cabinet(seed)``; the drawer task takes any list of seeds
 as ``cabinet_seeds`` (ids ``seed-<seed>``). The seed ranges, fixed here so that they never overlap:
 
 ==============  ======================================  =========================================================
 set             seeds                                   used by
 ==============  ======================================  =========================================================
 train / test    1000-1014 / 1015-1024                   the named cabinets cab-00 .. cab-24
-                (``genrob.scenes.catalog.SEEDS``)       (``split``); test only for the final evaluation
+                (``genrob.scenes.procedural.catalog.SEEDS``)       (``split``); test only for the final evaluation
 validation      ``VALIDATION_SEED_START + i``,          "do no harm" early stopping (``recipe.early_stopping``):
                 i < ``MAX_VALIDATION`` (20000-20099)    the first ``recipe.validation_cabinets`` of them
 fresh           drawn without replacement from          ``recipe.fresh_cabinets``: the training envs' extra
@@ -15,7 +15,7 @@ fresh           drawn without replacement from          ``recipe.fresh_cabinets`
                 ``FRESH_SEED_START + FRESH_SEED_SPAN``)
                 (1,000,000-1,999,999)
 mix train       ``MIX_TRAIN_SEED_START + i``            a base trained on both generators (``mix_seeds``,
-                (3,000,000-3,999,999)                   ``genrob.scenes.cabinet_mix``)
+                (3,000,000-3,999,999)                   ``genrob.scenes.procedural.cabinet_mix``)
 mix validation  ``MIX_VALIDATION_SEED_START + i``       choosing that base's checkpoint (never trained on)
                 (30000-30099)
 mix test        ``MIX_TEST_SEED_START + i`` (40000-)    its off-centre / side-by-side held-out number
@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from genrob.scenes.catalog import N_TRAIN, SEEDS
+from genrob.scenes.procedural.catalog import N_TRAIN, SEEDS
 
 VALIDATION_SEED_START = 20_000
 MAX_VALIDATION = 100

@@ -8,7 +8,7 @@ root link ``base`` (as ``mobility.urdf`` does), the moving links ``link_0``.., t
 spec). Unlike PartNet the geometry is metric; ``meta.json`` records ``genrob.scale = 1`` so an import keeps it.
 
 The geometry is read back from the procedural MJCF (:func:`genrob.scenes.mjcf.cabinet_xml`,
-:func:`genrob.scenes.door_mjcf.door_cabinet_xml`), so the export cannot drift from what the tasks simulate.
+:func:`genrob.scenes.procedural.door_mjcf.door_cabinet_xml`), so the export cannot drift from what the tasks simulate.
 """
 
 from __future__ import annotations
@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from genrob.scenes.cabinet import CabinetSpec
-from genrob.scenes.door import DoorSpec
+from genrob.scenes.procedural.cabinet import CabinetSpec
+from genrob.scenes.procedural.door import DoorSpec
 
 #: PartNet-Mobility's fixed joint from ``base`` to the body turns its y-up, front +z meshes upright (front -x).
 BASE_RPY = (math.pi / 2, 0.0, -math.pi / 2)
@@ -103,7 +103,7 @@ def _fmt(v) -> str:
 
 def export_object(spec: CabinetSpec | DoorSpec, out: Path | str, object_id: str = "object") -> Path:
     """Write ``spec`` as a PartNet-Mobility-style folder ``out``; returns the folder."""
-    from genrob.scenes.door_mjcf import door_cabinet_xml
+    from genrob.scenes.procedural.door_mjcf import door_cabinet_xml
     from genrob.scenes.mjcf import cabinet_xml
 
     out = Path(out)

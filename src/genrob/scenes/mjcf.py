@@ -17,7 +17,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from genrob.scenes.cabinet import PANEL, CabinetSpec
+from genrob.scenes.procedural.cabinet import PANEL, CabinetSpec
 
 #: Contact attributes of furniture and floor geoms (collide with the hand, never with each other).
 FURNITURE = 'contype="1" conaffinity="0"'

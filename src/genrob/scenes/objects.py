@@ -1,5 +1,5 @@
 """The one place the cabinet tasks get their objects and the MJCF of an object from: the procedural named set,
-explicit specs, or a catalog of imported furniture (:mod:`genrob.scenes.furniture_catalog`).
+explicit specs, or a catalog of imported furniture (:mod:`genrob.scenes.imported.furniture_catalog`).
 
 Why one place: the drawer and door tasks must read procedural and imported objects through the same few calls, so
 observation, reward and success stay one definition; the tasks call :func:`drawer_objects` / :func:`door_objects`
@@ -10,10 +10,10 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-from genrob.scenes.cabinet import CabinetSpec
-from genrob.scenes.catalog import cabinet_ids, get_cabinet
-from genrob.scenes.door import DoorSpec, door_ids, get_door
-from genrob.scenes.furniture import ImportedCabinet
+from genrob.scenes.procedural.cabinet import CabinetSpec
+from genrob.scenes.procedural.catalog import cabinet_ids, get_cabinet
+from genrob.scenes.procedural.door import DoorSpec, door_ids, get_door
+from genrob.scenes.imported.furniture import ImportedCabinet
 
 
 def _by_id(specs, ids, get, what: str) -> dict:
@@ -25,7 +25,7 @@ def _by_id(specs, ids, get, what: str) -> dict:
 
 
 def _from_catalog(objects, split: str, ids: list[str] | None, task: str) -> dict:
-    from genrob.scenes.furniture_catalog import load_object, read_catalog
+    from genrob.scenes.imported.furniture_catalog import load_object, read_catalog
 
     cat = read_catalog(objects)
     known = cat.ids("all", task)
@@ -59,14 +59,14 @@ def drawer_objects(split: str = "train", cabinets: list[str] | None = None, spec
 def drawer_object_xml(spec) -> tuple[str, str, str]:
     """(model name, worldbody xml, top-level xml such as mesh assets) of a cabinet."""
     if isinstance(spec, ImportedCabinet):
-        from genrob.scenes.furniture_mjcf import imported_cabinet_xml
+        from genrob.scenes.imported.furniture_mjcf import imported_cabinet_xml
 
         body, assets = imported_cabinet_xml(spec)
         return f"cabinet_{spec.id}", body, assets
-    from genrob.scenes.cabinet_mix import MixCabinetSpec
+    from genrob.scenes.procedural.cabinet_mix import MixCabinetSpec
 
     if isinstance(spec, MixCabinetSpec):
-        from genrob.scenes.cabinet_mix_mjcf import mix_cabinet_xml
+        from genrob.scenes.procedural.cabinet_mix_mjcf import mix_cabinet_xml
 
         return f"cabinet_mix_{spec.seed}", mix_cabinet_xml(spec), ""
     from genrob.scenes.mjcf import cabinet_xml
@@ -88,17 +88,17 @@ def door_objects(split: str = "train", doors: list[str] | None = None, specs: li
 def door_object_xml(spec) -> tuple[str, str, str]:
     """(model name, worldbody xml, top-level xml) of a door cabinet."""
     if isinstance(spec, ImportedDoor):
-        from genrob.scenes.furniture_mjcf import imported_cabinet_xml
+        from genrob.scenes.imported.furniture_mjcf import imported_cabinet_xml
 
         body, assets = imported_cabinet_xml(spec.obj, door=spec.index)
         return f"door_{spec.id}_{spec.index}", body, assets
-    from genrob.scenes.door_mjcf import door_cabinet_xml
+    from genrob.scenes.procedural.door_mjcf import door_cabinet_xml
 
     return f"door_{spec.seed}", door_cabinet_xml(spec), ""
 
 
 class ImportedDoor:
-    """One door of an imported object, read through :class:`genrob.scenes.door.DoorSpec`'s geometry calls."""
+    """One door of an imported object, read through :class:`genrob.scenes.procedural.door.DoorSpec`'s geometry calls."""
 
     def __init__(self, obj: ImportedCabinet, door: int):
         self.obj, self.index = obj, door

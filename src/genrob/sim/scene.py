@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from genrob.scenes.cabinet import CabinetSpec
+from genrob.scenes.procedural.cabinet import CabinetSpec
 from genrob.scenes.mjcf import AgentMjcf, scene_xml
 from genrob.scenes.objects import drawer_object_xml
 
@@ -192,7 +192,7 @@ def compile_scene(object_xml: str, name: str, physics_hz: float, extra_worldbody
 class CabinetScene(TaskScene):
     """An agent in front of a cabinet, with its drawers looked up."""
 
-    spec: CabinetSpec  # or an ImportedCabinet (genrob.scenes.furniture): the same geometry calls
+    spec: CabinetSpec  # or an ImportedCabinet (genrob.scenes.imported.furniture): the same geometry calls
     cabinet_body: int
     drawers: list[DrawerIds]
 

@@ -12,9 +12,9 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from genrob.scenes.chair import ChairSpec
-from genrob.scenes.chair_mjcf import chair_scene_xml
-from genrob.scenes.door import DoorSpec
+from genrob.scenes.procedural.chair import ChairSpec
+from genrob.scenes.procedural.chair_mjcf import chair_scene_xml
+from genrob.scenes.procedural.door import DoorSpec
 from genrob.scenes.objects import door_object_xml
 from genrob.sim.scene import TaskScene, compile_scene
 

@@ -39,7 +39,7 @@ import numpy as np
 
 from genrob.geometry import quat_to_matrix
 from genrob.hand_model import TCP_OFFSET
-from genrob.scenes.door import SUCCESS_ANGLE
+from genrob.scenes.procedural.door import SUCCESS_ANGLE
 from genrob.tasks.chair import CHAIR_OBS_DIM, CHAIR_OBS_LAYOUT
 from genrob.tasks.door import DOOR_OBS_DIM, DOOR_OBS_LAYOUT
 from genrob.tasks.drawer import OBS_DIM as DRAWER_OBS_DIM

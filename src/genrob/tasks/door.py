@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from genrob.geometry import mat_to_quat, rodrigues
-from genrob.scenes.door import SUCCESS_ANGLE, DoorSpec
+from genrob.scenes.procedural.door import SUCCESS_ANGLE, DoorSpec
 from genrob.scenes.objects import door_objects
 from genrob.sim.task_scenes import DoorScene, build_door_scene
 from genrob.tasks.cabinet_reward import dense_reward, normalized_reward

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from genrob.geometry import rodrigues
-from genrob.scenes.door import SUCCESS_ANGLE
+from genrob.scenes.procedural.door import SUCCESS_ANGLE
 from genrob.tasks.door import OpenDoorEnv
 from genrob.tasks.expert import DrawerExpert
 

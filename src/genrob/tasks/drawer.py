@@ -33,9 +33,9 @@ from typing import Any
 
 import numpy as np
 
-from genrob.scenes.cabinet import CabinetSpec, sample_cabinet
-from genrob.scenes.cabinet_mix import sample_mix_cabinet
-from genrob.scenes.cabinet_jitter import perturb_cabinet
+from genrob.scenes.procedural.cabinet import CabinetSpec, sample_cabinet
+from genrob.scenes.procedural.cabinet_mix import sample_mix_cabinet
+from genrob.scenes.procedural.cabinet_jitter import perturb_cabinet
 from genrob.scenes.objects import drawer_objects
 from genrob.sim.scene import CabinetScene, build_cabinet_scene
 from genrob.tasks.cabinet_reward import dense_reward, normalized_reward
@@ -103,12 +103,12 @@ class OpenDrawerEnv(CabinetTaskEnv):
                 ``cabinets`` then select within it.
             geometry_jitter: 0 (default) = each episode uses its cabinet as specified. > 0 = each episode builds a
                 fresh cabinet near the chosen one, ``perturb_cabinet(spec, seed from the episode RNG, scale)``
-                (``genrob.scenes.cabinet_jitter``): per-episode geometry randomisation for training envs.
+                (``genrob.scenes.procedural.cabinet_jitter``): per-episode geometry randomisation for training envs.
             cabinet_seeds: cabinets freshly drawn from genrob's distribution, ``sample_cabinet(seed)`` for each seed
                 (ids ``seed-<seed>``), in place of ``split``; JSON-friendly, so ``genrob evaluate --env-kwargs
                 '{"cabinet_seeds": [5000, 5001]}'`` tests a policy on cabinets no split contains.
             cabinet_generator: which generator ``cabinet_seeds`` draw from: ``"base"`` (``sample_cabinet``) or
-                ``"mix"`` (``genrob.scenes.cabinet_mix.sample_mix_cabinet``: off-centre and side-by-side drawers,
+                ``"mix"`` (``genrob.scenes.procedural.cabinet_mix.sample_mix_cabinet``: off-centre and side-by-side drawers,
                 chests, dressers, tall cabinets; ids ``mix-<seed>``).
             mix_seeds: mix cabinets (``sample_mix_cabinet(seed)``, ids ``mix-<seed>``) *added* to the cabinets the
                 other arguments chose (not with ``objects``): ``{"cabinet_seeds": [...], "mix_seeds": [...]}``

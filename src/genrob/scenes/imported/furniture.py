@@ -20,10 +20,10 @@ The rules, in the order they are applied (all of them documented in docs/tasks.m
   volume, or for a flat sheet its area times an 18 mm panel; a moving part's mass is clipped to [0.3, 10] kg.
 * **Handles**: the parts whose name (PartNet: ``handle-<id>``) or link name matches ``handle`` (a regular
   expression the user may set); a ``<visual>`` without a name (PartNet's older layout) is named by the folder's own
-  annotations (``result.json`` / ``mobility_v2.json``, :mod:`genrob.scenes.partnet_annotations`). The handle pose
+  annotations (``result.json`` / ``mobility_v2.json``, :mod:`genrob.scenes.imported.partnet_annotations`). The handle pose
   is the centre of their bounds in the moving link's frame.
-* **Collision**: :mod:`genrob.scenes.decompose` (boxes, thin boxes for flat panels, CoACD hulls, cached); visual
-  meshes are kept for rendering, merged into one mesh per body and colour (:mod:`genrob.scenes.furniture_visuals`).
+* **Collision**: :mod:`genrob.scenes.imported.decompose` (boxes, thin boxes for flat panels, CoACD hulls, cached); visual
+  meshes are kept for rendering, merged into one mesh per body and colour (:mod:`genrob.scenes.imported.furniture_visuals`).
   Furniture geoms never collide with each other (MuJoCo's contype/conaffinity bits, as for procedural cabinets),
   which excludes every parent-child contact: a drawer cannot jam in its frame.
 """
@@ -41,8 +41,8 @@ import numpy as np
 
 from genrob.geometry import rodrigues
 from genrob.robots.urdf import MOVABLE, Joint
-from genrob.scenes.cabinet import PANEL
-from genrob.scenes.decompose import (
+from genrob.scenes.procedural.cabinet import PANEL
+from genrob.scenes.imported.decompose import (
     FLAT_THICKNESS,
     CacheStats,
     classify_cached,
@@ -52,9 +52,9 @@ from genrob.scenes.decompose import (
     load_mesh,
     oriented_box,
 )
-from genrob.scenes.furniture_visuals import MergeStats, VisualPart, merged_visual
-from genrob.scenes.partnet_annotations import read_part_names
-from genrob.scenes.urdf_model import FurnitureImportError, UrdfModel, read_urdf
+from genrob.scenes.imported.furniture_visuals import MergeStats, VisualPart, merged_visual
+from genrob.scenes.imported.partnet_annotations import read_part_names
+from genrob.scenes.imported.urdf_model import FurnitureImportError, UrdfModel, read_urdf
 
 #: Height PartNet-Mobility objects (normalised, no metric size) are scaled to (m) when neither a scale nor a height is given.
 PARTNET_HEIGHT = 0.70
@@ -113,7 +113,7 @@ class ImportedBody:
 
 @dataclass
 class ImportedCabinet:
-    """An imported object. Mirrors the parts of :class:`genrob.scenes.cabinet.CabinetSpec` the drawer task reads
+    """An imported object. Mirrors the parts of :class:`genrob.scenes.procedural.cabinet.CabinetSpec` the drawer task reads
     (``n_drawers``, ``handle_centre(i)``, ``handle_half_extents(i)``, ``handle_kind(i)``) so the task code is shared."""
 
     id: str
@@ -271,10 +271,10 @@ def import_urdf(urdf: Path | str, *, object_id: str | None = None, up: str = "z"
         default_height: the height to scale to when neither is given (PartNet objects are normalised).
         handle: regular expression matched against visual names and link names to find handle parts.
         labels: link -> semantic label (PartNet's semantics.txt); 'drawer' / 'door' narrow the targets down.
-        cache_dir: where decompositions and mesh copies are cached (:func:`genrob.scenes.decompose.default_cache_dir`).
+        cache_dir: where decompositions and mesh copies are cached (:func:`genrob.scenes.imported.decompose.default_cache_dir`).
         meta_scale: a scale recorded beside the object (our export's meta.json), used if nothing else is given.
         part_names: mesh file (resolved) -> part names from annotations beside the URDF
-            (:func:`genrob.scenes.partnet_annotations.read_part_names`); they name the ``<visual>`` elements that
+            (:func:`genrob.scenes.imported.partnet_annotations.read_part_names`); they name the ``<visual>`` elements that
             have no name of their own (a visual's own name wins).
     """
     urdf = Path(urdf).resolve()

@@ -1,4 +1,4 @@
-"""The ``mix`` cabinet generator: the layouts real cabinets have and the base generator (:mod:`genrob.scenes.cabinet`)
+"""The ``mix`` cabinet generator: the layouts real cabinets have and the base generator (:mod:`genrob.scenes.procedural.cabinet`)
 lacks, as an opt-in variant.
 
 Why: the shipped base opens 95 % of the procedural test cabinets but far fewer imported PartNet-Mobility drawers,
@@ -20,8 +20,8 @@ Contract: :class:`MixCabinetSpec` is a frozen, JSON-round-tripping pure function
 (:func:`sample_mix_cabinet`), validated on construction (a ``ValueError`` naming the value), with the geometry calls
 the drawer task and the scene builder read (``n_drawers``, ``drawer_front_centres()``, ``drawer_size(i)``,
 ``travel(i)``, ``handle_centre(i)``, ``handle_half_extents(i)``, ``handle_kind(i)``). Nothing here changes
-:func:`genrob.scenes.cabinet.sample_cabinet` or the named set ``cab-00`` .. ``cab-24``. MJCF:
-:mod:`genrob.scenes.cabinet_mix_mjcf`.
+:func:`genrob.scenes.procedural.cabinet.sample_cabinet` or the named set ``cab-00`` .. ``cab-24``. MJCF:
+:mod:`genrob.scenes.procedural.cabinet_mix_mjcf`.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from genrob.scenes.cabinet import CLEARANCE, PANEL, HandleSpec, OneHandleCabinet
+from genrob.scenes.procedural.cabinet import CLEARANCE, PANEL, HandleSpec, OneHandleCabinet
 
 MIX_LAYOUTS: tuple[str, ...] = ("offcentre", "side_by_side", "chest", "dresser", "tall")
 MIX_HANDLE_KINDS: tuple[str, ...] = ("bar", "vbar", "knob", "edge")

@@ -11,7 +11,7 @@ cannot tell a handle from a drawer front by the URDF alone. The folder still say
 Contract: :func:`read_part_names` maps each annotated mesh file (resolved path under ``textured_objs/``) to the
 names on its path in ``result.json``'s tree, from the root down to the leaf that lists it, followed by the
 ``mobility_v2.json`` part names whose node holds it. Empty when the folder has no ``result.json`` (without it no mesh
-can be placed). Malformed files raise :class:`~genrob.scenes.urdf_model.FurnitureImportError` naming the file and
+can be placed). Malformed files raise :class:`~genrob.scenes.imported.urdf_model.FurnitureImportError` naming the file and
 the part. Pure JSON reading: no meshes are loaded.
 """
 
@@ -20,7 +20,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from genrob.scenes.urdf_model import FurnitureImportError
+from genrob.scenes.imported.urdf_model import FurnitureImportError
 
 RESULT = "result.json"
 MOBILITY = "mobility_v2.json"

@@ -22,7 +22,7 @@ from typing import Literal
 
 import numpy as np
 
-from genrob.scenes.spec_base import JsonSpec, named_spec, split_ids
+from genrob.scenes.procedural.spec_base import JsonSpec, named_spec, split_ids
 
 ChairBase = Literal["legs", "swivel"]
 CHAIR_BASES: tuple[str, ...] = ("legs", "swivel")

@@ -8,7 +8,7 @@ What moves (``scale`` = 1): body width, height and depth by up to +-15 %, plinth
 +-0.1 of its depth, handle length by +-25 %, thickness and standoff by +-20 %, and the handle's place on the front
 by +-0.3 (lateral) and +-0.2 (vertical) of the front's half size. Kept: layout, number of drawers, handle kind
 and colour, so a perturbed cabinet is the same kind of object. Every value is clipped into what
-:func:`genrob.scenes.cabinet.validate` accepts; should a combination still fail (drawers too small, a knob
+:func:`genrob.scenes.procedural.cabinet.validate` accepts; should a combination still fail (drawers too small, a knob
 taller than its front), the draw is repeated with the spread halved, and after that the spec comes back as it
 was. Pure: the result depends on (spec, seed, scale) only.
 """
@@ -19,7 +19,7 @@ import dataclasses
 
 import numpy as np
 
-from genrob.scenes.cabinet import CabinetSpec, HandleSpec
+from genrob.scenes.procedural.cabinet import CabinetSpec, HandleSpec
 
 #: Relative (``rel``) or absolute (``abs``) half-width of each perturbation at ``scale`` = 1.
 SPREAD = {

@@ -1,4 +1,4 @@
-"""MJCF of a ``mix`` cabinet (:class:`genrob.scenes.cabinet_mix.MixCabinetSpec`): the carcass, fixed front panels
+"""MJCF of a ``mix`` cabinet (:class:`genrob.scenes.procedural.cabinet_mix.MixCabinetSpec`): the carcass, fixed front panels
 wherever the front has no drawer opening, and one slide-jointed body per drawer.
 
 Contract: the same names and frames as :func:`genrob.scenes.mjcf.cabinet_xml` (a fixed body ``cabinet``; bodies
@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from genrob.scenes.cabinet import PANEL
-from genrob.scenes.cabinet_mix import MixCabinetSpec
+from genrob.scenes.procedural.cabinet import PANEL
+from genrob.scenes.procedural.cabinet_mix import MixCabinetSpec
 from genrob.scenes.mjcf import FURNITURE, _handle_geoms, box_geom, rgba_string, shell_geoms
 
 

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from genrob.scenes.decompose import CacheStats, oriented_box
+from genrob.scenes.imported.decompose import CacheStats, oriented_box
 
 #: Bumped when the merged file's content changes for the same inputs (part of the key).
 FORMAT = 1

@@ -3,7 +3,7 @@ train/test split), written by ``genrob scenes import DIR... --out CATALOG`` and 
 (``gym.make("genrob/OpenDrawer-v0", objects=CATALOG, split="test")``).
 
 A catalog does not hold geometry: an object is re-imported from its source when a task needs it, which is fast
-because the convex decompositions are cached (:mod:`genrob.scenes.decompose`). Sources are stored relative to the
+because the convex decompositions are cached (:mod:`genrob.scenes.imported.decompose`). Sources are stored relative to the
 catalog's folder when they lie below it, so a catalog and its objects can be moved together.
 
 Split rule: an object is in the test split when ``sha1(id)`` maps below ``test_fraction``; with two or more objects
@@ -19,8 +19,8 @@ from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
-from genrob.scenes.furniture import ImportedCabinet, import_path, is_partnet_folder
-from genrob.scenes.urdf_model import FurnitureImportError
+from genrob.scenes.imported.furniture import ImportedCabinet, import_path, is_partnet_folder
+from genrob.scenes.imported.urdf_model import FurnitureImportError
 
 FORMAT = "genrob-furniture-catalog"
 VERSION = 1

@@ -1,4 +1,4 @@
-"""MJCF text for a chair (:class:`genrob.scenes.chair.ChairSpec`) and the target marker of the push task.
+"""MJCF text for a chair (:class:`genrob.scenes.procedural.chair.ChairSpec`) and the target marker of the push task.
 
 The chair is one free body ``{prefix}chair`` (joint ``{prefix}chair_free``) whose origin is the centre of the seat's
 top face. Its geoms collide with the floor and the hand (``contype=1 conaffinity=1``; geoms of one body never
@@ -14,7 +14,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from genrob.scenes.chair import ARM_T, ARM_W, HUB_CLEAR, N_SPOKES, SPOKE_T, ChairSpec
+from genrob.scenes.procedural.chair import ARM_T, ARM_W, HUB_CLEAR, N_SPOKES, SPOKE_T, ChairSpec
 from genrob.scenes.mjcf import rgba_string
 
 CHAIR_COL = 'contype="1" conaffinity="1"'

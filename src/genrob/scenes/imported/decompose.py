@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from genrob.scenes.urdf_model import FurnitureImportError
+from genrob.scenes.imported.urdf_model import FurnitureImportError
 
 #: A part thinner than this (m, after scaling) is flat.
 FLAT_EPS = 1e-3

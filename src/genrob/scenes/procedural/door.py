@@ -5,7 +5,7 @@ revolute door hinged on its left or right edge, with a vertical bar, a horizonta
 edge. Specs are frozen dataclasses (hashable, comparable) that round-trip through JSON and are validated on
 construction, so an impossible door fails with a message naming the value instead of a broken simulation.
 
-Frames: the cabinet frame is the drawer cabinets' (:mod:`genrob.scenes.cabinet`): origin on the floor under the
+Frames: the cabinet frame is the drawer cabinets' (:mod:`genrob.scenes.procedural.cabinet`): origin on the floor under the
 centre of the front face, x out of the front, y to the cabinet's left (the right of someone facing it), z up.
 ``hinge="left"`` / ``"right"`` is as seen by someone standing in front of the cabinet: ``left`` puts the hinge at
 y = -width/2. The door swings outward (towards +x); its joint angle is 0 closed and grows while opening.
@@ -23,8 +23,8 @@ from typing import Literal
 
 import numpy as np
 
-from genrob.scenes.cabinet import PANEL
-from genrob.scenes.spec_base import JsonSpec, named_spec, split_ids
+from genrob.scenes.procedural.cabinet import PANEL
+from genrob.scenes.procedural.spec_base import JsonSpec, named_spec, split_ids
 
 DoorHandleKind = Literal["vbar", "hbar", "knob"]
 DOOR_HANDLE_KINDS: tuple[str, ...] = ("vbar", "hbar", "knob")

@@ -1,7 +1,7 @@
-"""MJCF text for an :class:`genrob.scenes.furniture.ImportedCabinet`: the body tree and the mesh assets it needs.
+"""MJCF text for an :class:`genrob.scenes.imported.furniture.ImportedCabinet`: the body tree and the mesh assets it needs.
 
 The names follow the procedural cabinets' (:func:`genrob.scenes.mjcf.cabinet_xml`) and doors'
-(:func:`genrob.scenes.door_mjcf.door_cabinet_xml`) so the scene builders in :mod:`genrob.sim` look them up the same
+(:func:`genrob.scenes.procedural.door_mjcf.door_cabinet_xml`) so the scene builders in :mod:`genrob.sim` look them up the same
 way: a fixed body ``cabinet``; drawers ``drawer{i}`` with slide joints ``drawer{i}_slide`` and handle sites
 ``drawer{i}_handle``; the one target door as ``door`` / ``door_hinge`` / ``door_handle`` (other doors stay shut,
 frozen into the cabinet). Collision geoms sit in group 3 (hidden), visual meshes in group 1 with no contacts.
@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from genrob.geometry import mat_to_quat
-from genrob.scenes.furniture import ImportedBody, ImportedCabinet
+from genrob.scenes.imported.furniture import ImportedBody, ImportedCabinet
 from genrob.scenes.mjcf import FURNITURE
 
 VISUAL = 'contype="0" conaffinity="0" group="1"'

@@ -9,7 +9,7 @@ offline and never downloads anything.
 
 Contract:
 * output goes to a folder outside the repository: ``OUT/objects/<id>/`` (the object's files at the manifest's
-  commit) and ``OUT/real.json`` (a furniture catalog, :mod:`genrob.scenes.furniture_catalog`);
+  commit) and ``OUT/real.json`` (a furniture catalog, :mod:`genrob.scenes.imported.furniture_catalog`);
 * an object that cannot be had or imported (its repository not given, a file absent from the snapshot, an import
   error) is skipped with a one-line reason naming the file and the part; never fatal;
 * splits are fixed by :func:`real_split` (a hash of the id, stated in the manifest) before any training reads the
@@ -27,7 +27,7 @@ import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
 
-MANIFEST = Path(__file__).resolve().parent.parent / "assets" / "real_furniture.json"
+MANIFEST = Path(__file__).resolve().parents[2] / "assets" / "real_furniture.json"
 FORMAT = "genrob-real-furniture"
 SPLIT_SALT = "genrob-real-split/"
 SPLIT_RULE = ("split = 'val' if int(sha1('genrob-real-split/' + id).hexdigest()[:8], 16) / 16**8 < 0.5 else 'test' "
@@ -151,9 +151,9 @@ def rebuild(out: Path | str, sources: dict[str, Path], *, manifest: Path | str =
     """Recreate the manifest's objects under ``out`` from the snapshots ``sources`` (repo name -> folder) and write
     ``out/real.json``. Returns the outcome per object id: ``{"status": "imported"|"skipped", "drawers", "doors",
     "split", "reason", "commit"}``. ``repo_root``: refuse an ``out`` inside it (assets must not be committed)."""
-    from genrob.scenes.furniture import import_path
-    from genrob.scenes.furniture_catalog import Catalog, CatalogEntry, write_catalog
-    from genrob.scenes.urdf_model import FurnitureImportError
+    from genrob.scenes.imported.furniture import import_path
+    from genrob.scenes.imported.furniture_catalog import Catalog, CatalogEntry, write_catalog
+    from genrob.scenes.imported.urdf_model import FurnitureImportError
 
     out = Path(out).resolve()
     if repo_root is not None and _inside(out, repo_root):

@@ -1,4 +1,4 @@
-"""MJCF text for a door cabinet (:class:`genrob.scenes.door.DoorSpec`), in the style of :mod:`genrob.scenes.mjcf`.
+"""MJCF text for a door cabinet (:class:`genrob.scenes.procedural.door.DoorSpec`), in the style of :mod:`genrob.scenes.mjcf`.
 
 The cabinet is a fixed body ``{prefix}cabinet`` (five panels and optional shelves); its child ``{prefix}door`` turns
 about the hinge joint ``{prefix}door_hinge`` (range [0, spec.range], axis ``(0, 0, hinge_sign)``). The door body's
@@ -9,8 +9,8 @@ hand collides with all of them. Per-episode hinge friction and damping are set b
 
 from __future__ import annotations
 
-from genrob.scenes.cabinet import PANEL
-from genrob.scenes.door import DoorSpec
+from genrob.scenes.procedural.cabinet import PANEL
+from genrob.scenes.procedural.door import DoorSpec
 from genrob.scenes.mjcf import FURNITURE, box_geom, rgba_string, shell_geoms
 
 #: Light wood-like panels (kg/m^3), as the drawers: a door of a kilogram or two, not MuJoCo's water density.

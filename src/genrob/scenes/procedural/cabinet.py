@@ -18,7 +18,7 @@ from typing import Literal
 
 import numpy as np
 
-from genrob.scenes.spec_base import JsonSpec
+from genrob.scenes.procedural.spec_base import JsonSpec
 
 HandleKind = Literal["bar", "knob", "edge"]
 Layout = Literal["rows", "columns", "grid"]

@@ -1,15 +1,15 @@
 """The named cabinet set: 25 cabinets (15 train, 10 test) from fixed seeds, as in the paper's §IV-A split.
 
 Cabinet ids are ``cab-00`` .. ``cab-24``. Their seeds are fixed forever so results stay comparable; the split
-is the first 15 / last 10. Unlimited further cabinets come from :func:`genrob.scenes.cabinet.sample_cabinet`.
+is the first 15 / last 10. Unlimited further cabinets come from :func:`genrob.scenes.procedural.cabinet.sample_cabinet`.
 """
 
 from __future__ import annotations
 
 from functools import lru_cache
 
-from genrob.scenes.cabinet import CabinetSpec, sample_cabinet
-from genrob.scenes.spec_base import named_spec, split_ids
+from genrob.scenes.procedural.cabinet import CabinetSpec, sample_cabinet
+from genrob.scenes.procedural.spec_base import named_spec, split_ids
 
 N_TRAIN, N_TEST = 15, 10
 #: Seeds of the named set. Chosen once (1000 + i); never change them.
