@@ -3,7 +3,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from genrob.scenes.chair import (
+from genrob.embodiment.hand import FreeHand
+from genrob.scenes.procedural.chair import (
     CHAIR_BASES,
     N_TEST_CHAIRS,
     N_TRAIN_CHAIRS,
@@ -12,7 +13,7 @@ from genrob.scenes.chair import (
     get_chair,
     sample_chair,
 )
-from genrob.scenes.chair_mjcf import chair_xml
+from genrob.scenes.procedural.chair_mjcf import chair_xml
 
 
 def test_sampling_is_a_pure_function_of_the_seed():
@@ -100,7 +101,7 @@ def test_every_chair_compiles_and_stands_still(cid):
     from genrob.sim.task_scenes import build_chair_scene
 
     s = get_chair(cid)
-    sc = build_chair_scene(s)
+    sc = build_chair_scene(s, agent=FreeHand())
     m, d = sc.model, sc.data
     d.qpos[sc.hand.qpos[:3]] = [1.5, 0.0, 1.0]  # hand well away
     d.ctrl[sc.hand.ctrl] = d.qpos[sc.hand.qpos]
@@ -121,7 +122,7 @@ def test_freshly_sampled_chairs_compile_and_stand():
 
     for seed in range(100, 130):
         s = sample_chair(seed)
-        sc = build_chair_scene(s)
+        sc = build_chair_scene(s, agent=FreeHand())
         sc.data.qpos[sc.hand.qpos[:3]] = [1.5, 0.0, 1.0]
         sc.data.ctrl[sc.hand.ctrl] = sc.data.qpos[sc.hand.qpos]
         sc.step(100)

@@ -9,11 +9,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from genrob.scenes.catalog import get_cabinet
-from genrob.scenes.decompose import FLAT_THICKNESS, classify, load_mesh
-from genrob.scenes.door import get_door
+from genrob.embodiment.hand import FreeHand
+from genrob.scenes.procedural.catalog import get_cabinet
+from genrob.scenes.imported.decompose import FLAT_THICKNESS, classify, load_mesh
+from genrob.scenes.procedural.door import get_door
 from genrob.scenes.export import export_object
-from genrob.scenes.furniture import FurnitureImportError, import_path
+from genrob.scenes.imported.furniture import FurnitureImportError, import_path
 from genrob.scenes.objects import ImportedDoor
 from genrob.sim.scene import build_cabinet_scene
 from genrob.sim.task_scenes import build_door_scene
@@ -32,7 +33,7 @@ def test_export_import_round_trip_gives_the_same_drawers(tmp_path, cid):
     spec = get_cabinet(cid)
     obj = import_path(export_object(spec, tmp_path / cid, cid))
     assert obj.scale == 1.0 and obj.n_drawers == spec.n_drawers and not obj.doors
-    procedural = build_cabinet_scene(spec).model
+    procedural = build_cabinet_scene(spec, agent=FreeHand()).model
     for i in range(spec.n_drawers):
         assert obj.drawers[i].range == pytest.approx((0.0, spec.travel()), abs=1e-5)
         np.testing.assert_allclose(obj.handle_centre(i), spec.handle_centre(i), atol=2e-5)
@@ -55,13 +56,13 @@ def test_export_import_round_trip_gives_the_same_door(tmp_path):
     np.testing.assert_allclose(door.hinge_point(), spec.hinge_point(), atol=2e-5)
     assert door.handle_radius() == pytest.approx(spec.handle_radius(), abs=2e-5)
     assert door.handle.kind == spec.handle.kind
-    sc = build_door_scene(door)
+    sc = build_door_scene(door, agent=FreeHand())
     assert sc.hinge_range == pytest.approx((0.0, spec.range), abs=1e-5)
     np.testing.assert_allclose(sc.model.jnt_axis[sc.hinge_joint], (0, 0, spec.hinge_sign), atol=1e-6)
 
 
 def test_an_imported_cabinet_observes_like_its_procedural_original(tmp_path):
-    from genrob.scenes.furniture_catalog import build_catalog
+    from genrob.scenes.imported.furniture_catalog import build_catalog
     from genrob.tasks.drawer import OpenDrawerEnv
 
     export_object(get_cabinet("cab-20"), tmp_path / "objs" / "cab-20", "cab-20")
@@ -88,7 +89,7 @@ def test_a_coplanar_panel_becomes_a_thin_box_where_mujoco_refuses_the_mesh(tmp_p
     obj = import_path(urdf)
     thin = [b for b in obj.cabinet.boxes if 2 * b.half.min() == pytest.approx(FLAT_THICKNESS)]
     assert len(thin) == 1 and sorted(2 * thin[0].half)[1:] == pytest.approx([0.5, 0.5])
-    build_cabinet_scene(obj)  # visual copy of the sheet made 3-D too: the scene compiles
+    build_cabinet_scene(obj, agent=FreeHand())  # visual copy of the sheet made 3-D too: the scene compiles
 
 
 def _slide_under_force(sc, force: float, seconds: float) -> tuple[float, int]:
@@ -112,7 +113,7 @@ def test_parent_child_contacts_are_excluded_so_a_drawer_slides_to_its_limit(tmp_
     # The drawer's bottom reaches 1.5 cm into the frame's bottom panel, as real meshes do; a 5 N push (against
     # 10 N s/m damping and 0.1 N friction) still takes it to its limit, and the frame never touches it.
     obj = import_path(simple_drawer_urdf(tmp_path / "o", overlap=0.015))
-    sc = build_cabinet_scene(obj)
+    sc = build_cabinet_scene(obj, agent=FreeHand())
     q, contacts = _slide_under_force(sc, force=5.0, seconds=2.5)
     assert q == pytest.approx(0.3, abs=2e-3) and contacts == 0
 
@@ -133,7 +134,7 @@ def test_convex_decompositions_are_cached_by_the_mesh_bytes(tmp_path):
 
 
 def test_part_classifications_are_cached_by_the_placed_geometry(tmp_path, monkeypatch):
-    import genrob.scenes.decompose as dec
+    import genrob.scenes.imported.decompose as dec
 
     v, f = u_handle_mesh()
     shape, box = dec.classify_cached(v, f, tmp_path / "c")
@@ -174,7 +175,7 @@ def test_bad_objects_raise_errors_naming_file_and_link(tmp_path, kind, match):
 
 
 def test_a_bad_object_in_a_folder_is_reported_and_skipped(tmp_path):
-    from genrob.scenes.furniture_catalog import build_catalog, read_catalog
+    from genrob.scenes.imported.furniture_catalog import build_catalog, read_catalog
 
     simple_drawer_urdf(tmp_path / "objs" / "good")
     simple_drawer_urdf(tmp_path / "objs" / "bad", movable=False)
@@ -198,7 +199,7 @@ def test_gym_make_takes_a_catalog_for_drawers_and_doors(tmp_path):
     import gymnasium as gym
 
     import genrob  # noqa: F401  (registers the tasks)
-    from genrob.scenes.furniture_catalog import build_catalog
+    from genrob.scenes.imported.furniture_catalog import build_catalog
     from genrob.tasks.door import OpenDoorEnv
 
     export_object(get_cabinet("cab-07"), tmp_path / "objs" / "cab-07", "cab-07")
