@@ -3,7 +3,7 @@
 
     python scripts/select_base.py RUN_DIR --from-step 200000 --real OUT/real.json [--episodes 50] [--out FILE]
 
-Each checkpoint's ``policy/`` at or after ``--from-step`` is evaluated on three validation sets, ``--episodes``
+Each checkpoint's ``policy/`` at or after ``--from-step`` (and a finished run's own ``policy/``, at its last step) is evaluated on three validation sets, ``--episodes``
 episodes each at evaluation seed 10000 (``genrob evaluate``'s default, 5 envs): base-generator validation cabinets
 (``cabinet_sets.validation_seeds(20)``), mix validation cabinets (``cabinet_sets.mix_seeds("validation", 20)``)
 and, with ``--real``, the rebuilt real catalog's ``val`` split. The chosen checkpoint has the highest mean of the
@@ -66,9 +66,13 @@ def main(argv: list[str] | None = None) -> int:
     sets = validation_sets(args.real)
     steps = sorted(int(p.name.removeprefix("step_")) for p in (args.run_dir / "checkpoints").glob("step_*")
                    if (p / "policy").is_dir())
+    folders = {s: args.run_dir / "checkpoints" / f"step_{s:09d}" / "policy" for s in steps}
+    if (args.run_dir / "done").is_file() and (args.run_dir / "policy").is_dir():  # the finished run's last policy
+        total = json.loads((args.run_dir / "config.json").read_text())["train"]["total_steps"]
+        folders.setdefault(int(total), args.run_dir / "policy")
     scores = {}
-    for step in (s for s in steps if s >= args.from_step):
-        scores[step] = _score(str(args.run_dir / "checkpoints" / f"step_{step:09d}" / "policy"), sets, args.episodes)
+    for step in sorted(s for s in folders if s >= args.from_step):
+        scores[step] = _score(str(folders[step]), sets, args.episodes)
         print(json.dumps({"step": step, **scores[step]}), flush=True)
     chosen = choose(scores)
     result = {"rule": "highest mean validation success over the sets, ties to the later step", "sets": sets,
