@@ -53,19 +53,7 @@ def solve_nearby(robot, q, target_pose, max_dev=0.1, tol=1e-3, max_iters: int = 
                                     int(max_iters), int(stall_window))
         return q_r, it_r, judge(robot, q0[rows], q_r, pe_r, re_r, dev[rows], tols), pe_r, re_r
 
-    q_sol, iters, ok, pos_err, rot_err = attempt(slice(None), q0)
-    rng = np.random.default_rng(seed)
-    for _ in range(int(restarts)):
-        todo = np.flatnonzero(~ok)
-        if todo.size == 0:
-            break
-        start = rng.uniform(lo[todo], hi[todo])
-        start = np.where(np.isfinite(start), start, q0[todo])
-        q_r, it_r, ok_r, pe_r, re_r = attempt(todo, start)
-        iters[todo] += it_r
-        better = ok_r | (pe_r + re_r < pos_err[todo] + rot_err[todo])
-        idx = todo[better]
-        q_sol[idx], ok[idx], pos_err[idx], rot_err[idx] = q_r[better], ok_r[better], pe_r[better], re_r[better]
+    q_sol, iters, ok, pos_err, rot_err = ik.with_restarts(attempt, q0, lo, hi, restarts, seed)  # the one strategy
     return IKResult(q_sol, ok, pos_err, rot_err, iters, NAME)
 
 

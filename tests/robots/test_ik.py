@@ -149,3 +149,42 @@ def test_feasibility_is_one_definition_for_both_backends():
         ok, pe, re = feasibility(robot, q0, res.q, targets, 0.1, 1e-3)
         np.testing.assert_array_equal(ok, res.success)
         np.testing.assert_allclose(pe, res.pos_err, atol=1e-12)
+
+
+def test_with_restarts_keeps_per_row_the_feasible_or_closer_attempt():
+    """A fake attempt: the first call fails rows 1 and 2; restarts improve row 1 (feasible) and worsen row 2."""
+    from genrob.robots.ik import with_restarts
+
+    q0 = np.array([[0.0, 5.0], [0.0, 5.0], [0.0, 5.0]])
+    lo, hi = np.array([[-1.0, 4.0]] * 3), np.array([[1.0, 6.0]] * 3)
+    starts = []
+
+    def attempt(rows, start):
+        starts.append(np.array(start, copy=True))
+        n = len(q0[rows])
+        if isinstance(rows, slice):
+            return (np.zeros((n, 2)), np.full(n, 3), np.array([True, False, False]), np.array([0.0, 0.2, 0.2]),
+                    np.array([0.0, 0.1, 0.1]))
+        assert set(rows) <= {1, 2}  # only the failed rows are retried
+        return (np.ones((n, 2)), np.full(n, 4), np.asarray(rows) == 1, np.full(n, 0.5), np.full(n, 0.5))
+
+    q, iters, ok, pe, re = with_restarts(attempt, q0, lo, hi, restarts=3, seed=0)
+    assert ok.tolist() == [True, True, False]
+    assert q.tolist() == [[0, 0], [1, 1], [0, 0]] and pe.tolist() == [0.0, 0.5, 0.2] and re.tolist() == [0, 0.5, 0.1]
+    assert iters.tolist() == [3, 3 + 4, 3 + 4 + 4 + 4]  # row 2 retried three times, row 1 once
+    assert len(starts) == 4 and (starts[0] == q0).all()
+    np.testing.assert_array_equal(starts[1], np.random.default_rng(0).uniform(lo[[1, 2]], hi[[1, 2]]))
+    assert all(((s >= lo[:2]) & (s <= hi[:2])).all() for s in starts[1:])
+
+
+def test_with_restarts_stops_when_every_row_is_feasible():
+    from genrob.robots.ik import with_restarts
+
+    calls = []
+
+    def attempt(rows, start):
+        calls.append(rows)
+        return np.zeros((1, 1)), np.array([2]), np.array([True]), np.zeros(1), np.zeros(1)
+
+    _, iters, ok, _, _ = with_restarts(attempt, np.zeros((1, 1)), -np.ones((1, 1)), np.ones((1, 1)), 5, seed=0)
+    assert calls == [slice(None)] and iters.tolist() == [2] and ok.all()

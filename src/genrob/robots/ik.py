@@ -193,6 +193,15 @@ def solve_nearby(
             ok_r = judge(robot, q0[rows], q_r, pe_r, re_r, dev[rows], tols)
         return q_r, it_r, ok_r, pe_r, re_r
 
+    q_sol, iters, ok, pos_err, rot_err = with_restarts(attempt, q0, lo, hi, restarts, seed)
+    return IKResult(q_sol, ok, pos_err, rot_err, iters, backend)
+
+
+def with_restarts(attempt, q0, lo, hi, restarts: int, seed: int):
+    """(q, iterations, ok, position error, rotation error) of ``attempt(slice(None), q0)``, then up to ``restarts``
+    more attempts from uniform random starts inside the limits (``seed``; an unbounded joint keeps its ``q0``) for
+    the rows still infeasible, each row keeping an attempt that is feasible or closer (position + rotation error).
+    ``attempt(rows, start)`` returns those five for ``rows``; the random generator is only made if a row needs it."""
     q_sol, iters, ok, pos_err, rot_err = attempt(slice(None), q0)
     rng = None
     for _ in range(int(restarts)):
@@ -207,7 +216,7 @@ def solve_nearby(
         better = ok_r | (pe_r + re_r < pos_err[todo] + rot_err[todo])
         idx = todo[better]
         q_sol[idx], ok[idx], pos_err[idx], rot_err[idx] = q_r[better], ok_r[better], pe_r[better], re_r[better]
-    return IKResult(q_sol, ok, pos_err, rot_err, iters, backend)
+    return q_sol, iters, ok, pos_err, rot_err
 
 
 # ---------------------------------------------------------------------------------------------- numba backend
