@@ -113,9 +113,8 @@ def resolve_policy(path: str | Path) -> LoadedPolicy:
     ``policy/``)."""
     from genrob.assets import SHIPPED_PREFIX, shipped_adapters
 
-    name = str(path)[len(SHIPPED_PREFIX):] if str(path).startswith(SHIPPED_PREFIX) else None
-    if name in shipped_adapters():  # else shipped:TASK, the shipped base of a task
-        path = shipped_adapters()[name]
+    if str(path).startswith(SHIPPED_PREFIX):  # shipped:NAME, an adapter, or else shipped:TASK, a task's base
+        path = shipped_adapters().get(str(path)[len(SHIPPED_PREFIX):], path)
     path_ = Path(path)
     if (path_ / "genrob_adapter.json").is_file():
         from genrob.nn.adapters import read_adapter_info
