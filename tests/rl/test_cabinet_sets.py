@@ -75,3 +75,27 @@ def test_mix_seed_roles_are_fixed_ranges_apart():
         cs.mix_seeds("train", 0)
     with pytest.raises(ValueError, match="role must be one of"):
         cs.mix_seeds("val", 1)
+
+
+def test_each_seed_range_bound_from_both_sides():
+    from genrob.rl import cabinet_sets as cs
+
+    assert cs.validation_seeds(1) == [20_000] and len(cs.validation_seeds(100)) == 100
+    for n in (0, 101):
+        with pytest.raises(ValueError, match=r"must lie in \[1, 100\]"):
+            cs.validation_seeds(n)
+    assert len(cs.fresh_seeds(1, 0)) == 1
+    with pytest.raises(ValueError, match=r"must lie in \[1, 1000000\]"):
+        cs.fresh_seeds(0, 0)
+    with pytest.raises(ValueError, match=r"must lie in \[1, 1000000\]"):
+        cs.fresh_seeds(cs.FRESH_SEED_SPAN + 1, 0)
+    assert cs.mix_seeds("train", 101)[-1] == 3_000_100  # the train range is not capped at the validation size
+    assert len(cs.mix_seeds("train", cs.FRESH_SEED_SPAN)) == cs.FRESH_SEED_SPAN
+
+
+def test_fresh_seeds_never_repeat_even_when_many_are_drawn():
+    from genrob.rl import cabinet_sets as cs
+
+    drawn = cs.fresh_seeds(200_000, 3)
+    assert len(set(drawn)) == 200_000 and drawn == sorted(drawn)
+    assert cs.FRESH_SEED_START <= drawn[0] and drawn[-1] < cs.FRESH_SEED_START + cs.FRESH_SEED_SPAN
