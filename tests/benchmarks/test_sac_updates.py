@@ -50,14 +50,14 @@ def test_with_threads_sets_the_count_for_the_run_only(bench):
 
 
 def test_the_genrob_row_is_the_hand_written_update_and_the_lever_row_is_not(bench):
-    assert bench.genrob_agent()._by_hand is not None
-    assert bench.genrob_agent(hand_gradients=False)._by_hand is None
-    assert bench.genrob_agent(critic_layer_norm=True)._by_hand is not None
+    assert bench.genrob_agent().backend_name != "autograd"
+    assert bench.genrob_agent(hand_gradients=False).backend_name == "autograd"
+    assert bench.genrob_agent(critic_layer_norm=True).backend_name != "autograd"
 
 
 def test_the_lora_rows_are_autograd_hand_written_and_compiled(bench):
     from genrob.rl import sac_by_hand, sac_compiled
 
-    assert bench.lora_agent(hand_gradients=False)._by_hand is None
-    assert type(bench.lora_agent(compile="off")._by_hand) is sac_by_hand.HandWrittenUpdate
-    assert type(bench.lora_agent(compile="on")._by_hand) is sac_compiled.CompiledUpdate
+    assert bench.lora_agent(hand_gradients=False).backend_name == "autograd"
+    assert type(bench.lora_agent(compile="off").backend) is sac_by_hand.HandWrittenUpdate
+    assert type(bench.lora_agent(compile="on").backend) is sac_compiled.CompiledUpdate

@@ -77,9 +77,9 @@ def _differs(a: SACAgent, b: SACAgent) -> bool:
 def test_every_eager_path_anchors_with_the_floor_once_the_decay_is_past_it(path):
     floored, constant, vanished = _three(path)
     if path["hand_gradients"]:
-        assert type(floored._by_hand) is sac_by_hand.HandWrittenUpdate
+        assert type(floored.backend) is sac_by_hand.HandWrittenUpdate
     else:
-        assert floored._by_hand is None
+        assert floored.backend_name == "autograd"
     step_both(floored, constant, 6, {})
     assert floored.anchor_weight_now() == 0.2
     assert_same(floored, constant)
@@ -103,7 +103,7 @@ def test_the_compiled_update_anchors_with_the_floor(fresh_dynamo):
     with the floor's constant weight, and differs from the vanished anchor's."""
     compiled, constant = twin_agents({**FLOORED, "compile": True}, {**CONSTANT, "compile": False})
     _, vanished = twin_agents({**FLOORED, "compile": False}, {**VANISHED, "compile": False})
-    assert type(compiled._by_hand) is sac_compiled.CompiledUpdate
+    assert type(compiled.backend) is sac_compiled.CompiledUpdate
     move_actors(compiled, constant, vanished)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

@@ -31,6 +31,7 @@ def test_a_run_records_its_compute_path(tmp_path):
     assert rec["compiled"] is False and rec["compile_request"] == "auto" and "short run" in rec["compile_reason"]
     assert rec["threads"] == compute.choose_threads(0, compute.cpu_info())
     assert rec["cpu"] == compute.cpu_info().as_dict()
+    assert rec["sac_backend"] == "hand-written"  # plain networks, eager (the run is too short to compile)
     base = json.loads((run_dir / "policy" / "config.json").read_text())
     assert base["net"]["dtype"] == here.dtype  # the base says what it trained in
 
@@ -100,9 +101,9 @@ def _agent(planned, **sac):
 def test_auto_compiles_a_long_run_where_a_compiler_exists(monkeypatch):
     monkeypatch.setattr(compute, "cxx_compiler", lambda: "/usr/bin/g++")
     n = compute.AUTO_COMPILE_MIN_UPDATES
-    assert type(_agent(n)._by_hand) is sac_compiled.CompiledUpdate  # compiling itself waits for the first update
-    assert type(_agent(n - 1)._by_hand) is sac_by_hand.HandWrittenUpdate
-    assert type(_agent(None)._by_hand) is sac_by_hand.HandWrittenUpdate
+    assert type(_agent(n).backend) is sac_compiled.CompiledUpdate  # compiling itself waits for the first update
+    assert type(_agent(n - 1).backend) is sac_by_hand.HandWrittenUpdate
+    assert type(_agent(None).backend) is sac_by_hand.HandWrittenUpdate
 
 
 def test_auto_without_a_compiler_warns_once_and_stays_eager(monkeypatch):
@@ -110,7 +111,7 @@ def test_auto_without_a_compiler_warns_once_and_stays_eager(monkeypatch):
     monkeypatch.setattr(compute, "_warned_no_compiler", False)
     with pytest.warns(UserWarning, match="no C.. compiler found, the SAC update runs eager"):
         agent = _agent(10**6)
-    assert type(agent._by_hand) is sac_by_hand.HandWrittenUpdate
+    assert type(agent.backend) is sac_by_hand.HandWrittenUpdate
     assert not agent.compile_choice.compiled
 
 
@@ -123,7 +124,7 @@ def test_auto_is_silent_where_compiling_does_not_apply():
         warnings.simplefilter("error")
         agent = SACAgent(actor, TwinCritic(OBS, ACT, NetConfig(hidden=(16, 16), dtype="fp32")), SACConfig(),
                          planned_updates=10**6)
-    assert agent._by_hand is None and agent.compile_choice.reason.startswith("not applicable")
+    assert agent.backend_name == "autograd" and agent.compile_choice.reason.startswith("not applicable")
 
 
 #: fp32 and bf16 hidden layers on the same weights and inputs: actions within this (of a [-1, 1] action box;

@@ -21,7 +21,7 @@ from .sac_pairs import ACT, B, OBS, assert_same as _assert_same, batch as _batch
 
 def _pair(layer_norm=False, **cfg):
     autograd, by_hand = twin_agents({"hand_gradients": False}, {"hand_gradients": True}, layer_norm, **cfg)
-    assert autograd._by_hand is None and by_hand._by_hand is not None
+    assert autograd.backend_name == "autograd" and by_hand.backend_name != "autograd"
     return autograd, by_hand
 
 
@@ -84,23 +84,23 @@ def test_it_refuses_what_autograd_must_run_and_the_agent_falls_back():
     actor, critic = _adapted_agent()
     actor.net.body[0] = nn.Sequential(actor.net.body[0])  # an injected layer
     agent = SACAgent(actor, critic, SACConfig(batch_size=B))
-    assert "adapter" in sac_by_hand.supported(agent) and agent._by_hand is None
+    assert "adapter" in sac_by_hand.supported(agent.state) and agent.backend_name == "autograd"
 
     actor, critic = _adapted_agent()
     actor.register_forward_pre_hook(lambda module, args: None)  # the gated adapter's input split is such a hook
     agent = SACAgent(actor, critic, SACConfig(batch_size=B))
-    assert "hook" in sac_by_hand.supported(agent) and agent._by_hand is None
+    assert "hook" in sac_by_hand.supported(agent.state) and agent.backend_name == "autograd"
 
     actor, critic = _adapted_agent()
     critic.qs[0].body[0].weight.requires_grad_(False)  # a frozen base layer
     agent = SACAgent(actor, critic, SACConfig(batch_size=B))
-    assert "every weight" in sac_by_hand.supported(agent) and agent._by_hand is None
+    assert "every weight" in sac_by_hand.supported(agent.state) and agent.backend_name == "autograd"
     agent.update({k: v.float() for k, v in _batch(0).items()})  # autograd still trains the rest
 
     actor, critic = _adapted_agent()
-    assert SACAgent(actor, critic, SACConfig(batch_size=B, hand_gradients=False))._by_hand is None
+    assert SACAgent(actor, critic, SACConfig(batch_size=B, hand_gradients=False)).backend_name == "autograd"
     with pytest.raises(ValueError, match="does not apply"):
-        sac_by_hand.HandWrittenUpdate(agent)
+        sac_by_hand.HandWrittenUpdate(agent.state)
 
 
 def test_a_layer_replaced_after_the_agent_was_built_is_an_error_not_a_silent_skip():

@@ -24,8 +24,8 @@ from .sac_pairs import ACT, B, OBS, assert_same, batch as _batch, move_actors, s
 
 def _pair(layer_norm=False, **cfg):
     eager, compiled = twin_agents({"compile": False}, {"compile": True}, layer_norm, **cfg)
-    assert type(eager._by_hand) is sac_by_hand.HandWrittenUpdate
-    assert type(compiled._by_hand) is sac_compiled.CompiledUpdate
+    assert type(eager.backend) is sac_by_hand.HandWrittenUpdate
+    assert type(compiled.backend) is sac_compiled.CompiledUpdate
     return eager, compiled
 
 
@@ -58,7 +58,7 @@ def test_the_compiled_update_follows_the_eager_one(case):
         _run(eager, compiled, 6, batch_kw)
     assert not [w for w in caught if "runs eager" in str(w.message)]  # no fallback
     assert counters["stats"]["unique_graphs"] >= 1  # the graph was compiled, not skipped
-    assert compiled._by_hand._compiled is not None
+    assert compiled.backend._compiled is not None
     assert eager.n_updates == compiled.n_updates == 6
     _assert_same(eager, compiled)
 
@@ -71,7 +71,7 @@ def test_a_loaded_optimizer_state_carries_on_in_the_graph():
     for agent in (eager, compiled):
         for opt in agent.optimizers().values():
             opt.load_state_dict(opt.state_dict() | {})  # a checkpoint round trip
-            assert opt._lists is None
+            assert opt.moments() is None
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         _run(eager, compiled, 3, {}, start=3)
@@ -85,10 +85,10 @@ def test_a_graph_that_fails_to_compile_warns_and_runs_eager():
 
     def no_compiler(*args):
         raise RuntimeError("no C++ compiler\nmore detail")
-    compiled._by_hand._compiled = no_compiler
+    compiled.backend._compiled = no_compiler
     with pytest.warns(UserWarning, match="runs eager from here on .RuntimeError: no C.. compiler."):
         _run(eager, compiled, 2, {}, start=1)
-    assert compiled._by_hand._compiled is None
+    assert compiled.backend._compiled is None
     _assert_same(eager, compiled)
 
 
@@ -96,14 +96,14 @@ def test_where_it_cannot_compile_it_says_so_and_stays_eager():
     net = NetConfig(hidden=(16, 16), dtype="fp32")
     with pytest.warns(UserWarning, match="no effect here: an optimizer is not FastAdam"):
         agent = SACAgent(Actor(OBS, ACT, net), TwinCritic(OBS, ACT, net), SACConfig(compile=True, fused_adam=False))
-    assert type(agent._by_hand) is sac_by_hand.HandWrittenUpdate
+    assert type(agent.backend) is sac_by_hand.HandWrittenUpdate
     actor = Actor(OBS, ACT, net)
     actor.net.body[0] = torch.nn.Sequential(actor.net.body[0])  # an injected layer: autograd
     with pytest.warns(UserWarning, match="no effect here: a layer is not a plain"):
         agent = SACAgent(actor, TwinCritic(OBS, ACT, net), SACConfig(compile=True))
-    assert agent._by_hand is None
+    assert agent.backend_name == "autograd"
     with pytest.raises(ValueError, match="compiled SAC update does not apply"):
-        sac_compiled.CompiledUpdate(agent)
+        sac_compiled.CompiledUpdate(agent.state)
 
 
 def test_bf16_networks_follow_the_eager_update_to_bf16_rounding():
@@ -123,7 +123,7 @@ def test_bf16_networks_follow_the_eager_update_to_bf16_rounding():
             metrics.append(agent.update(batch))
         for k in metrics[0]:
             assert torch.allclose(metrics[0][k], metrics[1][k], rtol=2e-2, atol=1e-3), (i, k)
-    assert agents[1]._by_hand._compiled is not None
+    assert agents[1].backend._compiled is not None
     for p, q in zip(agents[0].parameters(), agents[1].parameters()):
         assert torch.allclose(p, q, rtol=0, atol=1e-6)  # measured 3e-8; 3 Adam steps move a weight up to 9e-4
 

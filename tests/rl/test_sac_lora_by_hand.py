@@ -73,7 +73,7 @@ def lora_pair(first: dict, second: dict, layer_norm: bool = False, moved_b: bool
 
 def _pair(layer_norm=False, moved_b=False, **cfg):
     autograd, by_hand = lora_pair({"hand_gradients": False}, {"hand_gradients": True}, layer_norm, moved_b, **cfg)
-    assert autograd._by_hand is None and type(by_hand._by_hand) is sac_by_hand.HandWrittenUpdate
+    assert autograd.backend_name == "autograd" and type(by_hand.backend) is sac_by_hand.HandWrittenUpdate
     return autograd, by_hand
 
 
@@ -129,7 +129,7 @@ def test_the_base_stays_frozen_and_the_target_averages_only_the_adapters():
     now = by_hand.state_dict()
     frozen = [k for k in state if "lora_" not in k and k not in ("log_alpha",)]
     assert frozen and all(torch.equal(now[k], state[k]) for k in frozen), "a frozen base weight moved"
-    assert {id(p) for p in by_hand._target_params} == \
+    assert {id(p) for p in by_hand.state.target_params} == \
         {id(p) for n, p in by_hand.critic_target.named_parameters() if "lora_" in n}
 
 
@@ -139,15 +139,15 @@ def test_the_compiled_update_runs_lora_as_the_eager_one_does():
 
     eager, compiled = lora_pair({"compile": False}, {"compile": True}, layer_norm=True, moved_b=True,
                                 anchor_weight=0.7, anchor_decay=8)
-    assert type(eager._by_hand) is sac_by_hand.HandWrittenUpdate
-    assert type(compiled._by_hand) is sac_compiled.CompiledUpdate
+    assert type(eager.backend) is sac_by_hand.HandWrittenUpdate
+    assert type(compiled.backend) is sac_compiled.CompiledUpdate
     _move_actor_adapters(eager, compiled)
     counters.clear()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         step_both(eager, compiled, 6, {}, loose_temperature=True)
     assert not [w for w in caught if "runs eager" in str(w.message)]  # no fallback
-    assert counters["stats"]["unique_graphs"] >= 1 and compiled._by_hand._compiled is not None
+    assert counters["stats"]["unique_graphs"] >= 1 and compiled.backend._compiled is not None
     assert_same(eager, compiled, moments=("exp_avg", "exp_avg_sq", "step"), loose_temperature=True)
 
 
@@ -157,9 +157,9 @@ def _agent(actor, critic, **cfg) -> SACAgent:
 
 
 def _refused(agent: SACAgent, reason: str) -> None:
-    said = sac_by_hand.supported(agent)
+    said = sac_by_hand.supported(agent.state)
     assert said is not None and reason in said, said
-    assert agent._by_hand is None
+    assert agent.backend_name == "autograd"
     agent.update(_batch(0))  # autograd still runs it
 
 
@@ -217,7 +217,7 @@ def test_a_lora_adapter_switched_after_the_agent_was_built_is_an_error():
     actor, critic = _adapted()
     container = ActorCritic(actor, critic)
     agent = _agent(actor, critic)
-    assert agent._by_hand is not None
+    assert agent.backend_name != "autograd"
     agent.update(_batch(0))
     for layer in _lora_layers(container):
         _add_adapter(layer, "other")
@@ -241,7 +241,7 @@ def test_lora_finetuning_runs_the_hand_written_update(tmp_path, monkeypatch):
     update = SACAgent.update
 
     def spy(self, batch):
-        seen.append(type(self._by_hand))
+        seen.append(type(self.backend))
         return update(self, batch)
 
     monkeypatch.setattr(SACAgent, "update", spy)
@@ -253,5 +253,5 @@ def test_lora_finetuning_runs_the_hand_written_update(tmp_path, monkeypatch):
         cfg = copy.deepcopy(shipped)
         cfg.sac.compile = compile_
         agent = ft.build_agent(cfg, dtype="fp32")[0]
-        assert type(agent._by_hand) is kind
+        assert type(agent.backend) is kind
         assert agent.compile_choice.compiled == (compile_ == "on")

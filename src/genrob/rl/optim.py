@@ -25,6 +25,12 @@ class FastAdam(torch.optim.Adam):
         super().load_state_dict(state_dict)
         self._lists = None
 
+    def moments(self) -> tuple[list[torch.Tensor], list[torch.Tensor], list[torch.Tensor]] | None:
+        """(first moments, second moments, step counters), one tensor per parameter in ``params`` order: the very
+        state tensors ``state_dict`` saves, for an update that steps them itself (``genrob.rl.sac_compiled``);
+        None until the first step has made them (and after ``load_state_dict``, until the next step)."""
+        return self._lists
+
     def zero_grad(self, set_to_none: bool = True) -> None:
         if not set_to_none:
             return super().zero_grad(set_to_none=False)

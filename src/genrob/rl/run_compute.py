@@ -46,9 +46,10 @@ def run_dtype(run_dir: str | Path, request: str, resume: bool, choose=compute.dt
 
 
 def compute_record(dtype: compute.DtypeChoice, agent, threads_request: int) -> dict:
-    """The ``compute`` block of config.json for a run of ``agent`` (``genrob.rl.sac.SACAgent``)."""
+    """The ``compute`` block of config.json for a run of ``agent`` (``genrob.rl.sac.SACAgent``), with the update
+    backend it runs (``sac_backend``: ``genrob.rl.sac_backend``)."""
     threads = compute.choose_threads(threads_request, compute.cpu_info())
-    return compute.record(dtype, agent.compile_choice, threads)
+    return {**compute.record(dtype, agent.compile_choice, threads), "sac_backend": agent.backend_name}
 
 
 def planned_updates(train) -> int:

@@ -1,13 +1,16 @@
 """Soft Actor-Critic (Haarnoja et al. 2018), readable top to bottom.
 
-One ``update`` is: critic step on the clipped double-Q soft target, then (every ``actor_update_interval``
+One update is: critic step on the clipped double-Q soft target, then (every ``actor_update_interval``
 updates) an actor step and a temperature step, then Polyak averaging of the target critic. Metrics come back as
 tensors so the loop can log them without a host sync per update.
 
-The update runs through autograd here, or, where nothing but plain networks is trained (pre-training, full
-fine-tuning) or LoRA on a frozen base (``lora`` fine-tuning), through ``genrob.rl.sac_by_hand``: the same losses with
-their gradients written out, faster (docs/benchmarks.md § SAC updates) and equal to this path to float
-rounding (tests/rl/test_sac_by_hand.py, tests/rl/test_sac_lora_by_hand.py).
+``SACAgent`` owns the networks, optimizers, temperature and the update counter, and decides for each update what
+runs in it (``UpdatePlan``: the actor's turn, the anchor's weight). The arithmetic is a backend handed that state
+explicitly (``genrob.rl.sac_backend``): ``AutogradUpdate`` below, the reference, or, where nothing but plain
+networks is trained (pre-training, full fine-tuning) or LoRA on a frozen base (``lora`` fine-tuning), the same
+losses with their gradients written out (``genrob.rl.sac_by_hand``), eager or compiled (``genrob.rl.sac_compiled``):
+faster (docs/benchmarks.md § SAC updates) and equal to this path to float rounding (tests/rl/test_sac_by_hand.py,
+tests/rl/test_sac_lora_by_hand.py, tests/rl/test_sac_compiled.py).
 
 Adapters are injected into ``actor`` and ``critic`` *before* this class builds the target copy and the
 optimizers (see ``genrob.rl.finetune.build_agent``); the optimizers see only parameters with ``requires_grad``.
@@ -26,8 +29,9 @@ from torch import nn
 
 from genrob import compute
 from genrob.nn.networks import Actor, TwinCritic
-from genrob.rl import sac_by_hand, sac_compiled
+from genrob.rl import sac_backend
 from genrob.rl.optim import FastAdam
+from genrob.rl.sac_backend import SACState, UpdatePlan
 
 
 #: Discount when none is given (pre-training) and a base records none (fine-tuning).
@@ -126,8 +130,6 @@ class SACAgent(nn.Module):
             for (_, t), (_, s) in zip(self.critic_target.named_parameters(), critic.named_parameters(), strict=True)
             if s.requires_grad
         ]
-        self._target_params = [t for t, _ in pairs]
-        self._online_params = [s for _, s in pairs]
 
         def adam(params, lr):
             params = [p for p in params if p.requires_grad]
@@ -140,14 +142,18 @@ class SACAgent(nn.Module):
         self.actor_opt = adam(actor.parameters(), cfg.actor_lr)
         self.critic_opt = adam(critic.parameters(), cfg.critic_lr)
         self.alpha_opt = adam([self.log_alpha], cfg.alpha_lr)
-        self._by_hand = None
-        by_hand = cfg.hand_gradients and sac_by_hand.supported(self) is None
-        unsupported = sac_compiled.supported(self) if cfg.hand_gradients else "hand_gradients is off"
+        #: What every update reads and steps, handed to the backend (the same objects as the attributes above).
+        self.state = SACState(cfg, actor, critic, self.critic_target, self.anchor_actor, self.log_alpha,
+                              self.target_entropy, self.actor_opt, self.critic_opt, self.alpha_opt,
+                              tuple(t for t, _ in pairs), tuple(s for _, s in pairs))
+        unsupported = sac_backend.get("compiled").supported(self.state) if cfg.hand_gradients \
+            else "hand_gradients is off"
         self.compile_choice = compute.choose_compile(cfg.compile, unsupported, planned_updates)
         compute.warn_if_no_compiler(self.compile_choice)
-        if by_hand:
-            compiled = self.compile_choice.compiled
-            self._by_hand = (sac_compiled.CompiledUpdate if compiled else sac_by_hand.HandWrittenUpdate)(self)
+        chosen = sac_backend.choose(self.state, self.compile_choice)
+        #: The backend's name ('autograd', 'hand-written', 'compiled', or a registered one) and the update object.
+        self.backend_name = chosen.name
+        self.backend = chosen.build(self.state)
         if self.compile_choice.request == "on" and not self.compile_choice.compiled:
             warnings.warn(f"sac.compile has no effect here: {unsupported}; the update runs eager", stacklevel=2)
 
@@ -156,27 +162,12 @@ class SACAgent(nn.Module):
         return self.log_alpha.detach().exp()
 
     def critic_loss(self, obs, act, rew, next_obs, term, steps=None) -> torch.Tensor:
-        """Mean over both critics of the squared error to the soft clipped double-Q target. ``steps``: how many
-        env steps ahead ``next_obs`` is (n-step returns bootstrap with gamma^steps; None = 1)."""
-        with torch.no_grad():
-            next_act, next_logp = self.actor.sample(next_obs)
-            q_next = self.critic_target(next_obs, next_act).min(0).values - self.alpha * next_logp
-            discount = self.cfg.gamma if steps is None else torch.pow(self.cfg.gamma, steps)
-            target = rew + discount * (1.0 - term) * q_next
-        q = self.critic(obs, act)
-        return F.mse_loss(q, target.expand_as(q)) * 2  # sum over the two critics, as in the SAC paper
+        """:func:`critic_loss` of this agent's state."""
+        return critic_loss(self.state, obs, act, rew, next_obs, term, steps)
 
     def actor_loss(self, obs) -> tuple[torch.Tensor, torch.Tensor]:
-        act, logp, mean = self.actor.sample_with_mean(obs)
-        q = self.critic(obs, act).min(0).values
-        loss = (self.alpha * logp - q).mean()
-        if self.anchor_actor is not None:
-            with torch.no_grad():
-                base_mean, _ = self.anchor_actor(obs)
-                scale = q.abs().mean()
-            drift = (torch.tanh(mean) - torch.tanh(base_mean)).pow(2).sum(-1).mean()
-            loss = loss + self.anchor_weight_now() * scale * drift
-        return loss, logp.detach()
+        """:func:`actor_loss` of this agent's state, with the anchor at its weight now."""
+        return actor_loss(self.state, obs, self.anchor_weight_now() if self.anchor_actor is not None else None)
 
     def anchor_weight_now(self) -> float:
         """The anchor weight at this update (``anchor_decay``: linear decay, held at ``anchor_floor`` from below)."""
@@ -185,47 +176,96 @@ class SACAgent(nn.Module):
         decayed = self.cfg.anchor_weight * max(0.0, 1.0 - self.n_updates / self.cfg.anchor_decay)
         return max(self.cfg.anchor_floor, decayed)
 
+    def plan_next(self) -> UpdatePlan:
+        """Count the next update and say what runs in it: the actor steps every ``actor_update_interval``-th
+        update once ``actor_delay`` updates have passed, and the anchor's weight is the one at the new count."""
+        self.n_updates += 1
+        n, cfg = self.n_updates, self.cfg
+        actor_turn = n % cfg.actor_update_interval == 0 and n > cfg.actor_delay
+        anchor = self.anchor_weight_now() if self.anchor_actor is not None and actor_turn else None
+        return UpdatePlan(n, actor_turn, anchor)
+
     def update(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
         """One SAC gradient step on ``batch`` (keys obs, act, rew, next_obs, term, optionally steps). Returns
         detached metrics."""
-        if self._by_hand is not None:
-            return self._by_hand(batch)
+        return self.backend(batch, self.plan_next())
+
+    def optimizers(self) -> dict[str, torch.optim.Optimizer]:
+        return {k: v for k, v in (("actor", self.actor_opt), ("critic", self.critic_opt), ("alpha", self.alpha_opt)) if v is not None}
+
+
+def critic_loss(state: SACState, obs, act, rew, next_obs, term, steps=None) -> torch.Tensor:
+    """Mean over both critics of the squared error to the soft clipped double-Q target. ``steps``: how many env
+    steps ahead ``next_obs`` is (n-step returns bootstrap with gamma^steps; None = 1)."""
+    gamma = state.cfg.gamma
+    with torch.no_grad():
+        next_act, next_logp = state.actor.sample(next_obs)
+        q_next = state.critic_target(next_obs, next_act).min(0).values - state.alpha * next_logp
+        discount = gamma if steps is None else torch.pow(gamma, steps)
+        target = rew + discount * (1.0 - term) * q_next
+    q = state.critic(obs, act)
+    return F.mse_loss(q, target.expand_as(q)) * 2  # sum over the two critics, as in the SAC paper
+
+
+def actor_loss(state: SACState, obs, anchor: float | None) -> tuple[torch.Tensor, torch.Tensor]:
+    """(alpha log pi - min Q, plus ``anchor`` * mean|Q| * ||tanh(mu) - tanh(mu_base)||^2 where ``anchor`` is not
+    None; the log-probabilities, detached)."""
+    act, logp, mean = state.actor.sample_with_mean(obs)
+    q = state.critic(obs, act).min(0).values
+    loss = (state.alpha * logp - q).mean()
+    if anchor is not None:
+        with torch.no_grad():
+            base_mean, _ = state.anchor_actor(obs)
+            scale = q.abs().mean()
+        drift = (torch.tanh(mean) - torch.tanh(base_mean)).pow(2).sum(-1).mean()
+        loss = loss + anchor * scale * drift
+    return loss, logp.detach()
+
+
+class AutogradUpdate:
+    """The reference backend: the losses above through autograd, each optimizer's own ``step``."""
+
+    def __init__(self, state: SACState):
+        self.state = state
+
+    def __call__(self, batch: dict[str, torch.Tensor], plan: UpdatePlan) -> dict[str, torch.Tensor]:
+        s = self.state
         obs, act = batch["obs"], batch["act"]
         metrics: dict[str, torch.Tensor] = {}
-        if self.critic_opt is not None:
-            qf_loss = self.critic_loss(obs, act, batch["rew"], batch["next_obs"], batch["term"], batch.get("steps"))
-            self.critic_opt.zero_grad(set_to_none=True)
+        if s.critic_opt is not None:
+            qf_loss = critic_loss(s, obs, act, batch["rew"], batch["next_obs"], batch["term"], batch.get("steps"))
+            s.critic_opt.zero_grad(set_to_none=True)
             qf_loss.backward()
-            self.critic_opt.step()
+            s.critic_opt.step()
             metrics["losses/qf_loss"] = qf_loss.detach()
 
-        self.n_updates += 1
-        actor_turn = self.n_updates % self.cfg.actor_update_interval == 0 and self.n_updates > self.cfg.actor_delay
-        if self.actor_opt is not None and actor_turn:
+        if s.actor_opt is not None and plan.actor_turn:
             # The critic must not collect gradients from the actor loss: freeze it for this step.
-            trainable = [p for p in self.critic.parameters() if p.requires_grad]
+            trainable = [p for p in s.critic.parameters() if p.requires_grad]
             for p in trainable:
                 p.requires_grad_(False)
-            pi_loss, logp = self.actor_loss(obs)
-            self.actor_opt.zero_grad(set_to_none=True)
+            pi_loss, logp = actor_loss(s, obs, plan.anchor)
+            s.actor_opt.zero_grad(set_to_none=True)
             pi_loss.backward()
-            self.actor_opt.step()
+            s.actor_opt.step()
             for p in trainable:
                 p.requires_grad_(True)
             metrics["losses/actor_loss"] = pi_loss.detach()
             metrics["losses/entropy"] = -logp.mean()
-            if self.alpha_opt is not None:
-                alpha_loss = -(self.log_alpha * (logp + self.target_entropy)).mean()
-                self.alpha_opt.zero_grad(set_to_none=True)
+            if s.alpha_opt is not None:
+                alpha_loss = -(s.log_alpha * (logp + s.target_entropy)).mean()
+                s.alpha_opt.zero_grad(set_to_none=True)
                 alpha_loss.backward()
-                self.alpha_opt.step()
+                s.alpha_opt.step()
                 metrics["losses/alpha_loss"] = alpha_loss.detach()
-        metrics["losses/alpha"] = self.alpha
+        metrics["losses/alpha"] = s.alpha
 
-        if self._target_params:
+        if s.target_params:
             with torch.no_grad():
-                torch._foreach_lerp_(self._target_params, self._online_params, self.cfg.tau)
+                torch._foreach_lerp_(list(s.target_params), list(s.online_params), s.cfg.tau)
         return metrics
 
-    def optimizers(self) -> dict[str, torch.optim.Optimizer]:
-        return {k: v for k, v in (("actor", self.actor_opt), ("critic", self.critic_opt), ("alpha", self.alpha_opt)) if v is not None}
+
+sac_backend.register(sac_backend.Backend(
+    name="autograd", preference=0, enabled=lambda cfg, compile_choice: True, supported=lambda state: None,
+    build=AutogradUpdate))

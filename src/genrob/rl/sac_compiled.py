@@ -1,4 +1,4 @@
-"""The hand-written SAC update compiled into one graph: ``torch.compile`` with inductor's C++ backend.
+"""The ``compiled`` SAC backend: the hand-written update as one graph, ``torch.compile`` with inductor's C++ backend.
 
 Why: written out by hand (``genrob.rl.sac_by_hand``), an update is still a few hundred small operations between
 its matrix products (docs/benchmarks.md § SAC updates), and the time goes to their dispatch, not their
@@ -27,25 +27,22 @@ What differs from the eager update:
 from __future__ import annotations
 
 import warnings
-from typing import TYPE_CHECKING
 
 import torch
 
-from genrob.rl import sac_by_hand
+from genrob.rl import sac_backend, sac_by_hand
 from genrob.rl.optim import FastAdam
+from genrob.rl.sac_backend import SACState
 from genrob.rl.sac_by_hand import HandWrittenUpdate
 
-if TYPE_CHECKING:
-    from genrob.rl.sac import SACAgent
 
-
-def supported(agent: "SACAgent") -> str | None:
-    """None if ``CompiledUpdate`` can run ``agent``'s updates (the hand-written update applies, and every optimizer
-    is a plain ``FastAdam`` whose step the graph can write out), else the reason it cannot."""
-    reason = sac_by_hand.supported(agent)
+def supported(state: SACState) -> str | None:
+    """None if ``CompiledUpdate`` can run updates of this state (the hand-written update applies, and every
+    optimizer is a plain ``FastAdam`` whose step the graph can write out), else the reason it cannot."""
+    reason = sac_by_hand.supported(state)
     if reason is not None:
         return reason
-    for opt in (agent.critic_opt, agent.actor_opt, agent.alpha_opt):
+    for opt in (state.critic_opt, state.actor_opt, state.alpha_opt):
         if opt is None:
             continue
         if type(opt) is not FastAdam:
@@ -59,14 +56,14 @@ def supported(agent: "SACAgent") -> str | None:
 class CompiledUpdate(HandWrittenUpdate):
     """``HandWrittenUpdate`` whose arithmetic runs as one compiled graph once every optimizer has its state."""
 
-    def __init__(self, agent: "SACAgent"):
-        reason = supported(agent)
+    def __init__(self, state: SACState):
+        reason = supported(state)
         if reason is not None:
             raise ValueError(f"the compiled SAC update does not apply: {reason}")
-        super().__init__(agent)
-        opts = [(agent.critic_opt, [p for ps in self.critic_params for p in ps]), (agent.actor_opt, self.actor_params)]
-        if agent.alpha_opt is not None:
-            opts.append((agent.alpha_opt, [agent.log_alpha]))
+        super().__init__(state)
+        opts = [(state.critic_opt, [p for ps in self.critic_params for p in ps]), (state.actor_opt, self.actor_params)]
+        if state.alpha_opt is not None:
+            opts.append((state.alpha_opt, [state.log_alpha]))
         for opt, params in opts:  # the graph hands each optimizer its gradients in this order
             if [id(p) for p in opt.param_groups[0]["params"]] != [id(p) for p in params]:
                 raise ValueError("an optimizer's parameters are not in the order the update computes their gradients")
@@ -80,18 +77,18 @@ class CompiledUpdate(HandWrittenUpdate):
         Polyak factor, entropy target, each optimizer's hyper-parameters). A changed learning rate does reach an
         old graph otherwise (tested); changed batch shapes and keys were seen caught by the guards dynamo still
         runs, and are kept here so as not to depend on that."""
-        agent, cfg = self.agent, self.agent.cfg
+        state, cfg = self.state, self.state.cfg
         opts = tuple((o.param_groups[0]["lr"], o.param_groups[0]["betas"], o.param_groups[0]["eps"])
-                     for o in (agent.critic_opt, agent.actor_opt, agent.alpha_opt) if o is not None)
+                     for o in (state.critic_opt, state.actor_opt, state.alpha_opt) if o is not None)
         return (actor_turn, anchor is None, tuple((k, v.shape, v.dtype) for k, v in batch.items()), noise.shape,
                 self.actor_w.head[0].dtype, self.critic_w[0].head[0].dtype, cfg.gamma, cfg.tau,
-                agent.target_entropy, opts)
+                state.target_entropy, opts)
 
     def _ready(self, actor_turn: bool) -> bool:
         """Whether every optimizer this update steps has made its state (its first step runs eager)."""
-        agent = self.agent
-        opts = [agent.critic_opt] + ([agent.actor_opt, agent.alpha_opt] if actor_turn else [])
-        return all(opt is None or opt._lists is not None for opt in opts)
+        state = self.state
+        opts = [state.critic_opt] + ([state.actor_opt, state.alpha_opt] if actor_turn else [])
+        return all(opt is None or opt.moments() is not None for opt in opts)
 
     def _run(self, batch, noise, actor_turn: bool, anchor: float | None) -> dict[str, torch.Tensor]:
         if self._compiled is None or not self._ready(actor_turn):
@@ -130,7 +127,7 @@ def _adam(opt: FastAdam, params: list[torch.Tensor], grads: list[torch.Tensor]) 
     group = opt.param_groups[0]
     beta1, beta2 = group["betas"]
     lr, eps = group["lr"], group["eps"]
-    exp_avgs, exp_avg_sqs, steps = opt._lists
+    exp_avgs, exp_avg_sqs, steps = opt.moments()
     for p, g, m, v, step in zip(params, grads, exp_avgs, exp_avg_sqs, steps, strict=True):
         # Flat views: inductor (torch 2.13) drops in-place updates of a 0-d tensor by another 0-d tensor (the
         # temperature's moments kept their old values: tests/rl/test_sac_compiled.py), and 1-d views are exact.
@@ -142,3 +139,9 @@ def _adam(opt: FastAdam, params: list[torch.Tensor], grads: list[torch.Tensor]) 
         step_size = (lr / (1 - beta1 ** t)).to(p.dtype)
         bias_correction2_sqrt = (1 - beta2 ** t).sqrt().to(p.dtype)
         p.sub_(step_size * m / (v.sqrt() / bias_correction2_sqrt + eps))
+
+
+sac_backend.register(sac_backend.Backend(
+    name="compiled", preference=20,
+    enabled=lambda cfg, compile_choice: bool(cfg.hand_gradients) and compile_choice.compiled,
+    supported=supported, build=CompiledUpdate))
