@@ -24,7 +24,7 @@ def test_expert_demo_rejects_bad_options(tmp_path, capsys):
 
 def test_expert_demo_runs_a_catalogs_val_split(tmp_path, monkeypatch):
     from genrob.cli import main
-    from genrob.scenes.procedural.catalog import get_cabinet
+    from genrob.scenes.procedural.named_cabinets import get_cabinet
     from genrob.scenes.export import export_object
     from genrob.scenes.imported.furniture_catalog import build_catalog
 

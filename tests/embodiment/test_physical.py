@@ -104,7 +104,7 @@ def test_scripted_expert_opens_a_drawer_physically(robot):
 @pytest.mark.slow
 @pytest.mark.parametrize("robot", ROBOT_NAMES)
 def test_scripted_expert_on_every_test_cabinet_physically(robot, capsys):
-    from genrob.scenes.procedural.catalog import cabinet_ids
+    from genrob.scenes.procedural.named_cabinets import cabinet_ids
 
     env = OpenDrawerEnv(embodiment="physical", robot=robot, split="test")
     wins = 0

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from genrob.rl import cabinet_sets as cs
-from genrob.scenes.procedural.catalog import SEEDS
+from genrob.scenes.procedural.named_cabinets import SEEDS
 
 DRAWER = "genrob/OpenDrawer-v0"
 

@@ -12,7 +12,7 @@ from genrob.rl.config import EnvConfig, RunConfig, TrainConfig
 from genrob.rl.finetune import FinetuneConfig, finetune
 from genrob.rl.recipe import RecipeConfig
 from genrob.rl.sac import SACConfig
-from genrob.scenes.procedural.catalog import cabinet_ids
+from genrob.scenes.procedural.named_cabinets import cabinet_ids
 
 
 def test_a_drawer_run_validates_and_trains_off_the_test_cabinets(tmp_path, monkeypatch):

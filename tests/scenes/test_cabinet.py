@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from genrob.scenes.procedural.cabinet import HANDLE_KINDS, CabinetSpec, HandleSpec, sample_cabinet
-from genrob.scenes.procedural.catalog import N_TEST, N_TRAIN, cabinet_ids, get_cabinet, split_of
+from genrob.scenes.procedural.named_cabinets import N_TEST, N_TRAIN, cabinet_ids, get_cabinet, split_of
 
 
 def test_sampling_is_a_pure_function_of_the_seed():

@@ -4,7 +4,7 @@ import pytest
 
 from genrob.scenes.procedural.cabinet import CabinetSpec
 from genrob.scenes.procedural.cabinet_jitter import BOUNDS, SPREAD, perturb_cabinet
-from genrob.scenes.procedural.catalog import cabinet_ids, get_cabinet
+from genrob.scenes.procedural.named_cabinets import cabinet_ids, get_cabinet
 
 BODY = ("width", "height", "depth", "plinth", "travel_frac")
 HANDLE = ("length", "thickness", "standoff", "y_frac", "z_frac")

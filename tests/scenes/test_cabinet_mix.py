@@ -19,7 +19,7 @@ from genrob.scenes.procedural.cabinet_mix import (
     MixCabinetSpec,
     sample_mix_cabinet,
 )
-from genrob.sim.scene import build_cabinet_scene
+from genrob.sim.cabinet_scene import build_cabinet_scene
 from genrob.tasks.drawer import OpenDrawerEnv
 
 SEEDS = range(200)

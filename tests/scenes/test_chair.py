@@ -98,7 +98,7 @@ def test_unknown_ids_keys_and_seeds_get_clear_errors():
 def test_every_chair_compiles_and_stands_still(cid):
     import mujoco
 
-    from genrob.sim.task_scenes import build_chair_scene
+    from genrob.sim.chair_scene import build_chair_scene
 
     s = get_chair(cid)
     sc = build_chair_scene(s, agent=FreeHand())
@@ -118,7 +118,7 @@ def test_every_chair_compiles_and_stands_still(cid):
 
 
 def test_freshly_sampled_chairs_compile_and_stand():
-    from genrob.sim.task_scenes import build_chair_scene
+    from genrob.sim.chair_scene import build_chair_scene
 
     for seed in range(100, 130):
         s = sample_chair(seed)

@@ -139,7 +139,7 @@ def test_unknown_ids_keys_and_seeds_get_clear_errors():
 
 @pytest.mark.parametrize("did", door_ids())
 def test_every_door_compiles_with_the_hinge_where_the_spec_says(did):
-    from genrob.sim.task_scenes import build_door_scene
+    from genrob.sim.door_scene import build_door_scene
 
     s = get_door(did)
     sc = build_door_scene(s, agent=FreeHand())
@@ -156,7 +156,7 @@ def test_every_door_compiles_with_the_hinge_where_the_spec_says(did):
 
 
 def test_freshly_sampled_doors_compile():
-    from genrob.sim.task_scenes import build_door_scene
+    from genrob.sim.door_scene import build_door_scene
 
     for seed in range(100, 130):
         sc = build_door_scene(sample_door(seed), agent=FreeHand())

@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 
 from genrob.embodiment.hand import FreeHand
-from genrob.scenes.procedural.catalog import get_cabinet
+from genrob.scenes.procedural.named_cabinets import get_cabinet
 from genrob.scenes.imported.decompose import FLAT_THICKNESS, classify, load_mesh
 from genrob.scenes.procedural.door import get_door
 from genrob.scenes.export import export_object
 from genrob.scenes.imported.furniture import FurnitureImportError, import_path
 from genrob.scenes.objects import ImportedDoor
-from genrob.sim.scene import build_cabinet_scene
-from genrob.sim.task_scenes import build_door_scene
+from genrob.sim.cabinet_scene import build_cabinet_scene
+from genrob.sim.door_scene import build_door_scene
 
 from .furniture_objects import simple_drawer_urdf, u_handle_mesh, write_obj
 

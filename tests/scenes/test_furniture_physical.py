@@ -11,7 +11,7 @@ import pytest
 from genrob.embodiment.physical import PhysicalRobot
 from genrob.policies import ScriptedPolicy
 from genrob.rollout import run_episode
-from genrob.scenes.procedural.catalog import get_cabinet
+from genrob.scenes.procedural.named_cabinets import get_cabinet
 from genrob.scenes.export import export_object
 from genrob.scenes.imported.furniture_catalog import build_catalog
 from genrob.tasks.drawer import OpenDrawerEnv

@@ -13,7 +13,7 @@ import genrob.scenes.imported.furniture_visuals as fv
 from genrob.embodiment.hand import FreeHand
 from genrob.scenes.imported.decompose import load_mesh
 from genrob.scenes.imported.furniture import import_path
-from genrob.sim.scene import build_cabinet_scene
+from genrob.sim.cabinet_scene import build_cabinet_scene
 
 from .furniture_objects import simple_drawer_urdf
 

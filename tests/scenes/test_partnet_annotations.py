@@ -10,7 +10,7 @@ import shutil
 import numpy as np
 import pytest
 
-from genrob.scenes.procedural.catalog import get_cabinet
+from genrob.scenes.procedural.named_cabinets import get_cabinet
 from genrob.scenes.procedural.door import get_door
 from genrob.scenes.export import export_object
 from genrob.scenes.imported.furniture import FurnitureImportError, import_path

@@ -9,7 +9,7 @@ import subprocess
 
 import pytest
 
-from genrob.scenes.procedural.catalog import get_cabinet
+from genrob.scenes.procedural.named_cabinets import get_cabinet
 from genrob.scenes.export import export_object
 from genrob.scenes.imported.furniture_catalog import read_catalog
 from genrob.scenes.imported.real_catalog import MANIFEST, read_manifest, real_split, rebuild

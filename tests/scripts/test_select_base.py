@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 from genrob.rl import cabinet_sets
-from genrob.scenes.procedural.catalog import SEEDS
+from genrob.scenes.procedural.named_cabinets import SEEDS
 
 _spec = importlib.util.spec_from_file_location("select_base", Path(__file__).parents[2] / "scripts" / "select_base.py")
 select_base = importlib.util.module_from_spec(_spec)

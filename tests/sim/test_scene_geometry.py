@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from genrob.embodiment.hand import FreeHand
-from genrob.scenes.procedural.catalog import cabinet_ids, get_cabinet
-from genrob.sim.scene import build_cabinet_scene
+from genrob.scenes.procedural.named_cabinets import cabinet_ids, get_cabinet
+from genrob.sim.cabinet_scene import build_cabinet_scene
 
 
 def _all_colliding(scene):

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from genrob.scenes.procedural.catalog import cabinet_ids
+from genrob.scenes.procedural.named_cabinets import cabinet_ids
 from genrob.tasks.cabinet_reward import STAGE_CLOSE, STAGE_STATIC
 from genrob.tasks.drawer import OBS_LAYOUT, OpenDrawerEnv
 from genrob.tasks.registry import resolve_task

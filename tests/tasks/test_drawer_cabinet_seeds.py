@@ -5,7 +5,7 @@ import pytest
 
 import genrob  # noqa: F401  (registers the tasks)
 from genrob.scenes.procedural.cabinet import sample_cabinet
-from genrob.scenes.procedural.catalog import SEEDS
+from genrob.scenes.procedural.named_cabinets import SEEDS
 from genrob.tasks.drawer import OpenDrawerEnv
 
 

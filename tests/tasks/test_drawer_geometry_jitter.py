@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from genrob.scenes.procedural.catalog import get_cabinet
+from genrob.scenes.procedural.named_cabinets import get_cabinet
 from genrob.tasks.drawer import OpenDrawerEnv
 
 

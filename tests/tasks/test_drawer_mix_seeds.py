@@ -7,7 +7,7 @@ import pytest
 
 from genrob.scenes.procedural.cabinet import sample_cabinet
 from genrob.scenes.procedural.cabinet_mix import sample_mix_cabinet
-from genrob.scenes.procedural.catalog import cabinet_ids
+from genrob.scenes.procedural.named_cabinets import cabinet_ids
 from genrob.tasks.drawer import OpenDrawerEnv
 
 

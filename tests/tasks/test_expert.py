@@ -3,7 +3,7 @@ import pytest
 
 from genrob.policies import ScriptedPolicy
 from genrob.rollout import run_episode
-from genrob.scenes.procedural.catalog import cabinet_ids
+from genrob.scenes.procedural.named_cabinets import cabinet_ids
 from genrob.tasks.drawer import OpenDrawerEnv
 
 FAST = ["cab-00", "cab-02", "cab-11", "cab-16"]  # bar, edge, knob in columns, knob

@@ -8,7 +8,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import genrob  # noqa: F401
-from genrob.scenes.procedural.catalog import cabinet_ids
+from genrob.scenes.procedural.named_cabinets import cabinet_ids
 from genrob.scenes.procedural.chair import chair_ids
 from genrob.scenes.procedural.door import door_ids
 from genrob.tasks.chair import CHAIR_OBS_DIM, CHAIR_OBS_LAYOUT, PushChairEnv

@@ -55,7 +55,7 @@ def main(argv: list[str], prog: str = "genrob expert-demo") -> int:
     from genrob.io import atomic_write_text, ensure_writable_dir
     from genrob.policies import ScriptedPolicy
     from genrob.rollout import run_episode
-    from genrob.scenes.procedural.catalog import cabinet_ids
+    from genrob.scenes.procedural.named_cabinets import cabinet_ids
     from genrob.sim.video import write_mp4
     from genrob.tasks.cabinet_reward import STAGE_NAMES
     from genrob.tasks.drawer import OpenDrawerEnv

@@ -141,7 +141,7 @@ def run_physical(robot: Robot, episodes: int, seed: int = 0, picture_path: Path 
     first episode's start pose drawn to ``picture_path`` where rendering works."""
     from genrob.embodiment import PlacementError, make_physical_env
     from genrob.policies import ScriptedPolicy
-    from genrob.scenes.procedural.catalog import cabinet_ids
+    from genrob.scenes.procedural.named_cabinets import cabinet_ids
     from genrob.sim.robot_servos import robot_contact_bodies
     from genrob.tasks.cabinet_reward import STAGE_NAMES
     from genrob.tasks.drawer import OBS_LAYOUT

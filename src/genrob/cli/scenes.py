@@ -26,7 +26,7 @@ def list_scenes(split: str = "all", catalog: Path | None = None) -> None:
             print(f"{e.id:<16} {e.split:<6} {len(s.get('drawers', [])):>7} {len(s.get('doors', [])):>5} "
                   f"{s.get('scale', 0):>7.3f} {size:<20} {e.source}")
         return
-    from genrob.scenes.procedural.catalog import cabinet_ids, get_cabinet, split_of
+    from genrob.scenes.procedural.named_cabinets import cabinet_ids, get_cabinet, split_of
 
     print(f"{'id':<8} {'split':<6} {'seed':>5} {'layout':<8} {'drawers':>7} {'handle':<6} {'size w x h x d (m)':<20}")
     for cid in cabinet_ids(split):
@@ -58,7 +58,7 @@ def show_scene(cabinet_id: str, /, out: Path = Path("out/scenes"), picture: bool
         if picture and e.summary.get("drawers"):
             print(f"picture: {write_scene_picture(cabinet_id, out, catalog=cat.path)}")
         return
-    from genrob.scenes.procedural.catalog import get_cabinet, split_of
+    from genrob.scenes.procedural.named_cabinets import get_cabinet, split_of
 
     spec = get_cabinet(cabinet_id)
     print(f"# {cabinet_id} ({split_of(cabinet_id)} split)")
@@ -124,7 +124,7 @@ def export_scene(object_id: str, out: Path, /) -> None:
         object_id: cab-03, door-17, ... (see `genrob scenes list`).
         out: the folder to write (mobility.urdf, textured_objs/, semantics.txt, mobility_v2.json, meta.json).
     """
-    from genrob.scenes.procedural.catalog import get_cabinet
+    from genrob.scenes.procedural.named_cabinets import get_cabinet
     from genrob.scenes.procedural.door import get_door
     from genrob.scenes.export import export_object
 

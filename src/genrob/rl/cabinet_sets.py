@@ -7,7 +7,7 @@ as ``cabinet_seeds`` (ids ``seed-<seed>``). The seed ranges, fixed here so that 
 set             seeds                                   used by
 ==============  ======================================  =========================================================
 train / test    1000-1014 / 1015-1024                   the named cabinets cab-00 .. cab-24
-                (``genrob.scenes.procedural.catalog.SEEDS``)       (``split``); test only for the final evaluation
+                (``genrob.scenes.procedural.named_cabinets.SEEDS``)       (``split``); test only for the final evaluation
 validation      ``VALIDATION_SEED_START + i``,          "do no harm" early stopping (``recipe.early_stopping``):
                 i < ``MAX_VALIDATION`` (20000-20099)    the first ``recipe.validation_cabinets`` of them
 fresh           drawn without replacement from          ``recipe.fresh_cabinets``: the training envs' extra
@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from genrob.scenes.procedural.catalog import N_TRAIN, SEEDS
+from genrob.scenes.procedural.named_cabinets import N_TRAIN, SEEDS
 
 VALIDATION_SEED_START = 20_000
 MAX_VALIDATION = 100

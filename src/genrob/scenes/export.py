@@ -7,7 +7,7 @@ root link ``base`` (as ``mobility.urdf`` does), the moving links ``link_0``.., t
 (its supports, posts and stems, ``handle_mount``, so the handle's bounds are the grip's, as in the procedural
 spec). Unlike PartNet the geometry is metric; ``meta.json`` records ``genrob.scale = 1`` so an import keeps it.
 
-The geometry is read back from the procedural MJCF (:func:`genrob.scenes.mjcf.cabinet_xml`,
+The geometry is read back from the procedural MJCF (:func:`genrob.scenes.procedural.cabinet_mjcf.cabinet_xml`,
 :func:`genrob.scenes.procedural.door_mjcf.door_cabinet_xml`), so the export cannot drift from what the tasks simulate.
 """
 
@@ -104,7 +104,7 @@ def _fmt(v) -> str:
 def export_object(spec: CabinetSpec | DoorSpec, out: Path | str, object_id: str = "object") -> Path:
     """Write ``spec`` as a PartNet-Mobility-style folder ``out``; returns the folder."""
     from genrob.scenes.procedural.door_mjcf import door_cabinet_xml
-    from genrob.scenes.mjcf import cabinet_xml
+    from genrob.scenes.procedural.cabinet_mjcf import cabinet_xml
 
     out = Path(out)
     objs = out / "textured_objs"

@@ -11,7 +11,7 @@ from __future__ import annotations
 from types import SimpleNamespace
 
 from genrob.scenes.procedural.cabinet import CabinetSpec
-from genrob.scenes.procedural.catalog import cabinet_ids, get_cabinet
+from genrob.scenes.procedural.named_cabinets import cabinet_ids, get_cabinet
 from genrob.scenes.procedural.door import DoorSpec, door_ids, get_door
 from genrob.scenes.imported.furniture import ImportedCabinet
 
@@ -69,7 +69,7 @@ def drawer_object_xml(spec) -> tuple[str, str, str]:
         from genrob.scenes.procedural.cabinet_mix_mjcf import mix_cabinet_xml
 
         return f"cabinet_mix_{spec.seed}", mix_cabinet_xml(spec), ""
-    from genrob.scenes.mjcf import cabinet_xml
+    from genrob.scenes.procedural.cabinet_mjcf import cabinet_xml
 
     return f"cabinet_{spec.seed}", cabinet_xml(spec), ""
 

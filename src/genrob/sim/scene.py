@@ -1,4 +1,5 @@
-"""Compiled MuJoCo scenes: an embodiment (the free hand or a robot) in front of a cabinet, ids looked up once.
+"""Compiled MuJoCo scenes: what every task's scene shares (:class:`TaskScene`, :func:`compile_scene`); each task's
+own scene, its object's ids looked up once, is beside it (``cabinet_scene``, ``door_scene``, ``chair_scene``).
 
 This module and :mod:`genrob.sim.render` are the only places that import mujoco, and the only code that writes
 MuJoCo *model* fields (per-episode object pose, joint friction and damping, geom friction): tasks call the
@@ -15,9 +16,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from genrob.scenes.procedural.cabinet import CabinetSpec
 from genrob.scenes.mjcf import AgentMjcf, scene_xml
-from genrob.scenes.objects import drawer_object_xml
 
 
 def subtree_geoms(model: mujoco.MjModel, root: int) -> np.ndarray:
@@ -31,16 +30,6 @@ def _is_descendant(model: mujoco.MjModel, body: int, ancestor: int) -> bool:
             return True
         body = model.body_parentid[body]
     return ancestor == 0
-
-
-@dataclass
-class DrawerIds:
-    body: int
-    qpos: int
-    qvel: int
-    dof: int
-    handle_site: int
-    range: tuple[float, float]
 
 
 @dataclass
@@ -186,29 +175,3 @@ def compile_scene(object_xml: str, name: str, physics_hz: float, extra_worldbody
         raise ValueError(f"could not build the scene {name}: {err}") from err
     ids = agent.bind(model)
     return model, mujoco.MjData(model), xml, ids
-
-
-@dataclass
-class CabinetScene(TaskScene):
-    """An agent in front of a cabinet, with its drawers looked up."""
-
-    spec: CabinetSpec  # or an ImportedCabinet (genrob.scenes.imported.furniture): the same geometry calls
-    cabinet_body: int
-    drawers: list[DrawerIds]
-
-
-def build_cabinet_scene(spec: CabinetSpec, physics_hz: float = 500.0, extra_worldbody_xml: str = "",
-                        *, agent, extra_top_xml: str = "") -> CabinetScene:
-    """Compile the agent + cabinet scene for ``spec`` (procedural, or an imported
-    cabinet: genrob.scenes.objects) at the given physics rate."""
-    name, body_xml, top_xml = drawer_object_xml(spec)
-    model, data, xml, ids = compile_scene(body_xml, name, physics_hz, extra_worldbody_xml, agent=agent,
-                                          top_xml=top_xml + extra_top_xml)
-    drawers = []
-    for i in range(spec.n_drawers):
-        j = model.joint(f"drawer{i}_slide")
-        drawers.append(DrawerIds(body=model.body(f"drawer{i}").id, qpos=int(j.qposadr[0]), qvel=int(j.dofadr[0]),
-                                 dof=int(j.dofadr[0]), handle_site=model.site(f"drawer{i}_handle").id,
-                                 range=(float(j.range[0]), float(j.range[1]))))
-    return CabinetScene(spec=spec, model=model, data=data, agent=ids,
-                        cabinet_body=model.body("cabinet").id, drawers=drawers, xml=xml)

@@ -37,7 +37,7 @@ import numpy as np
 
 from genrob.geometry import quat_from_yaw
 from genrob.scenes.procedural.chair import ChairSpec, chair_ids, get_chair
-from genrob.sim.task_scenes import ChairScene, build_chair_scene
+from genrob.sim.chair_scene import ChairScene, build_chair_scene
 from genrob.tasks.chair_reward import (
     NEAR_DIST,
     STATIC_ANG,

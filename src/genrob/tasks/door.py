@@ -39,7 +39,7 @@ import numpy as np
 from genrob.geometry import mat_to_quat, rodrigues
 from genrob.scenes.procedural.door import SUCCESS_ANGLE, DoorSpec
 from genrob.scenes.objects import door_objects
-from genrob.sim.task_scenes import DoorScene, build_door_scene
+from genrob.sim.door_scene import DoorScene, build_door_scene
 from genrob.tasks.cabinet_reward import dense_reward, normalized_reward
 from genrob.tasks.cabinet_task import CabinetTaskEnv
 from genrob.tasks.hand_task import AgentStart

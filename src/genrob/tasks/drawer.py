@@ -37,7 +37,7 @@ from genrob.scenes.procedural.cabinet import CabinetSpec, sample_cabinet
 from genrob.scenes.procedural.cabinet_mix import sample_mix_cabinet
 from genrob.scenes.procedural.cabinet_jitter import perturb_cabinet
 from genrob.scenes.objects import drawer_objects
-from genrob.sim.scene import CabinetScene, build_cabinet_scene
+from genrob.sim.cabinet_scene import CabinetScene, build_cabinet_scene
 from genrob.tasks.cabinet_reward import dense_reward, normalized_reward
 from genrob.tasks.hand_task import (  # noqa: F401  (re-exported: the drawer's names predate the base class)
     ACT_DIM,

@@ -1,6 +1,6 @@
 """MJCF text for an :class:`genrob.scenes.imported.furniture.ImportedCabinet`: the body tree and the mesh assets it needs.
 
-The names follow the procedural cabinets' (:func:`genrob.scenes.mjcf.cabinet_xml`) and doors'
+The names follow the procedural cabinets' (:func:`genrob.scenes.procedural.cabinet_mjcf.cabinet_xml`) and doors'
 (:func:`genrob.scenes.procedural.door_mjcf.door_cabinet_xml`) so the scene builders in :mod:`genrob.sim` look them up the same
 way: a fixed body ``cabinet``; drawers ``drawer{i}`` with slide joints ``drawer{i}_slide`` and handle sites
 ``drawer{i}_handle``; the one target door as ``door`` / ``door_hinge`` / ``door_handle`` (other doors stay shut,

@@ -1,7 +1,7 @@
 """MJCF of a ``mix`` cabinet (:class:`genrob.scenes.procedural.cabinet_mix.MixCabinetSpec`): the carcass, fixed front panels
 wherever the front has no drawer opening, and one slide-jointed body per drawer.
 
-Contract: the same names and frames as :func:`genrob.scenes.mjcf.cabinet_xml` (a fixed body ``cabinet``; bodies
+Contract: the same names and frames as :func:`genrob.scenes.procedural.cabinet_mjcf.cabinet_xml` (a fixed body ``cabinet``; bodies
 ``drawer{i}`` whose origin is the centre of the closed front's face; joints ``drawer{i}_slide`` along +x with range
 [0, travel]; sites ``drawer{i}_handle`` at the grasp centre), so the drawer task and the scene builder read both
 alike. Furniture geoms keep ``contype=1 conaffinity=0`` (they never collide with each other).
@@ -13,7 +13,8 @@ import numpy as np
 
 from genrob.scenes.procedural.cabinet import PANEL
 from genrob.scenes.procedural.cabinet_mix import MixCabinetSpec
-from genrob.scenes.mjcf import FURNITURE, _handle_geoms, box_geom, rgba_string, shell_geoms
+from genrob.scenes.mjcf import FURNITURE, box_geom, rgba_string
+from genrob.scenes.procedural.cabinet_mjcf import handle_geoms, shell_geoms
 
 
 def _front_panels(spec: MixCabinetSpec) -> list[str]:
@@ -78,7 +79,7 @@ def _drawer_xml(spec: MixCabinetSpec, i: int) -> str:
         box_geom(f"{n}_wall_r", (xb, -dw / 2 + t / 2, -t), (box_d / 2, t / 2, dh / 2 - 2 * t), inner, wood),
         box_geom(f"{n}_wall_b", (-dd + t / 2, 0, -t), (t / 2, dw / 2 - t, dh / 2 - 2 * t), inner, wood),
     ]
-    g += _vbar_geoms(spec, i, n) if spec.handle.kind == "vbar" else _handle_geoms(spec, i, n)
+    g += _vbar_geoms(spec, i, n) if spec.handle.kind == "vbar" else handle_geoms(spec, i, n)
     hx, hy, hz = np.subtract(spec.handle_centre(i), spec.drawer_front_centres()[i])
     return f"""      <body name="{n}" pos="{x0:.5f} {y0:.5f} {z0:.5f}">
         <joint name="{n}_slide" type="slide" axis="1 0 0" range="0 {spec.travel(i):.5f}" damping="10"

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 from genrob.scenes.procedural.cabinet import PANEL
 from genrob.scenes.procedural.door import DoorSpec
-from genrob.scenes.mjcf import FURNITURE, box_geom, rgba_string, shell_geoms
+from genrob.scenes.mjcf import FURNITURE, box_geom, rgba_string
+from genrob.scenes.procedural.cabinet_mjcf import shell_geoms
 
 #: Light wood-like panels (kg/m^3), as the drawers: a door of a kilogram or two, not MuJoCo's water density.
 WOOD_DENSITY = 400
