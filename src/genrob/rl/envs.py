@@ -81,6 +81,17 @@ def _build(factory: EnvFactory, kwargs: dict, extra_obs: tuple[str, ...]) -> gym
     return InfoToObservation(env, extra_obs) if extra_obs else env
 
 
+def canonical_task(task: str) -> str:
+    """A genrob task's full id for any of its names (``drawer`` -> ``genrob/OpenDrawer-v0``); any other Gymnasium id
+    (e.g. ``Pendulum-v1``) as given. What a base records as its task."""
+    from genrob.tasks.registry import resolve_task
+
+    try:
+        return resolve_task(task)
+    except ValueError:
+        return task  # any other Gymnasium id
+
+
 def task_short_name(task: str) -> str:
     """``genrob/OpenDrawer-v0`` (or its alias ``drawer``) -> ``OpenDrawer-v0`` (the run-folder prefix)."""
     from genrob.tasks.registry import resolve_task

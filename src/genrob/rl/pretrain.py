@@ -12,7 +12,7 @@ import numpy as np
 from genrob.nn.networks import Actor, NetConfig, TwinCritic
 from genrob.rl import checkpoint as ckpt
 from genrob.rl.config import EnvConfig, RunConfig, TrainConfig
-from genrob.rl.envs import make_vector_env, task_short_name
+from genrob.rl.envs import canonical_task, make_vector_env, task_short_name
 from genrob.rl.provenance import git_commit
 from genrob.rl.run_compute import compute_record, planned_updates, run_dtype
 from genrob.rl.sac import DEFAULT_GAMMA, SACAgent, SACConfig
@@ -38,7 +38,7 @@ def base_meta(actor: Actor, net: NetConfig, task: str, gamma: float) -> dict:
         "net": dataclasses.asdict(net),
         "action_low": (actor.action_bias - actor.action_scale).tolist(),
         "action_high": (actor.action_bias + actor.action_scale).tolist(),
-        "task": task,
+        "task": canonical_task(task),
     }
 
 
