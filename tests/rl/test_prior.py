@@ -112,3 +112,48 @@ def test_collection_fills_exactly_the_planned_transitions_from_the_actors_own_ac
         assert bool((buf.data["steps"] == 1).all())
     else:
         assert buf.data["steps"].max().item() == 3.0
+
+
+def test_an_unknown_prior_source_is_refused():
+    with pytest.raises(ValueError, match="prior_source must be one of base, expert, got 'demo'"):
+        PriorPlan(100, 0.5, "demo")
+    with pytest.raises(ValueError, match="unknown prior source 'demo'"):
+        collect_prior(None, None, PriorBuffer(4, OBS, ACT), n_step=1, gamma=0.5, seed=0, source="demo")
+
+
+def test_the_expert_source_stores_the_scripted_experts_own_actions_on_the_drawer():
+    """The buffer's actions are, row for row, what a drawer expert returns on a twin env reset with the collection's
+    seed, and its rewards what that twin env pays."""
+    from genrob.policies import expert_for
+    from genrob.rl.prior import COLLECT_SEED_OFFSET
+    from genrob.tasks.drawer import OpenDrawerEnv
+
+    make = lambda: OpenDrawerEnv(split="train", max_episode_steps=8)  # noqa: E731
+    envs = gym.vector.SyncVectorEnv([make], autoreset_mode=AutoresetMode.SAME_STEP)
+    obs_dim, act_dim = envs.single_observation_space.shape[0], envs.single_action_space.shape[0]
+    buf = PriorBuffer(12, obs_dim, act_dim)
+    assert collect_prior(None, envs, buf, n_step=1, gamma=0.9, seed=5, source="expert") == 12
+
+    twin = make()
+    expert = expert_for(twin)
+    twin.reset(seed=(5 * 1_000_003 + COLLECT_SEED_OFFSET) % 2**31)
+    acts, rews = [], []
+    for _ in range(12):
+        a = expert.act(twin)
+        acts.append(a)
+        _, r, term, trunc, _ = twin.step(a)
+        rews.append(r)
+        if term or trunc:
+            twin.reset()
+    np.testing.assert_array_equal(buf.data["act"][:12].numpy(), np.stack(acts))
+    np.testing.assert_allclose(buf.data["rew"][:12].numpy(), np.asarray(rews, np.float32), rtol=0, atol=0)
+    assert np.abs(np.stack(acts)[:, :6]).max() > 0.1  # the expert moved: the check compares real actions
+
+
+def test_the_expert_source_needs_a_synchronous_vector_env():
+    class Async:
+        def reset(self, seed=None):
+            return np.zeros((1, OBS), np.float32), {}
+
+    with pytest.raises(ValueError, match="needs --env.vectorization sync"):
+        collect_prior(None, Async(), PriorBuffer(4, OBS, ACT), n_step=1, gamma=0.5, seed=0, source="expert")

@@ -8,12 +8,17 @@ from the online replay buffer (:func:`mixed_batch`). This is RLPD's symmetric sa
 50 % prior data per batch) with WSRL's prior data (Zhou et al., ICLR 2025: rollouts of the frozen pre-trained
 policy before online fine-tuning). The collection's env steps are not counted in ``--train.total-steps``.
 
+With ``source="expert"`` the rows are the task's scripted expert (``genrob.policies.expert_for``) executed by the
+same embodiment instead: demonstrations with the robot, as RLPD mixes offline demonstrations into every batch
+(Ball et al. 2023). The expert reads each env's privileged state, so it needs a synchronous vector env.
+
 The buffer and its sampler state are part of every training checkpoint (``prior.safetensors``), so a resumed run
 mixes the same rows as an uninterrupted one.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,6 +29,8 @@ from genrob.rl.nstep import NStepAccumulator
 
 #: Added to the run's seed for the prior buffer's sampler (the online buffer's sampler uses the seed itself).
 SAMPLER_SEED_OFFSET = 7_919
+#: Where the prior buffer's rows come from: the starting actor's own actions, or the task's scripted expert.
+PRIOR_SOURCES = ("base", "expert")
 #: Added to ``seed * 1_000_003`` for the envs' reset seed before the collection (the training re-seeds use the
 #: step there, which stays far below this).
 COLLECT_SEED_OFFSET = 2**30
@@ -35,12 +42,15 @@ class PriorPlan:
 
     steps: int
     share: float
+    source: str = "base"
 
     def __post_init__(self):
         if self.steps < 1:
             raise ValueError(f"recipe.prior_steps must be >= 1 for a prior buffer, got {self.steps}")
         if not 0.0 <= self.share <= 1.0:
             raise ValueError(f"recipe.prior_share must lie in [0, 1], got {self.share}")
+        if self.source not in PRIOR_SOURCES:
+            raise ValueError(f"recipe.prior_source must be one of {', '.join(PRIOR_SOURCES)}, got {self.source!r}")
 
 
 class PriorBuffer(ReplayBuffer):
@@ -74,15 +84,43 @@ def mixed_batch(online: ReplayBuffer, prior: ReplayBuffer, batch_size: int, shar
     return {key: torch.cat([a[key], b[key]]) for key in a}
 
 
-def collect_prior(actor, envs, buffer: PriorBuffer, n_step: int, gamma: float, seed: int) -> int:
-    """Fill ``buffer`` with ``actor``'s own transitions on ``envs`` (a vector env with SAME_STEP autoreset), each
-    row as the trainer stores it (n-step sums where ``n_step > 1``). Returns the env steps taken."""
+def actor_actions(actor) -> Callable[[np.ndarray], np.ndarray]:
+    """The actor's own sampled actions (no added noise) for a batch of observations."""
+    def act(obs: np.ndarray) -> np.ndarray:
+        with torch.no_grad():
+            return actor.act(torch.as_tensor(obs, dtype=torch.float32)).numpy()
+    return act
+
+
+def expert_actions(envs, **expert_kwargs) -> Callable[[np.ndarray], np.ndarray]:
+    """The scripted expert's action in each copy of ``envs`` (one expert per copy; each restarts its phases when
+    its env starts an episode). A ValueError where ``envs`` does not expose its copies (an async vector env) or the
+    task has no expert."""
+    from genrob.policies import expert_for
+
+    copies = getattr(envs, "envs", None)
+    if copies is None:
+        raise ValueError("recipe.prior_source 'expert' reads each env's state: it needs --env.vectorization sync")
+    experts = [expert_for(env, **expert_kwargs) for env in copies]
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        return np.stack([expert.act(env) for expert, env in zip(experts, copies, strict=True)])
+    return act
+
+
+def collect_prior(actor, envs, buffer: PriorBuffer, n_step: int, gamma: float, seed: int,
+                  source: str = "base") -> int:
+    """Fill ``buffer`` with transitions on ``envs`` (a vector env with SAME_STEP autoreset) of ``actor``'s own
+    sampled actions (``source="base"``) or of the task's scripted expert (``"expert"``), each row as the trainer
+    stores it (n-step sums where ``n_step > 1``). Returns the env steps taken."""
+    if source not in PRIOR_SOURCES:
+        raise ValueError(f"unknown prior source {source!r}; choose one of {', '.join(PRIOR_SOURCES)}")
     obs, _ = envs.reset(seed=(seed * 1_000_003 + COLLECT_SEED_OFFSET) % 2**31)
+    policy = actor_actions(actor) if source == "base" else expert_actions(envs)
     nstep = NStepAccumulator(envs.num_envs, n_step, gamma) if n_step != 1 else None
     taken = 0
     while not buffer.full:
-        with torch.no_grad():
-            act = actor.act(torch.as_tensor(obs, dtype=torch.float32)).numpy()
+        act = np.asarray(policy(obs), dtype=np.float32)
         next_obs, rew, term, trunc, info = envs.step(act)
         taken += envs.num_envs
         done = term | trunc

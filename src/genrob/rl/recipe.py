@@ -43,6 +43,10 @@ class RecipeConfig:
     """Transitions of the base policy's own (the starting actor, sampling its own actions, no action noise)
     collected with the robot before fine-tuning into a prior buffer that is never overwritten (RLPD, WSRL;
     ``genrob.rl.prior``). Not counted in --train.total-steps. 0 = no prior buffer."""
+    prior_source: str = "base"
+    """Who acts while the prior buffer is filled: 'base' (the starting actor, sampling its own actions: WSRL) or
+    'expert' (the task's scripted expert executed by the same robot: demonstrations, as RLPD mixes them in). Only
+    with prior_steps > 0; 'expert' needs --env.vectorization sync and a task with an expert (drawer, door, chair)."""
     prior_share: float = 0.5
     """Fraction of every batch drawn from the prior buffer, round(prior_share * batch_size) rows (0.5 as in
     RLPD); the rest from the online replay buffer. Only with prior_steps > 0."""
@@ -97,4 +101,4 @@ def env_kwargs(recipe: RecipeConfig, task: str, train_kwargs: dict, eval_kwargs:
 
 def prior_plan(recipe: RecipeConfig) -> PriorPlan | None:
     """The trainer's prior buffer plan, or None without ``prior_steps``."""
-    return PriorPlan(recipe.prior_steps, recipe.prior_share) if recipe.prior_steps else None
+    return PriorPlan(recipe.prior_steps, recipe.prior_share, recipe.prior_source) if recipe.prior_steps else None

@@ -98,9 +98,11 @@ class Trainer:
         self._clock = time.perf_counter()  # the prior's collection and the base's validation count as training time
         if resume_from is None and self.prior_buffer is not None:  # before step 0: the base's own transitions
             if rc.progress:
-                print(f"collecting {self.prior_plan.steps} transitions of the base's own into the prior buffer",
+                whose = "the base's own" if self.prior_plan.source == "base" else "the scripted expert's"
+                print(f"collecting {self.prior_plan.steps} transitions of {whose} into the prior buffer",
                       file=sys.stderr)
-            collect_prior(agent.actor, envs, self.prior_buffer, tc.n_step, agent.cfg.gamma, tc.seed)
+            collect_prior(agent.actor, envs, self.prior_buffer, tc.n_step, agent.cfg.gamma, tc.seed,
+                          self.prior_plan.source)
         if resume_from is None and self.selection is not None:  # the base is the first candidate
             self._validate(logger)
         obs = self._reseed(envs)
@@ -197,7 +199,8 @@ class Trainer:
         if self.selection is not None:
             extra["selection"] = self._select(logger)
         if self.prior_buffer is not None:
-            extra["prior"] = {"transitions": len(self.prior_buffer), "share": self.prior_plan.share}
+            extra["prior"] = {"transitions": len(self.prior_buffer), "share": self.prior_plan.share,
+                              "source": self.prior_plan.source}
         self.save_policy(self.run_dir / "policy")
         result = self._evaluate(rc.final_eval_episodes)
         logger.log(self.step, {f"eval/{k}": result[k] for k in ("success_rate", "episode_length", "episode_reward")})
