@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+import pytest
 
 from genrob.robots.robot import Robot
 from genrob.tasks.drawer import OpenDrawerEnv
@@ -92,3 +93,39 @@ def test_base_slides_push_with_the_robots_weight_where_that_exceeds_the_default(
         np.testing.assert_allclose(limits[:2], expected_slide, rtol=1e-6)  # x, y
         assert limits[2] == DEFAULT_EFFORT["base"]  # the yaw hinge keeps its torque limit
         env.close()
+
+
+def test_a_described_base_effort_reaches_the_physics_and_the_weight_rule_leaves_it(tmp_path):
+    """A spec's / the registry's ``base_effort`` is the base actuators' forcerange as given, the weight rule raising
+    only the slides it does not name; the built-ins carry their cited figures (robots/registry.py)."""
+    from genrob.embodiment.robot_mjcf import DEFAULT_EFFORT
+
+    (tmp_path / "arm.urdf").write_text(ARM.replace('<mass value="5"/>', '<mass value="80.0"/>'))
+    robot = Robot.from_urdf(tmp_path / "arm.urdf", base="xy_yaw", ee_link="flange", name="arm",
+                            base_effort={"x": 123.0, "yaw": 45.0})
+    env = OpenDrawerEnv(embodiment="physical", robot=robot, split="all", cabinets=["cab-00"], randomize=False)
+    env.reset(seed=0)
+    m, built = env.scene.model, env.embodiment._built
+    weight = m.body_subtreemass[m.body(built.body_names[0]).id] * 9.81
+    limits = [m.actuator_forcerange[m.actuator(a).id].tolist() for a in built.actuator_names[: robot.n_base]]
+    assert limits[0] == [-123.0, 123.0] and limits[2] == [-45.0, 45.0]  # x and yaw as described
+    assert limits[1][1] == pytest.approx(weight, rel=1e-6) and weight > DEFAULT_EFFORT["base"]  # y: the weight rule
+    env.close()
+    expected = {"a2single": [500.0, 500.0, 500.0, 500.0], "hsr": [553.35, 553.35, 34.46],
+                "aliengo_z1": [DEFAULT_EFFORT["base"]] * 3}
+    for name, want in expected.items():
+        env = OpenDrawerEnv(embodiment="physical", robot=name, split="all", cabinets=["cab-00"], randomize=False)
+        env.reset(seed=0)
+        m, built = env.scene.model, env.embodiment._built
+        n = env.embodiment.robot.n_base
+        assert [m.actuator_forcerange[m.actuator(a).id, 1] for a in built.actuator_names[:n]] == want, name
+        env.close()
+
+
+@pytest.mark.parametrize("effort, message", [({"x": 0.0}, "must be a finite force or torque > 0"),
+                                              ({"x": float("nan")}, "must be a finite force or torque > 0"),
+                                              ({"z": 100.0}, "which base 'xy_yaw' does not have")])
+def test_a_bad_base_effort_is_a_clear_error(tmp_path, effort, message):
+    (tmp_path / "arm.urdf").write_text(ARM)
+    with pytest.raises(ValueError, match=message):
+        Robot.from_urdf(tmp_path / "arm.urdf", base="xy_yaw", ee_link="flange", base_effort=effort)

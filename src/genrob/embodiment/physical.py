@@ -373,20 +373,19 @@ def is_builtin(robot: Robot) -> bool:
 
 def base_slide_force(model, built: RobotMjcf, robot: Robot) -> float:
     """Raise the force limit of the base's slides (x, y, a lift z) to the robot's weight, ``m·g``, where that is
-    more than the default (:data:`genrob.embodiment.robot_mjcf.DEFAULT_EFFORT` ``"base"``, 300 N): genrob's rule,
-    a wheeled base pushing with at most its weight (friction coefficient 1). A fixed 300 N let a 100 kg robot
-    accelerate at 3 m/s² only: example-robot-data's TIAGo dual (mass 100 kg) had its base slides at their force limit
-    on most steps and opened 14/20 drawers physically, 20/20 with the weight rule (docs/robots.md). Robots under
-    30.6 kg keep 300 N. The built-ins keep 300 N too (their registry ``base_effort`` figures, cited there, are not
-    wired into the physics yet; hsr at 702 N pressed a closed drawer 4 mm into its soft limit, over the 3 mm
-    tests/embodiment/test_physical.py allows): the rule applies to robots from URDFs and spec files, where it is
-    needed. Returns the force limit set (N), 0 where none changed."""
+    more than the default (:data:`genrob.embodiment.robot_mjcf.DEFAULT_EFFORT` ``"base"``, 300 N) and the robot's
+    description gives no figure for that joint (``Robot.base_effort``: the built-ins' cited ones, a spec file's
+    ``base_effort``; those go into the MJCF as they are): genrob's rule, a wheeled base pushing with at most its
+    weight (friction coefficient 1). A fixed 300 N let a 100 kg robot accelerate at 3 m/s² only: example-robot-data's
+    TIAGo dual (mass 100 kg) had its base slides at their force limit on most steps and opened 14/20 drawers
+    physically, 20/20 with the weight rule (docs/robots.md). Robots under 30.6 kg keep 300 N. Built-in robots
+    without a figure (aliengo_z1) keep 300 N. Returns the force limit set (N), 0 where none changed."""
     if is_builtin(robot):
         return 0.0
     mass = float(model.body_subtreemass[model.body(built.body_names[0]).id])
     force = 0.0
     for i in range(robot.n_base):
-        if robot.joint_types[i] != "prismatic":
+        if robot.joint_types[i] != "prismatic" or robot.joint_names[i].removeprefix("base_") in robot.base_effort:
             continue
         a = model.actuator(built.actuator_names[i]).id
         force = max(float(model.actuator_forcerange[a, 1]), mass * float(-model.opt.gravity[2]))

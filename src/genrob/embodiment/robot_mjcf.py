@@ -295,8 +295,8 @@ def robot_mjcf(robot: Robot) -> RobotMjcf:
 
     actuators, act_names = [], []
     for i, jn in enumerate(robot.joint_names):
-        if i < robot.n_base:
-            effort = DEFAULT_EFFORT["base"]
+        if i < robot.n_base:  # the description's figure where the robot gives one (robots.registry cites them)
+            effort = robot.base_effort.get(jn.removeprefix("base_"), DEFAULT_EFFORT["base"])
         else:
             effort = urdf_joints[jn].effort
             if not math.isfinite(effort):

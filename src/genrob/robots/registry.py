@@ -21,7 +21,8 @@ class RobotSpec:
     ee_link: str = "tcp"
     base_limits: dict = field(default_factory=dict)
     base_velocity: dict = field(default_factory=dict)
-    base_effort: dict = field(default_factory=dict)  # force (N) / torque (N m) limit per virtual base joint
+    base_effort: dict = field(default_factory=dict)  # force (N) / torque (N m) limit per virtual base joint, used
+    # by the physics (the base actuators' forcerange); joints not named get genrob's default
     home: dict = field(default_factory=dict)
     summary: str = ""
 
@@ -83,5 +84,6 @@ def make_robot(name: str) -> Robot:
     spec = ROBOTS[name]
     return Robot.from_urdf(
         urdf_path(spec.urdf), base=spec.base, ee_link=spec.ee_link, name=name,
-        base_limits=spec.base_limits or None, base_velocity=spec.base_velocity or None, home=spec.home or None,
+        base_limits=spec.base_limits or None, base_velocity=spec.base_velocity or None,
+        base_effort=spec.base_effort or None, home=spec.home or None,
     )

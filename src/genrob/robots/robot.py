@@ -57,6 +57,9 @@ class Robot:
     shapes: dict[str, list[Shape]] = field(default_factory=dict)  # chain links -> primitive shapes
     ignored_joints: list[str] = field(default_factory=list)  # movable joints off the root -> ee path
     source: str = ""
+    #: Force (N, x / y / z) or torque (N m, yaw) limit per virtual base joint, from the robot's description; a
+    #: joint not named here gets the physics builder's default (``genrob.embodiment.robot_mjcf.DEFAULT_EFFORT``).
+    base_effort: dict[str, float] = field(default_factory=dict)
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -70,6 +73,7 @@ class Robot:
         name: str | None = None,
         base_limits: dict[str, tuple[float, float]] | None = None,
         base_velocity: dict[str, float] | None = None,
+        base_effort: dict[str, float] | None = None,
         home: dict[str, float] | None = None,
     ) -> Robot:
         """Build a robot from a URDF file (or XML string).
@@ -82,6 +86,8 @@ class Robot:
                 tree (an error if the tree branches).
             tcp: offset of the tool centre point from ``ee_link``: a 4x4 matrix, ``(xyz, rpy)`` or None (identity).
             base_limits / base_velocity: overrides for the virtual base joints, keys ``x``, ``y``, ``z``, ``yaw``.
+            base_effort: force (N) / torque (N m, ``yaw``) limits of the virtual base joints for the physics,
+                same keys; each must be finite and > 0.
             home: joint name -> value for the configuration the follower starts base placement from (default: 0
                 clipped into the limits).
         """
@@ -114,7 +120,10 @@ class Robot:
             lo.append(b_lo)
             hi.append(b_hi)
             vel.append(b_vel)
-        unknown = set(base_limits or {}) | set(base_velocity or {})
+        for key, value in (base_effort or {}).items():
+            if not (math.isfinite(float(value)) and float(value) > 0):
+                raise ValueError(f"base_effort[{key!r}] = {value!r} must be a finite force or torque > 0")
+        unknown = set(base_limits or {}) | set(base_velocity or {}) | set(base_effort or {})
         unknown -= set(BASE_TYPES[base])
         if unknown:
             raise ValueError(f"base limits given for {sorted(unknown)}, which base {base!r} does not have")
@@ -149,6 +158,7 @@ class Robot:
             velocity=np.array(vel, dtype=float), base=base, ee_link=ee, home=q_home,
             shapes={lk.name: model.links.get(lk.name, []) for lk in links},
             ignored_joints=ignored, source=model.source,
+            base_effort={k: float(v) for k, v in (base_effort or {}).items()},
         )
         if not robot.within_limits(q_home[None])[0]:
             raise ValueError(f"home configuration {q_home.tolist()} is outside the joint limits")

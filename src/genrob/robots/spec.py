@@ -4,7 +4,8 @@ A spec file is JSON naming a URDF (relative paths are relative to the spec file)
 ``Robot.from_urdf``::
 
     {"urdf": "ur5.urdf", "base": "xy_yaw", "ee_link": "tool0", "tcp_xyz": [0, 0, 0.1], "tcp_rpy": [0, 0, 0],
-     "name": "ur5_mobile", "base_limits": {"z": [0, 0.5]}, "base_velocity": {"x": 0.5}, "home": {"shoulder": -1}}
+     "name": "ur5_mobile", "base_limits": {"z": [0, 0.5]}, "base_velocity": {"x": 0.5}, "base_effort": {"x": 400},
+     "home": {"shoulder": -1}}
 
 Only ``urdf`` is required (``base`` defaults to ``xy_yaw``: a mobile base, which the tasks need). The same robot
 then runs kinematically (the follower) and physically (``--embodiment physical``).
@@ -27,7 +28,8 @@ from genrob.robots.robot import Robot
 #: The hand's TCP along its base z (m): the Franka hand's TCP, 0.1034 m from the flange (docs/robots.md
 #: "All three end in the same hand"); the same number as :data:`genrob.hand_model.TCP_OFFSET` (a test pins it).
 HAND_TCP_OFFSET = 0.1034
-SPEC_KEYS = {"urdf", "base", "ee_link", "tcp_xyz", "tcp_rpy", "name", "base_limits", "base_velocity", "home"}
+SPEC_KEYS = {"urdf", "base", "ee_link", "tcp_xyz", "tcp_rpy", "name", "base_limits", "base_velocity", "base_effort",
+             "home"}
 
 
 def load_robot(robot: str | Path | Robot) -> Robot:
@@ -72,4 +74,5 @@ def robot_from_spec(spec: dict) -> Robot:
     limits = {k: tuple(v) for k, v in (spec.get("base_limits") or {}).items()} or None
     return Robot.from_urdf(urdf, base=spec.get("base", "xy_yaw"), ee_link=spec.get("ee_link"), tcp=tcp,
                            name=spec["name"], base_limits=limits,
-                           base_velocity=spec.get("base_velocity") or None, home=spec.get("home") or None)
+                           base_velocity=spec.get("base_velocity") or None,
+                           base_effort=spec.get("base_effort") or None, home=spec.get("home") or None)
