@@ -94,7 +94,7 @@ def test_prior_buffer_and_early_stopping_resume_exactly(base, tmp_path):
     selection = _eval(full_dir)["selection"]
     assert [h["step"] for h in selection["history"]] == [0, 100, 200, 300]
     assert selection["validation_cabinet_seeds"] == [20000, 20001, 20002]
-    assert _eval(full_dir)["prior"] == {"transitions": 51, "share": 0.5}
+    assert _eval(full_dir)["prior"] == {"transitions": 51, "share": 0.5, "source": "base"}
     # the prior buffer is in every checkpoint, the same rows in both runs, and never grew past its 51
     ckpts = sorted((full_dir / "checkpoints").glob("step_*"))
     prior = [load_file(c / "prior.safetensors") for c in ckpts]
@@ -132,9 +132,10 @@ def test_critic_warm_up_with_the_prior_buffer_trains_the_critic_and_leaves_the_a
 
     batches = []
 
-    def mixed(online, prior, batch_size, share):
+    def mixed(online, prior, batch_size, share, mark=False):
         batches.append((len(prior), batch_size, share))
-        return original(online, prior, batch_size, share)
+        assert not mark  # no BC term, no prior mask
+        return original(online, prior, batch_size, share, mark)
 
     original = trainer_module.mixed_batch
     monkeypatch.setattr(trainer_module, "mixed_batch", mixed)

@@ -72,16 +72,22 @@ def prior_rows(share: float, batch_size: int) -> int:
     return int(round(share * batch_size))
 
 
-def mixed_batch(online: ReplayBuffer, prior: ReplayBuffer, batch_size: int, share: float) -> dict[str, torch.Tensor]:
+def mixed_batch(online: ReplayBuffer, prior: ReplayBuffer, batch_size: int, share: float,
+                mark: bool = False) -> dict[str, torch.Tensor]:
     """A batch of ``batch_size`` rows: the first :func:`prior_rows` from ``prior``, the rest from ``online``, each
-    drawn uniformly with its own buffer's sampler."""
+    drawn uniformly with its own buffer's sampler. ``mark``: add ``prior``, 1.0 for the prior rows and 0.0 for the
+    others (what ``sac.prior_bc_weight`` reads)."""
     k = prior_rows(share, batch_size)
     if k == 0:
-        return online.sample(batch_size)
-    if k == batch_size:
-        return prior.sample(batch_size)
-    a, b = prior.sample(k), online.sample(batch_size - k)
-    return {key: torch.cat([a[key], b[key]]) for key in a}
+        out = online.sample(batch_size)
+    elif k == batch_size:
+        out = prior.sample(batch_size)
+    else:
+        a, b = prior.sample(k), online.sample(batch_size - k)
+        out = {key: torch.cat([a[key], b[key]]) for key in a}
+    if mark:
+        out["prior"] = (torch.arange(batch_size) < k).to(out["rew"].dtype)
+    return out
 
 
 def actor_actions(actor) -> Callable[[np.ndarray], np.ndarray]:

@@ -81,6 +81,12 @@ class SACConfig:
     lasted fell once it had decayed to 0). 0 = decays to 0 (as before). Must lie in [0,
     anchor_weight]; without ``anchor_decay`` the weight is ``anchor_weight`` throughout. Read by every update path
     (autograd, hand-written, compiled) through ``SACAgent.anchor_weight_now``."""
+    prior_bc_weight: float = 0.0
+    """Fine-tuning with a prior buffer: weight of a behaviour-cloning term on the batch's prior rows (the
+    ``prior`` mask the trainer adds), in units of the batch's mean |Q| as the anchor's: actor loss += w * mean|Q| *
+    mean over prior rows of ||tanh(mu) - a_prior||^2, a_prior in the squashed range (TD3+BC, Fujimoto & Gu 2021,
+    on RLPD's prior rows). With an expert-filled prior buffer (--recipe.prior-source expert) it pulls the actor
+    towards the expert's actions where the expert went. 0 = none. Runs on the autograd backend."""
     fused_adam: bool = True
     """Use PyTorch's fused Adam kernel (one kernel per step for all parameters), via ``genrob.rl.optim.FastAdam``."""
     hand_gradients: bool = True
@@ -115,6 +121,8 @@ class SACAgent(nn.Module):
         self.log_alpha = nn.Parameter(init, requires_grad=cfg.autotune_alpha)
         self.target_entropy = float(cfg.target_entropy if cfg.target_entropy is not None else -actor.act_dim)
         self.n_updates = 0
+        if not cfg.prior_bc_weight >= 0.0:
+            raise ValueError(f"sac.prior_bc_weight must be >= 0, got {cfg.prior_bc_weight}")
         if not 0.0 <= cfg.anchor_floor <= max(cfg.anchor_weight, 0.0):
             raise ValueError(f"sac.anchor_floor must lie in [0, anchor_weight = {cfg.anchor_weight}], "
                              f"got {cfg.anchor_floor}")
@@ -165,9 +173,9 @@ class SACAgent(nn.Module):
         """:func:`critic_loss` of this agent's state."""
         return critic_loss(self.state, obs, act, rew, next_obs, term, steps)
 
-    def actor_loss(self, obs) -> tuple[torch.Tensor, torch.Tensor]:
+    def actor_loss(self, obs, bc: "PriorClone | None" = None) -> tuple[torch.Tensor, torch.Tensor]:
         """:func:`actor_loss` of this agent's state, with the anchor at its weight now."""
-        return actor_loss(self.state, obs, self.anchor_weight_now() if self.anchor_actor is not None else None)
+        return actor_loss(self.state, obs, self.anchor_weight_now() if self.anchor_actor is not None else None, bc)
 
     def anchor_weight_now(self) -> float:
         """The anchor weight at this update (``anchor_decay``: linear decay, held at ``anchor_floor`` from below)."""
@@ -207,18 +215,42 @@ def critic_loss(state: SACState, obs, act, rew, next_obs, term, steps=None) -> t
     return F.mse_loss(q, target.expand_as(q)) * 2  # sum over the two critics, as in the SAC paper
 
 
-def actor_loss(state: SACState, obs, anchor: float | None) -> tuple[torch.Tensor, torch.Tensor]:
+@dataclass(frozen=True)
+class PriorClone:
+    """The behaviour-cloning term's inputs: its weight, which batch rows are prior rows (1/0) and their actions."""
+
+    weight: float
+    mask: torch.Tensor
+    actions: torch.Tensor
+
+    @classmethod
+    def of(cls, state: SACState, batch: dict[str, torch.Tensor]) -> "PriorClone | None":
+        """The term for ``batch`` where ``sac.prior_bc_weight`` > 0 and the batch marks its prior rows."""
+        if state.cfg.prior_bc_weight <= 0 or "prior" not in batch:
+            return None
+        return cls(state.cfg.prior_bc_weight, batch["prior"], batch["act"])
+
+
+def actor_loss(state: SACState, obs, anchor: float | None, bc: PriorClone | None = None
+               ) -> tuple[torch.Tensor, torch.Tensor]:
     """(alpha log pi - min Q, plus ``anchor`` * mean|Q| * ||tanh(mu) - tanh(mu_base)||^2 where ``anchor`` is not
-    None; the log-probabilities, detached)."""
+    None, plus ``bc.weight`` * mean|Q| * the mean over ``bc.mask``'s rows of ||tanh(mu) - a||^2 with ``a`` the
+    rows' actions mapped into [-1, 1] (none without prior rows); the log-probabilities, detached)."""
     act, logp, mean = state.actor.sample_with_mean(obs)
     q = state.critic(obs, act).min(0).values
     loss = (state.alpha * logp - q).mean()
+    if anchor is not None or bc is not None:
+        with torch.no_grad():
+            scale = q.abs().mean()
     if anchor is not None:
         with torch.no_grad():
             base_mean, _ = state.anchor_actor(obs)
-            scale = q.abs().mean()
         drift = (torch.tanh(mean) - torch.tanh(base_mean)).pow(2).sum(-1).mean()
         loss = loss + anchor * scale * drift
+    if bc is not None and bool(bc.mask.any()):
+        target = ((bc.actions - state.actor.action_bias) / state.actor.action_scale).clamp(-1.0, 1.0)
+        err = (torch.tanh(mean) - target).pow(2).sum(-1)
+        loss = loss + bc.weight * scale * (err * bc.mask).sum() / bc.mask.sum()
     return loss, logp.detach()
 
 
@@ -244,7 +276,7 @@ class AutogradUpdate:
             trainable = [p for p in s.critic.parameters() if p.requires_grad]
             for p in trainable:
                 p.requires_grad_(False)
-            pi_loss, logp = actor_loss(s, obs, plan.anchor)
+            pi_loss, logp = actor_loss(s, obs, plan.anchor, PriorClone.of(s, batch))
             s.actor_opt.zero_grad(set_to_none=True)
             pi_loss.backward()
             s.actor_opt.step()

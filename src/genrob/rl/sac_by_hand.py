@@ -35,6 +35,8 @@ from genrob.rl.sac_backend import SACState, UpdatePlan
 
 def supported(state: SACState) -> str | None:
     """None if ``HandWrittenUpdate`` can run updates of this state, else the reason it cannot."""
+    if state.cfg.prior_bc_weight > 0:
+        return "the prior behaviour-cloning term (sac.prior_bc_weight) runs on the autograd path"
     if type(state.actor) is not Actor or type(state.critic) is not TwinCritic or type(state.critic_target) is not TwinCritic:
         return "actor or critic is not genrob's Actor / TwinCritic"
     nets = [state.actor.net, *state.critic.qs, *state.critic_target.qs]

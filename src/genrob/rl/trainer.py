@@ -231,7 +231,8 @@ class Trainer:
         """The next update's batch: from the replay buffer, or mixed with the prior buffer at the plan's share."""
         if self.prior_buffer is None:
             return self.buffer.sample(batch_size)
-        return mixed_batch(self.buffer, self.prior_buffer, batch_size, self.prior_plan.share)
+        return mixed_batch(self.buffer, self.prior_buffer, batch_size, self.prior_plan.share,
+                           mark=self.agent.cfg.prior_bc_weight > 0)
 
     def _validate(self, logger: MetricsLogger) -> None:
         """Evaluate the current policy on the validation envs and offer it to the selection."""
