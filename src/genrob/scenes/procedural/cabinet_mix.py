@@ -1,8 +1,8 @@
 """The ``mix`` cabinet generator: the layouts real cabinets have and the base generator (:mod:`genrob.scenes.procedural.cabinet`)
 lacks, as an opt-in variant.
 
-Why: the shipped base opens 95 % of the procedural test cabinets but far fewer imported PartNet-Mobility drawers,
-and fails on drawers off the cabinet's centre line and side by side (docs/results.md §5b): the base generator
+Why: a base trained on the base generator alone opens far fewer imported PartNet-Mobility drawers than procedural
+ones, and fails on drawers off the cabinet's centre line and side by side (docs/results.md §5b): the base generator
 centres single drawers and fills the whole front with equal drawers. A mix cabinet has drawer openings anywhere on
 its front, the rest of the front closed by fixed panels:
 
