@@ -26,7 +26,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from genrob.scenes.procedural.catalog import get_cabinet  # noqa: E402
+from genrob.scenes.procedural.named_cabinets import get_cabinet  # noqa: E402
 from genrob.scenes.export import export_object  # noqa: E402
 from genrob.scenes.imported.furniture import import_path  # noqa: E402
 from genrob.scenes.imported.furniture_catalog import build_catalog  # noqa: E402
