@@ -56,7 +56,9 @@ class Target:
 
 
 TARGETS = {
-    "sac": Target("src/genrob/rl/sac.py", ["tests/rl/test_sac_target.py", "tests/rl/test_sac.py"]),
+    "sac": Target("src/genrob/rl/sac.py", ["tests/rl/test_sac_target.py", "tests/rl/test_sac.py",
+                                           "tests/rl/test_sac_backend.py", "tests/rl/test_prior_bc.py"]),
+    "sac_backend": Target("src/genrob/rl/sac_backend.py", ["tests/rl/test_sac_backend.py"]),
     "buffer": Target("src/genrob/rl/buffer.py", ["tests/rl/test_buffer.py", "tests/rl/test_sac.py::"
                                                  "test_replay_buffer_wraps_and_round_trips"]),
     "trainer": Target("src/genrob/rl/trainer.py", ["tests/rl/test_buffer_transitions.py"],
@@ -69,7 +71,7 @@ TARGETS = {
     "selection": Target("src/genrob/rl/selection.py", ["tests/rl/test_selection.py"]),
     "cabinet_sets": Target("src/genrob/rl/cabinet_sets.py", ["tests/rl/test_cabinet_sets.py"]),
     "shaping": Target("src/genrob/rl/shaping.py", ["tests/rl/test_shaping.py"]),
-    "prior": Target("src/genrob/rl/prior.py", ["tests/rl/test_prior.py"]),
+    "prior": Target("src/genrob/rl/prior.py", ["tests/rl/test_prior.py", "tests/rl/test_prior_bc.py"]),
     "cabinet_reward": Target("src/genrob/tasks/cabinet_reward.py", ["tests/tasks/test_staged_rewards.py",
                                                                     "tests/tasks/test_cabinet_reward.py"]),
     "door": Target("src/genrob/tasks/door.py", ["tests/tasks/test_staged_rewards.py", "tests/tasks/test_door.py::"

@@ -104,3 +104,13 @@ def test_a_second_backend_under_a_taken_name_and_an_unknown_name_are_clear_error
     assert sac_backend.register(same) is same  # the same object again: a no-op
     with pytest.raises(ValueError, match="unknown SAC backend 'nope'; known: compiled, hand-written, autograd"):
         sac_backend.get("nope")
+
+
+def test_no_applicable_backend_is_a_clear_error_and_unregistering_an_unknown_name_is_a_no_op(monkeypatch):
+    agent = _agent(batch_size=B)
+    refusing = [Backend("only", 0, lambda c, cc: True, lambda s: "never", AutogradUpdate)]
+    monkeypatch.setattr(sac_backend, "backends", lambda: refusing)
+    with pytest.raises(ValueError, match=r"^no SAC backend applies \(the autograd backend applies to every agent: "
+                                         r"is it registered\?\)$"):
+        sac_backend.choose(agent.state, agent.compile_choice)
+    sac_backend.unregister("never-registered")  # nothing to remove, nothing raised
