@@ -157,3 +157,39 @@ def test_the_expert_source_needs_a_synchronous_vector_env():
 
     with pytest.raises(ValueError, match="needs --env.vectorization sync"):
         collect_prior(None, Async(), PriorBuffer(4, OBS, ACT), n_step=1, gamma=0.5, seed=0, source="expert")
+
+
+def test_an_episode_end_stores_the_true_last_observation_not_the_next_episodes_first():
+    """TinyEnv truncates after 8 steps; SAME_STEP autoreset returns the next episode's first observation there and
+    the true last one under ``final_obs``: row 8k-1's next_obs must be that last one, and equal a twin env's."""
+    from genrob.rl.prior import COLLECT_SEED_OFFSET
+    from .tiny_env import EPISODE
+
+    envs = gym.vector.SyncVectorEnv([TinyEnv], autoreset_mode=AutoresetMode.SAME_STEP)
+
+    class Zero:
+        def act(self, obs):
+            return torch.zeros(len(obs), ACT)
+
+    buf = PriorBuffer(2 * EPISODE, OBS, ACT)
+    collect_prior(Zero(), envs, buf, n_step=1, gamma=0.5, seed=0)
+    twin = TinyEnv()
+    obs, _ = twin.reset(seed=(0 * 1_000_003 + COLLECT_SEED_OFFSET) % 2**31)
+    for t in range(2 * EPISODE):
+        nxt, *_ , trunc, _ = twin.step(np.zeros(ACT, np.float32))
+        np.testing.assert_array_equal(buf.data["obs"][t].numpy(), obs)
+        np.testing.assert_array_equal(buf.data["next_obs"][t].numpy(), nxt)  # the last one at t = 7 and 15
+        obs = twin.reset()[0] if trunc else nxt
+    assert not bool(buf.data["term"].any())  # truncation is not a termination
+
+
+@pytest.mark.parametrize("steps, share", [(1, 0.0), (1, 1.0), (5, 0.5)])
+def test_the_smallest_plans_are_accepted(steps, share):
+    assert PriorPlan(steps, share).steps == steps
+
+
+@pytest.mark.parametrize("steps, share, match", [(0, 0.5, "prior_steps"), (2, -0.01, "prior_share"),
+                                                 (2, 1.01, "prior_share")])
+def test_plans_just_outside_are_refused(steps, share, match):
+    with pytest.raises(ValueError, match=match):
+        PriorPlan(steps, share)
