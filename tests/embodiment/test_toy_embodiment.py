@@ -4,6 +4,7 @@ through the normal entry points (``gym.make``, ``finetune``, ``genrob evaluate``
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import gymnasium as gym
@@ -98,24 +99,20 @@ def test_the_toy_builds_steps_and_is_the_registrys(toy):
 
 def test_a_toy_embodiment_fine_tunes_and_evaluates_through_the_entry_points(toy, tmp_path):
     from genrob.cli import main as cli
-    from genrob.nn.networks import NetConfig
-    from genrob.rl.config import EnvConfig, RunConfig, TrainConfig
+    from genrob.rl.config import RunConfig, TrainConfig
     from genrob.rl.finetune import FinetuneConfig, finetune
     from genrob.rl.policy_env import make_policy_env
-    from genrob.rl.pretrain import PretrainConfig, pretrain
+    from genrob.rl.pretrain import pretrain
     from genrob.rl.sac import SACConfig
+    from rl.helpers import forty_step_pretrain
 
     built = make_policy_env(TASK, "hand", {"split": "test"}, embodiment="toy")  # what finetune and evaluate build
     assert isinstance(built.unwrapped.embodiment, JumpyHand)
     built.close()
 
-    env_cfg = EnvConfig(task=TASK, num_envs=1, eval_num_envs=1, env_kwargs='{"max_episode_steps": 10}',
-                        eval_env_kwargs='{"split": "test", "max_episode_steps": 10}')
-    run = dict(runs_dir=str(tmp_path), log_every=100, eval_every=0, checkpoint_every=0, final_eval_episodes=2,
-               progress=False, tensorboard=False)
-    train = TrainConfig(total_steps=40, learning_starts=20, utd=1.0, buffer_size=1000, seed=0)
-    base_dir, _ = pretrain(PretrainConfig(env=env_cfg, net=NetConfig(hidden=(16, 16)), train=train,
-                                          sac=SACConfig(batch_size=16), run=RunConfig(**run)))
+    pre = forty_step_pretrain(tmp_path, TASK)
+    env_cfg, run = pre.env, dataclasses.asdict(pre.run)
+    base_dir, _ = pretrain(pre)
     cfg = FinetuneConfig(robot="hand", method="full", base=str(base_dir / "policy"), embodiment="toy", env=env_cfg,
                          sac=SACConfig(batch_size=16),
                          train=TrainConfig(total_steps=40, learning_starts=20, utd=1.0, buffer_size=1000,

@@ -47,18 +47,10 @@ def test_the_toy_task_is_made_resolved_and_stepped(toy):
 
 def test_the_toy_task_pretrains_and_evaluates_through_the_entry_points(toy, tmp_path):
     from genrob.cli import main as cli
-    from genrob.nn.networks import NetConfig
-    from genrob.rl.config import EnvConfig, RunConfig, TrainConfig
-    from genrob.rl.pretrain import PretrainConfig, pretrain
-    from genrob.rl.sac import SACConfig
+    from genrob.rl.pretrain import pretrain
+    from rl.helpers import forty_step_pretrain
 
-    env_cfg = EnvConfig(task="reachhandle", num_envs=1, eval_num_envs=1, env_kwargs='{"max_episode_steps": 10}',
-                        eval_env_kwargs='{"split": "test", "max_episode_steps": 10}')
-    run = dict(runs_dir=str(tmp_path), log_every=100, eval_every=0, checkpoint_every=0, final_eval_episodes=2,
-               progress=False, tensorboard=False)
-    train = TrainConfig(total_steps=40, learning_starts=20, utd=1.0, buffer_size=1000, seed=0)
-    base_dir, result = pretrain(PretrainConfig(env=env_cfg, net=NetConfig(hidden=(16, 16)), train=train,
-                                               sac=SACConfig(batch_size=16), run=RunConfig(**run)))
+    base_dir, result = pretrain(forty_step_pretrain(tmp_path, "reachhandle"))
     assert base_dir.name.startswith("ReachHandle-v0__hand__sac")
     assert json.loads((base_dir / "policy" / "config.json").read_text())["task"] == TASK
 
