@@ -25,6 +25,7 @@ reports it for every task and ``reset(options={"object_id": ...})`` selects it.
 
 from __future__ import annotations
 
+import collections
 import logging
 import math
 from dataclasses import dataclass
@@ -107,6 +108,7 @@ class HandTaskEnv(gym.Env):
         embodiment: Any = "kinematic",
         robot: Any = None,
         robot_config: Any = None,
+        scene_cache: int = 32,
     ):
         """Options every task shares (subclasses take them as keyword arguments):
 
@@ -125,7 +127,13 @@ class HandTaskEnv(gym.Env):
                 :class:`genrob.embodiment.base.Embodiment` instance (one per env).
             robot: for an embodiment with a robot: a robot name, a ``Robot`` or a robot spec file.
             robot_config: that embodiment's settings (for 'physical' a ``genrob.embodiment.FollowerConfig``).
+            scene_cache: compiled scenes kept per env, the least recently used dropped beyond it (a dropped one
+                is compiled again when its object comes back, the same model). Bounds memory where an env draws
+                from many objects: a mesh-heavy robot's scene is megabytes, and a run with 165 cabinets and 8
+                env copies grew past 15 GB with every scene kept.
         """
+        if scene_cache < 1:
+            raise ValueError(f"scene_cache={scene_cache} must be >= 1")
         if reward_mode not in REWARD_MODES:
             raise ValueError(f"unknown reward_mode {reward_mode!r}; expected one of {REWARD_MODES}")
         if render_mode not in (None, "rgb_array"):
@@ -155,7 +163,8 @@ class HandTaskEnv(gym.Env):
         self.scene = None
         self.object_id: str | None = None
         self._specs: dict = {}
-        self._scenes: dict = {}
+        self._scenes: collections.OrderedDict = collections.OrderedDict()
+        self._scene_cache = int(scene_cache)
         self._t = 0
 
     @staticmethod
@@ -171,9 +180,15 @@ class HandTaskEnv(gym.Env):
         return list(self._specs)
 
     def _scene(self, oid: str):
-        if oid not in self._scenes:
-            self._scenes[oid] = self._build_scene(self._specs[oid])
-        return self._scenes[oid]
+        """``oid``'s compiled scene: from the cache (now its most recently used entry), or compiled and cached,
+        dropping the least recently used beyond ``scene_cache``."""
+        if oid in self._scenes:
+            self._scenes.move_to_end(oid)
+            return self._scenes[oid]
+        scene = self._scenes[oid] = self._build_scene(self._specs[oid])
+        while len(self._scenes) > self._scene_cache:
+            self._scenes.popitem(last=False)
+        return scene
 
     def _episode_scene(self, oid: str, rng: np.random.Generator):
         """Hook: the scene this episode runs in, the object's cached one; a task with per-episode geometry
