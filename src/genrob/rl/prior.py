@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Literal, get_args
 
 import numpy as np
 import torch
@@ -30,7 +31,8 @@ from genrob.rl.nstep import NStepAccumulator
 #: Added to the run's seed for the prior buffer's sampler (the online buffer's sampler uses the seed itself).
 SAMPLER_SEED_OFFSET = 7_919
 #: Where the prior buffer's rows come from: the starting actor's own actions, or the task's scripted expert.
-PRIOR_SOURCES = ("base", "expert")
+PriorSource = Literal["base", "expert"]
+PRIOR_SOURCES: tuple[str, ...] = get_args(PriorSource)
 #: Added to ``seed * 1_000_003`` for the envs' reset seed before the collection (the training re-seeds use the
 #: step there, which stays far below this).
 COLLECT_SEED_OFFSET = 2**30
@@ -42,7 +44,7 @@ class PriorPlan:
 
     steps: int
     share: float
-    source: str = "base"
+    source: PriorSource = "base"
 
     def __post_init__(self):
         if self.steps < 1:
@@ -115,7 +117,7 @@ def expert_actions(envs, **expert_kwargs) -> Callable[[np.ndarray], np.ndarray]:
 
 
 def collect_prior(actor, envs, buffer: PriorBuffer, n_step: int, gamma: float, seed: int,
-                  source: str = "base") -> int:
+                  source: PriorSource = "base") -> int:
     """Fill ``buffer`` with transitions on ``envs`` (a vector env with SAME_STEP autoreset) of ``actor``'s own
     sampled actions (``source="base"``) or of the task's scripted expert (``"expert"``), each row as the trainer
     stores it (n-step sums where ``n_step > 1``). Returns the env steps taken."""

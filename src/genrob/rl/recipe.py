@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from genrob.rl import cabinet_sets
-from genrob.rl.prior import PriorPlan
+from genrob.rl.prior import PriorPlan, PriorSource
 from genrob.rl.shaping import RewardChoice, ShapingChoice
 
 #: Added to the training seed for the validation episodes' evaluation seed (the test evaluation uses 10_000).
@@ -43,7 +43,7 @@ class RecipeConfig:
     """Transitions of the base policy's own (the starting actor, sampling its own actions, no action noise)
     collected with the robot before fine-tuning into a prior buffer that is never overwritten (RLPD, WSRL;
     ``genrob.rl.prior``). Not counted in --train.total-steps. 0 = no prior buffer."""
-    prior_source: str = "base"
+    prior_source: PriorSource = "base"
     """Who acts while the prior buffer is filled: 'base' (the starting actor, sampling its own actions: WSRL) or
     'expert' (the task's scripted expert executed by the same robot: demonstrations, as RLPD mixes them in). Only
     with prior_steps > 0; 'expert' needs --env.vectorization sync and a task with an expert (drawer, door, chair)."""

@@ -167,7 +167,7 @@ class SACAgent(nn.Module):
 
     @property
     def alpha(self) -> torch.Tensor:
-        return self.log_alpha.detach().exp()
+        return self.state.alpha
 
     def critic_loss(self, obs, act, rew, next_obs, term, steps=None) -> torch.Tensor:
         """:func:`critic_loss` of this agent's state."""
@@ -259,6 +259,8 @@ class AutogradUpdate:
 
     def __init__(self, state: SACState):
         self.state = state
+        # torch._foreach_lerp_ takes lists: made once here, not on every update
+        self._polyak = (list(state.target_params), list(state.online_params))
 
     def __call__(self, batch: dict[str, torch.Tensor], plan: UpdatePlan) -> dict[str, torch.Tensor]:
         s = self.state
@@ -294,7 +296,7 @@ class AutogradUpdate:
 
         if s.target_params:
             with torch.no_grad():
-                torch._foreach_lerp_(list(s.target_params), list(s.online_params), s.cfg.tau)
+                torch._foreach_lerp_(*self._polyak, s.cfg.tau)
         return metrics
 
 
