@@ -45,6 +45,9 @@ class PriorPlan:
     steps: int
     share: float
     source: PriorSource = "base"
+    clone_updates: int = 0
+    """Behaviour-cloning steps of the actor on the buffer before online fine-tuning (``genrob.rl.demo_clone``)."""
+    clone_lr: float = 1e-3
 
     def __post_init__(self):
         if self.steps < 1:
@@ -53,6 +56,10 @@ class PriorPlan:
             raise ValueError(f"recipe.prior_share must lie in [0, 1], got {self.share}")
         if self.source not in PRIOR_SOURCES:
             raise ValueError(f"recipe.prior_source must be one of {', '.join(PRIOR_SOURCES)}, got {self.source!r}")
+        if self.clone_updates < 0:
+            raise ValueError(f"recipe.clone_updates must be >= 0, got {self.clone_updates}")
+        if not self.clone_lr > 0:
+            raise ValueError(f"recipe.clone_lr must be > 0, got {self.clone_lr}")
 
 
 class PriorBuffer(ReplayBuffer):

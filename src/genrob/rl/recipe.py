@@ -50,6 +50,14 @@ class RecipeConfig:
     prior_share: float = 0.5
     """Fraction of every batch drawn from the prior buffer, round(prior_share * batch_size) rows (0.5 as in
     RLPD); the rest from the online replay buffer. Only with prior_steps > 0."""
+    clone_updates: int = 0
+    """Behaviour-cloning steps of the actor on the prior buffer before online fine-tuning (after the base's
+    validation at step 0, so the base stays the first candidate): the actor's trainable weights fit the prior
+    rows' actions by mean squared error, the critic untouched, and the anchor (``--sac.anchor-weight``) then holds
+    the cloned actor instead of the base (DAPG's pre-training, ``genrob.rl.demo_clone``). Meant for
+    ``prior_source = 'expert'``. Only with prior_steps > 0; 0 = no cloning."""
+    clone_lr: float = 1e-3
+    """Adam learning rate of the cloning steps."""
     fresh_cabinets: int = 0
     """Train on the 15 train cabinets plus this many procedural cabinets drawn for the run from a seed range
     disjoint from train, test and validation (``genrob.rl.cabinet_sets``; the drawer task). 0 = the 15 train
@@ -80,6 +88,11 @@ class RecipeConfig:
     def __post_init__(self):
         if self.prior_steps < 0 or self.fresh_cabinets < 0:
             raise ValueError("recipe.prior_steps and recipe.fresh_cabinets must be >= 0")
+        if self.clone_updates < 0 or not self.clone_lr > 0:
+            raise ValueError(f"recipe.clone_updates must be >= 0 and recipe.clone_lr > 0, got {self.clone_updates} "
+                             f"and {self.clone_lr}")
+        if self.clone_updates and not self.prior_steps:
+            raise ValueError("recipe.clone_updates clones the prior buffer's rows: it needs recipe.prior_steps > 0")
         if self.confirm_episodes < 0:
             raise ValueError(f"recipe.confirm_episodes must be >= 0, got {self.confirm_episodes}")
         if not 0.0 <= self.selection_margin < 1.0:
@@ -101,4 +114,7 @@ def env_kwargs(recipe: RecipeConfig, task: str, train_kwargs: dict, eval_kwargs:
 
 def prior_plan(recipe: RecipeConfig) -> PriorPlan | None:
     """The trainer's prior buffer plan, or None without ``prior_steps``."""
-    return PriorPlan(recipe.prior_steps, recipe.prior_share, recipe.prior_source) if recipe.prior_steps else None
+    if not recipe.prior_steps:
+        return None
+    return PriorPlan(recipe.prior_steps, recipe.prior_share, recipe.prior_source, recipe.clone_updates,
+                     recipe.clone_lr)

@@ -105,6 +105,8 @@ class Trainer:
                           self.prior_plan.source)
         if resume_from is None and self.selection is not None:  # the base is the first candidate
             self._validate(logger)
+        if resume_from is None and self.prior_plan is not None and self.prior_plan.clone_updates:
+            self._clone(logger)
         obs = self._reseed(envs)
         ep_ret, ep_len = np.zeros(self.num_envs), np.zeros(self.num_envs, dtype=int)
         window = _Window(self.step)
@@ -233,6 +235,19 @@ class Trainer:
             return self.buffer.sample(batch_size)
         return mixed_batch(self.buffer, self.prior_buffer, batch_size, self.prior_plan.share,
                            mark=self.agent.cfg.prior_bc_weight > 0)
+
+    def _clone(self, logger: MetricsLogger) -> None:
+        """Behaviour-clone the actor on the prior buffer (``genrob.rl.demo_clone``); the anchor then holds the clone."""
+        from genrob.rl.demo_clone import clone_actor
+
+        plan, agent = self.prior_plan, self.agent
+        if self.run_cfg.progress:
+            print(f"cloning the prior buffer's actions into the actor: {plan.clone_updates} updates", file=sys.stderr)
+        result = clone_actor(agent.actor, self.prior_buffer, plan.clone_updates, plan.clone_lr, agent.cfg.batch_size)
+        if agent.anchor_actor is not None:
+            agent.anchor_actor.load_state_dict(agent.actor.state_dict())
+        logger.log(0, {"clone/updates": float(result.updates), "clone/first_loss": result.first_loss,
+                       "clone/last_loss": result.last_loss})
 
     def _validate(self, logger: MetricsLogger) -> None:
         """Evaluate the current policy on the validation envs and offer it to the selection."""
