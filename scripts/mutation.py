@@ -72,6 +72,7 @@ TARGETS = {
     "cabinet_sets": Target("src/genrob/rl/cabinet_sets.py", ["tests/rl/test_cabinet_sets.py"]),
     "shaping": Target("src/genrob/rl/shaping.py", ["tests/rl/test_shaping.py"]),
     "prior": Target("src/genrob/rl/prior.py", ["tests/rl/test_prior.py", "tests/rl/test_prior_bc.py"]),
+    "demo_clone": Target("src/genrob/rl/demo_clone.py", ["tests/rl/test_demo_clone.py"]),
     "cabinet_reward": Target("src/genrob/tasks/cabinet_reward.py", ["tests/tasks/test_staged_rewards.py",
                                                                     "tests/tasks/test_cabinet_reward.py"]),
     "door": Target("src/genrob/tasks/door.py", ["tests/tasks/test_staged_rewards.py", "tests/tasks/test_door.py::"

@@ -27,7 +27,7 @@ def test_shipped_base_resolves_and_bad_names_are_clear(tmp_path):
 def test_quickstart_grid_fine_tunes_from_the_shipped_base_with_its_gamma():
     grid = grids.load_grid("quickstart")
     specs = grid.expand()
-    assert [(s.robot, s.method) for s in specs] == [("hsr", "direct"), ("hsr", "lora")]
+    assert [(s.robot, s.method) for s in specs] == [("a2single", "direct"), ("a2single", "lora")]
     assert all(s.base == "shipped" and s.media for s in specs)
     recorded = json.loads((shipped_base() / "config.json").read_text()).get("sac_gamma")
     for spec in specs:
@@ -83,32 +83,38 @@ def test_demo_end_to_end_tiny(tmp_path, capsys, monkeypatch):
 
     runs, out = tmp_path / "runs", tmp_path / "report"
     small = ("--env.num-envs 2 --env.vectorization sync --env.eval-num-envs 2 --train.learning-starts 100 "
-             "--sac.batch-size 64 --run.log-every 100 --run.no-tensorboard")
+             "--sac.batch-size 64 --run.log-every 100 --run.no-tensorboard --recipe.prior-steps 60 "
+             "--recipe.clone-updates 5 --recipe.fresh-cabinets 2")
     assert main(["demo", "--budget", "300", "--eval-episodes", "2", "--minutes", "0", "--runs-dir", str(runs),
                  "--out", str(out), f"--run-args={small}"]) == 0
     printed = capsys.readouterr().out
     assert "Direct-Transfer" in printed and "LoRA" in printed and str(out / "report.md") in printed
 
-    lora = runs / "OpenDrawer-v0__hsr__lora__s0"
+    lora = runs / "OpenDrawer-v0__a2single__lora__s0"
     config = json.loads((lora / "config.json").read_text())
     assert config["base"] == "shipped" and config["sac"]["gamma"] == 0.95
+    # the physical recipe: the robot itself, the expert's demonstrations cloned into the adapter first
+    assert config["embodiment"] == "physical" and config["recipe"]["prior_source"] == "expert"
+    assert config["recipe"]["clone_updates"] == 5 and config["sac"]["prior_bc_weight"] == 0.4
+    rows = [json.loads(line) for line in (lora / "metrics.jsonl").read_text().splitlines()]
+    assert [r["clone/updates"] for r in rows if "clone/updates" in r] == [5.0]
     assert json.loads((lora / "eval.json").read_text())["episodes"] == 2
     adapter = json.loads((lora / "policy" / "genrob_adapter.json").read_text())
     from genrob.nn import adapters
 
     assert adapter["base_sha256"] == adapters.base_fingerprint(shipped_base())
-    for run in (lora, runs / "OpenDrawer-v0__hsr__direct__s0"):
-        # Fig 8: the kinematically trained policy executed by the physically simulated robot, at 640x480.
+    for run in (lora, runs / "OpenDrawer-v0__a2single__direct__s0"):
+        # Fig 8: the physically trained policy executed by the physically simulated robot, at 640x480.
         info = json.loads((run / "media" / "info.json").read_text())
         assert info["files"][0] == "rollout.mp4" and info["size"] == [640, 480]
-        assert (info["embodiment"], info["trained_embodiment"]) == ("physical", "kinematic")
-        assert info["matches_evaluation"] is None  # a physical episode is not the kinematic evaluation's
+        assert (info["embodiment"], info["trained_embodiment"]) == ("physical", "physical")
+        # The same episode as the evaluation's, but the evaluation batched its copies' observations: a physical
+        # episode can turn on a 1e-6 difference in the action (docs/experiments.md), so both outcomes occur.
+        assert isinstance(info["matches_evaluation"], bool)
         # The evaluation's chosen episode, or, where the physical robot did not open it, the next one.
         skip = replay_plan(json.loads((run / "config.json").read_text()),
                            json.loads((run / "eval.json").read_text()))["skip"]
-        assert info["episode_after_seed"] in (skip, skip + 1)
-        if not info["success"]:  # both tries played
-            assert info["episode_after_seed"] == skip + 1
+        assert info["episode_after_seed"] == skip  # shown as trained: one try, the evaluation's own episode
         assert (run / "media" / "rollout.mp4").stat().st_size > 1000 and (run / "media" / "frame_0.png").is_file()
         import imageio.v2 as imageio
 
@@ -116,8 +122,8 @@ def test_demo_end_to_end_tiny(tmp_path, capsys, monkeypatch):
 
     md = (out / "report.md").read_text()
     assert "Table I" in md and "Direct-Transfer" in md and "LoRA" in md and "Fig 8" in md and "Fig 9" in md
-    assert "trained kinematic, executed by the physical robot" in md
-    assert (out / "media" / lora.name / "rollout.mp4").is_file()
+    assert "A2Single (physical)" in md and "trained kinematic" not in md
+    assert (out / "media" / "OpenDrawer-v0__a2single-physical__lora__s0" / "rollout.mp4").is_file()
     assert (out / "figures" / "fig9_training_curves.png").is_file()
     html = (out / "report.html").read_text()
     assert "<table" in html and "rollout.mp4" in html
@@ -127,7 +133,7 @@ def test_demo_end_to_end_tiny(tmp_path, capsys, monkeypatch):
                  "--out", str(out), f"--run-args={small}"]) == 0
     printed = capsys.readouterr().out
     assert "skipping 2 finished run(s)" in printed and "rendering" not in printed
-    assert "executed by the physical robot" in (out / "report.md").read_text()
+    assert "A2Single (physical)" in (out / "report.md").read_text()
 
 
 def test_demo_rejects_bad_options(tmp_path, capsys):
@@ -189,3 +195,24 @@ def test_media_rejects_an_embodiment_it_cannot_show(tmp_path):
     layout.write_json(tmp_path / "config.json", {"robot": "hsr"})
     with pytest.raises(ValueError, match="embodiment must be one of kinematic, physical, got 'ghost'"):
         write_media(tmp_path, embodiment="ghost")
+
+
+def test_demo_kinematic_trains_on_the_follower_and_films_the_physical_robot(tmp_path, capsys, monkeypatch):
+    """``--embodiment kinematic``: the paper's scheme; Fig 8 labels the panels as trained one way, shown another."""
+    from genrob.cli import main
+    from genrob.experiments import media
+
+    monkeypatch.setattr(media, "OTHER_EMBODIMENT_TRIES", 1)
+    runs, out = tmp_path / "runs", tmp_path / "report"
+    small = ("--env.num-envs 2 --env.eval-num-envs 2 --train.learning-starts 100 --sac.batch-size 64 "
+             "--run.log-every 100 --run.no-tensorboard --recipe.prior-steps 60 --recipe.clone-updates 5 "
+             "--recipe.fresh-cabinets 2")
+    assert main(["demo", "--embodiment", "kinematic", "--budget", "200", "--eval-episodes", "2", "--minutes", "0",
+                 "--runs-dir", str(runs), "--out", str(out), f"--run-args={small}"]) == 0
+    capsys.readouterr()
+    lora = runs / "OpenDrawer-v0__a2single__lora__s0"
+    assert json.loads((lora / "config.json").read_text())["embodiment"] == "kinematic"
+    info = json.loads((lora / "media" / "info.json").read_text())
+    assert (info["embodiment"], info["trained_embodiment"]) == ("physical", "kinematic")
+    assert info["matches_evaluation"] is None  # a physical episode is not the kinematic evaluation's
+    assert "trained kinematic, executed by the physical robot" in (out / "report.md").read_text()

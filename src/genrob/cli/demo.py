@@ -1,17 +1,16 @@
 """``genrob demo``: the main job. From the hand policy genrob ships, adapt the drawer skill to one whole-body robot
 with LoRA on a short budget, compare it with Direct-Transfer on the test cabinets, and write the report.
 
-It is the built-in experiment grid ``quickstart`` (robots [hsr], methods [direct, lora], one seed, base
+It is the built-in experiment grid ``quickstart`` (robots [a2single], methods [direct, lora], one seed, base
 ``shipped``) run by the same machinery as the full study (``genrob experiment``), so its run folders, resuming and
 report are those of the paper reproduction, only small. Running it again skips what is finished and rewrites the
 report. ``genrob demo --expert`` is the older learning-free demo (the scripted expert, ``genrob expert-demo``).
 
-Fig 8 shows the robot itself: after the runs, each run's policy is executed once more by the *physically
-simulated* robot (``--show physical``, the default; its own joints, servos and fingers open the drawer, camera
-``robot``), at 640x480, and the report labels those panels "trained kinematic, executed by the physical robot".
-The fine-tuning itself stays on the kinematic follower (the paper's scheme) by default: a physical fine-tune of
-the same budget would not fit the job's 15 minutes (the physical env steps at about half the hand env's rate,
-docs/benchmarks.md), though ``--embodiment physical`` runs one.
+By default the robot is simulated physically (``--embodiment physical``): its own base, arm and fingers open the
+drawer, in training and in the evaluation, with the physical recipe of docs/results.md (the scripted expert's
+demonstrations cloned into the adapter, then SAC with a BC term on them; the grid file says which options).
+``--embodiment kinematic`` fine-tunes on the paper's kinematic follower instead. Fig 8 shows each run's policy
+executed once more by the physically simulated robot (``--show physical``, camera ``robot``) at 640x480.
 
 Time on a 2-core laptop CPU (the job's parts; ``make demo`` adds the install): Direct-Transfer evaluation, LoRA
 fine-tuning (capped in wall-clock by ``--minutes``), LoRA's evaluation, one rendered episode per run, the report.
@@ -39,8 +38,9 @@ class DemoArgs:
     """Fine-tune LoRA from the shipped hand policy on one robot; Direct-Transfer vs LoRA; report with table,
     training curve and rollout video."""
 
-    robot: str = "hsr"
-    """Robot to adapt to (`genrob robots list`); hsr is where the shipped policy transfers worst."""
+    robot: str = "a2single"
+    """Robot to adapt to (`genrob robots list`); a2single is the built-in robot where the shipped policy leaves
+    most room physically (Direct-Transfer 66 % on the test cabinets; hsr 90 %)."""
     budget: int | None = None
     """LoRA fine-tuning budget in environment steps (default: the quickstart grid's)."""
     minutes: float | None = None
@@ -64,9 +64,10 @@ class DemoArgs:
     run_args: str = ""
     """Extra `genrob finetune` arguments for both runs, as one string after '=' (they win over the grid's), e.g.
     --run-args='--env.num-envs 4 --adapter.rank 8'."""
-    embodiment: str = "kinematic"
-    """'kinematic' (the robot follows the hand by IK, the paper's scheme) or 'physical' (the robot itself is
-    simulated and opens the drawer); physical runs go to {runs_dir}/physical."""
+    embodiment: str = "physical"
+    """'physical' (the robot itself is simulated and opens the drawer, in training and evaluation) or 'kinematic'
+    (the robot follows the hand by IK, the paper's scheme); physical runs go to {runs_dir}/physical unless
+    --runs-dir is given."""
     expert: bool = False
     """Run the learning-free demo instead: the scripted expert on the test cabinets (`genrob expert-demo`)."""
 
@@ -175,7 +176,9 @@ def run_demo(args: DemoArgs, command: str = "genrob demo") -> int:
     say(f"base: {grid.base} ({base})")
     for i, spec in enumerate(specs, 1):
         if not trains(spec.method):
-            what = f"Direct-Transfer: the base as it is, driven through {spec.robot}'s IK follower"
+            how = ("executed by the physically simulated robot" if args.embodiment == "physical"
+                   else "driven through its IK follower")
+            what = f"Direct-Transfer: the base as it is, {spec.robot} {how}"
         else:
             cap = _max_minutes(spec)
             what = (f"{spec.method}: fine-tune for {spec.budget:,} env steps"
