@@ -121,9 +121,10 @@ def test_an_unknown_prior_source_is_refused():
         collect_prior(None, None, PriorBuffer(4, OBS, ACT), n_step=1, gamma=0.5, seed=0, source="demo")
 
 
-def test_the_expert_source_stores_the_scripted_experts_own_actions_on_the_drawer():
-    """The buffer's actions are, row for row, what a drawer expert returns on a twin env reset with the collection's
-    seed, and its rewards what that twin env pays."""
+@pytest.mark.parametrize("gain", [None, 0.2])
+def test_the_expert_source_stores_the_scripted_experts_own_actions_on_the_drawer(gain):
+    """The buffer's actions are, row for row, what a drawer expert (of the planned gain) returns on a twin env reset
+    with the collection's seed, and its rewards what that twin env pays."""
     from genrob.policies import expert_for
     from genrob.rl.prior import COLLECT_SEED_OFFSET
     from genrob.tasks.drawer import OpenDrawerEnv
@@ -132,10 +133,10 @@ def test_the_expert_source_stores_the_scripted_experts_own_actions_on_the_drawer
     envs = gym.vector.SyncVectorEnv([make], autoreset_mode=AutoresetMode.SAME_STEP)
     obs_dim, act_dim = envs.single_observation_space.shape[0], envs.single_action_space.shape[0]
     buf = PriorBuffer(12, obs_dim, act_dim)
-    assert collect_prior(None, envs, buf, n_step=1, gamma=0.9, seed=5, source="expert") == 12
+    assert collect_prior(None, envs, buf, n_step=1, gamma=0.9, seed=5, source="expert", expert_gain=gain) == 12
 
     twin = make()
-    expert = expert_for(twin)
+    expert = expert_for(twin) if gain is None else expert_for(twin, gain=gain)
     twin.reset(seed=(5 * 1_000_003 + COLLECT_SEED_OFFSET) % 2**31)
     acts, rews = [], []
     for _ in range(12):
@@ -148,6 +149,10 @@ def test_the_expert_source_stores_the_scripted_experts_own_actions_on_the_drawer
     np.testing.assert_array_equal(buf.data["act"][:12].numpy(), np.stack(acts))
     np.testing.assert_allclose(buf.data["rew"][:12].numpy(), np.asarray(rews, np.float32), rtol=0, atol=0)
     assert np.abs(np.stack(acts)[:, :6]).max() > 0.1  # the expert moved: the check compares real actions
+    if gain is not None:  # and the gain reached it: the default expert acts otherwise on the same steps
+        other = expert_for(make())
+        twin.reset(seed=(5 * 1_000_003 + COLLECT_SEED_OFFSET) % 2**31)
+        assert not np.allclose(other.act(twin), acts[0])
 
 
 def test_the_expert_source_needs_a_synchronous_vector_env():
@@ -181,6 +186,13 @@ def test_an_episode_end_stores_the_true_last_observation_not_the_next_episodes_f
         np.testing.assert_array_equal(buf.data["next_obs"][t].numpy(), nxt)  # the last one at t = 7 and 15
         obs = twin.reset()[0] if trunc else nxt
     assert not bool(buf.data["term"].any())  # truncation is not a termination
+
+
+def test_the_expert_gain_is_refused_outside_its_range():
+    assert PriorPlan(4, 0.5, "expert", expert_gain=1.0).expert_gain == 1.0
+    for gain in (0.0, 1.01):
+        with pytest.raises(ValueError, match="expert_gain must lie in"):
+            PriorPlan(4, 0.5, "expert", expert_gain=gain)
 
 
 @pytest.mark.parametrize("steps, share", [(1, 0.0), (1, 1.0), (5, 0.5)])

@@ -48,6 +48,8 @@ class PriorPlan:
     clone_updates: int = 0
     """Behaviour-cloning steps of the actor on the buffer before online fine-tuning (``genrob.rl.demo_clone``)."""
     clone_lr: float = 1e-3
+    expert_gain: float | None = None
+    """The scripted expert's speed (``source='expert'``; None: the expert's default)."""
 
     def __post_init__(self):
         if self.steps < 1:
@@ -60,6 +62,8 @@ class PriorPlan:
             raise ValueError(f"recipe.clone_updates must be >= 0, got {self.clone_updates}")
         if not self.clone_lr > 0:
             raise ValueError(f"recipe.clone_lr must be > 0, got {self.clone_lr}")
+        if self.expert_gain is not None and not 0.0 < self.expert_gain <= 1.0:
+            raise ValueError(f"recipe.expert_gain must lie in (0, 1], got {self.expert_gain}")
 
 
 class PriorBuffer(ReplayBuffer):
@@ -124,14 +128,15 @@ def expert_actions(envs, **expert_kwargs) -> Callable[[np.ndarray], np.ndarray]:
 
 
 def collect_prior(actor, envs, buffer: PriorBuffer, n_step: int, gamma: float, seed: int,
-                  source: PriorSource = "base") -> int:
+                  source: PriorSource = "base", expert_gain: float | None = None) -> int:
     """Fill ``buffer`` with transitions on ``envs`` (a vector env with SAME_STEP autoreset) of ``actor``'s own
     sampled actions (``source="base"``) or of the task's scripted expert (``"expert"``), each row as the trainer
     stores it (n-step sums where ``n_step > 1``). Returns the env steps taken."""
     if source not in PRIOR_SOURCES:
         raise ValueError(f"unknown prior source {source!r}; choose one of {', '.join(PRIOR_SOURCES)}")
     obs, _ = envs.reset(seed=(seed * 1_000_003 + COLLECT_SEED_OFFSET) % 2**31)
-    policy = actor_actions(actor) if source == "base" else expert_actions(envs)
+    gain = {} if expert_gain is None else {"gain": expert_gain}
+    policy = actor_actions(actor) if source == "base" else expert_actions(envs, **gain)
     nstep = NStepAccumulator(envs.num_envs, n_step, gamma) if n_step != 1 else None
     taken = 0
     while not buffer.full:

@@ -58,6 +58,10 @@ class RecipeConfig:
     ``prior_source = 'expert'``. Only with prior_steps > 0; 0 = no cloning."""
     clone_lr: float = 1e-3
     """Adam learning rate of the cloning steps."""
+    expert_gain: float | None = None
+    """With prior_source 'expert': the scripted expert's speed, the fraction of the remaining joint error it servos
+    per step (``genrob expert-demo --gain``; lower is slower: a slow robot base keeps up with a slower expert).
+    None = the expert's default (0.6)."""
     fresh_cabinets: int = 0
     """Train on the 15 train cabinets plus this many procedural cabinets drawn for the run from a seed range
     disjoint from train, test and validation (``genrob.rl.cabinet_sets``; the drawer task). 0 = the 15 train
@@ -117,4 +121,4 @@ def prior_plan(recipe: RecipeConfig) -> PriorPlan | None:
     if not recipe.prior_steps:
         return None
     return PriorPlan(recipe.prior_steps, recipe.prior_share, recipe.prior_source, recipe.clone_updates,
-                     recipe.clone_lr)
+                     recipe.clone_lr, recipe.expert_gain)

@@ -102,7 +102,7 @@ class Trainer:
                 print(f"collecting {self.prior_plan.steps} transitions of {whose} into the prior buffer",
                       file=sys.stderr)
             collect_prior(agent.actor, envs, self.prior_buffer, tc.n_step, agent.cfg.gamma, tc.seed,
-                          self.prior_plan.source)
+                          self.prior_plan.source, self.prior_plan.expert_gain)
         if resume_from is None and self.selection is not None:  # the base is the first candidate
             self._validate(logger)
         if resume_from is None and self.prior_plan is not None and self.prior_plan.clone_updates:
