@@ -58,6 +58,8 @@ def test_the_clone_loss_is_the_squared_distance_in_the_squashed_range():
     assert clone_loss(actor, obs, act).item() == pytest.approx((0.0 + 2.5) / 2, abs=1e-6)
     # an action outside the range is clamped to its edge: (8, 1) maps to (1, 0): 0.5^2 + 0.5^2
     assert clone_loss(actor, obs[:1], torch.tensor([[8.0, 1.0]])).item() == pytest.approx(0.5, abs=1e-6)
+    # and below it to the other edge: (-8, -5) maps to (-1, -1): 1.5^2 + 1.5^2
+    assert clone_loss(actor, obs[:1], torch.tensor([[-8.0, -5.0]])).item() == pytest.approx(4.5, abs=1e-6)
 
 
 def test_cloning_moves_the_trainable_weights_to_the_demonstrated_action_and_no_others():
