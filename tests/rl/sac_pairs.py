@@ -48,14 +48,17 @@ def move_actors(*agents: SACAgent) -> None:
                 p.add_(0.05)
 
 
-def batch(seed: int, steps: bool = False) -> dict[str, torch.Tensor]:
-    """A float64 batch of B transitions (with n-step ``steps`` of 1-3 if asked)."""
+def batch(seed: int, steps: bool = False, prior: str | None = None) -> dict[str, torch.Tensor]:
+    """A float64 batch of B transitions (with n-step ``steps`` of 1-3 if asked; with a ``prior`` mask, as the
+    trainer marks prior rows for ``sac.prior_bc_weight``: ``"half"`` the first B // 2 rows, ``"one"`` the first, ``"none"`` no row)."""
     g = torch.Generator().manual_seed(seed)
     out = {"obs": torch.randn(B, OBS, generator=g), "act": torch.rand(B, ACT, generator=g) * 2 - 1,
            "rew": torch.randn(B, generator=g) * 3, "next_obs": torch.randn(B, OBS, generator=g),
            "term": (torch.rand(B, generator=g) < 0.25).float()}
     if steps:
         out["steps"] = torch.randint(1, 4, (B,), generator=g).float()
+    if prior is not None:
+        out["prior"] = (torch.arange(B) < {"half": B // 2, "one": 1, "none": 0}[prior]).float()
     return {k: v.double() for k, v in out.items()}
 
 

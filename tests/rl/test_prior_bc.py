@@ -84,9 +84,11 @@ def test_the_trainer_marks_prior_rows_only_when_the_term_is_on(weight, marked):
     assert ("prior" in Trainer._batch(fake, 8)) is marked
 
 
-def test_the_term_runs_on_the_autograd_backend_and_a_negative_weight_is_refused():
-    assert _agent(prior_bc_weight=0.5).backend_name == "autograd"
-    assert _agent().backend_name == "hand-written"
+def test_the_term_runs_on_the_hand_written_backend_and_a_negative_weight_is_refused():
+    """The hand-written update writes the term's gradient out (its float64 parity with autograd:
+    tests/rl/test_sac_by_hand.py and test_sac_compiled.py)."""
+    assert _agent(prior_bc_weight=0.5).backend_name == "hand-written"
+    assert _agent(prior_bc_weight=0.5, hand_gradients=False).backend_name == "autograd"
     with pytest.raises(ValueError, match="prior_bc_weight must be >= 0"):
         _agent(prior_bc_weight=-0.1)
 

@@ -3,7 +3,7 @@
 Two agents start from the same weights and draw the same random numbers; one updates through autograd
 (``hand_gradients=False``), the other by hand. In float64 every parameter, optimizer moment and metric must agree
 after several updates, for every setting the hand path claims (LayerNorm critics, delayed and late actor, n-step
-discounts, a fixed temperature, the fine-tuning anchor). Where it does not apply, the agent keeps autograd.
+discounts, a fixed temperature, the fine-tuning anchor, the prior rows' BC term). Where it does not apply, the agent keeps autograd.
 """
 
 from __future__ import annotations
@@ -33,6 +33,10 @@ CASES = {
     "fixed temperature": ({"autotune_alpha": False, "init_alpha": 0.3}, {}),
     "anchor (full fine-tuning)": ({"anchor_weight": 0.7, "anchor_decay": 4}, {}),
     "n-step discounts": ({"gamma": 0.9}, {"steps": True}),
+    "BC on the prior rows": ({"prior_bc_weight": 0.7}, {"prior": "half"}),
+    "BC with the anchor": ({"prior_bc_weight": 0.7, "anchor_weight": 0.5, "anchor_decay": 4}, {"prior": "half"}),
+    "BC, a batch without prior rows": ({"prior_bc_weight": 0.7}, {"prior": "none"}),
+    "BC, one prior row": ({"prior_bc_weight": 0.7}, {"prior": "one"}),
 }
 
 
@@ -40,7 +44,7 @@ CASES = {
 def test_every_parameter_follows_the_autograd_update(case):
     settings, batch_kw = CASES[case]
     autograd, by_hand = _pair(**settings)
-    if case.startswith("anchor"):
+    if case.startswith("anchor") or "anchor" in settings:
         move_actors(autograd, by_hand)
     step_both(autograd, by_hand, 6, batch_kw)
     assert autograd.n_updates == by_hand.n_updates == 6

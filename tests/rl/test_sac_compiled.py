@@ -43,6 +43,8 @@ CASES = {
         {"layer_norm": True, "actor_update_interval": 2, "actor_delay": 1, "gamma": 0.9}, {"steps": True}),
     "anchor, fixed temperature": ({"anchor_weight": 0.7, "anchor_decay": 6, "autotune_alpha": False,
                                    "init_alpha": 0.3}, {}),
+    "anchor and BC on the prior rows": ({"anchor_weight": 0.7, "anchor_decay": 6, "prior_bc_weight": 0.4},
+                                        {"prior": "half"}),
 }
 
 

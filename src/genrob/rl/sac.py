@@ -86,7 +86,8 @@ class SACConfig:
     ``prior`` mask the trainer adds), in units of the batch's mean |Q| as the anchor's: actor loss += w * mean|Q| *
     mean over prior rows of ||tanh(mu) - a_prior||^2, a_prior in the squashed range (TD3+BC, Fujimoto & Gu 2021,
     on RLPD's prior rows). With an expert-filled prior buffer (--recipe.prior-source expert) it pulls the actor
-    towards the expert's actions where the expert went. 0 = none. Runs on the autograd backend."""
+    towards the expert's actions where the expert went. 0 = none. Every backend runs it (the hand-written and
+    compiled ones write its gradient out)."""
     fused_adam: bool = True
     """Use PyTorch's fused Adam kernel (one kernel per step for all parameters), via ``genrob.rl.optim.FastAdam``."""
     hand_gradients: bool = True

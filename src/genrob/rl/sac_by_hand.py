@@ -7,7 +7,9 @@ updates: the products alone are ~35 % of an update). Written out, an update buil
   come from the same actor weights, which change only after both are drawn);
 * each network's weights are **cast to bf16 once per pass**, and both critics share one cast of their input;
 * inside the actor loss the critics return **only the action columns of their input gradient**, no weight gradients;
-* the temperature's gradient is its closed form, ``-(logp + target_entropy).mean()``.
+* the temperature's gradient is its closed form, ``-(logp + target_entropy).mean()``;
+* the fine-tuning anchor and the prior rows' behaviour-cloning term (``sac.prior_bc_weight``) add their gradients
+  with respect to the pre-squash mean in closed form.
 
 The random draws come in the same order as on the autograd path (next action's noise, then the actor loss's), so a
 run differs from it only by float rounding (tests: every parameter after an update equals autograd's in float64).
@@ -35,8 +37,6 @@ from genrob.rl.sac_backend import SACState, UpdatePlan
 
 def supported(state: SACState) -> str | None:
     """None if ``HandWrittenUpdate`` can run updates of this state, else the reason it cannot."""
-    if state.cfg.prior_bc_weight > 0:
-        return "the prior behaviour-cloning term (sac.prior_bc_weight) runs on the autograd path"
     if type(state.actor) is not Actor or type(state.critic) is not TwinCritic or type(state.critic_target) is not TwinCritic:
         return "actor or critic is not genrob's Actor / TwinCritic"
     nets = [state.actor.net, *state.critic.qs, *state.critic_target.qs]
@@ -187,7 +187,8 @@ class HandWrittenUpdate:
         metrics = {"losses/qf_loss": qf_loss}
 
         if actor_turn:
-            metrics.update(self._actor_step(obs, drawn, actor_w, actor_pass, alpha, b, critic_dtype, anchor))
+            bc = (batch["prior"], act) if cfg.prior_bc_weight > 0 and "prior" in batch else None
+            metrics.update(self._actor_step(obs, drawn, actor_w, actor_pass, alpha, b, critic_dtype, anchor, bc))
         metrics["losses/alpha"] = state.alpha
         torch._foreach_lerp_([p for w in self.target_w for p in w.params()], critic_params, cfg.tau)
         return metrics
@@ -198,8 +199,10 @@ class HandWrittenUpdate:
             p.grad = g
         _step(opt)
 
-    def _actor_step(self, obs, drawn, actor_w, actor_pass, alpha, b, critic_dtype, anchor) -> dict[str, torch.Tensor]:
-        """Actor step on the updated critic (as the autograd path orders it), then the temperature's."""
+    def _actor_step(self, obs, drawn, actor_w, actor_pass, alpha, b, critic_dtype, anchor,
+                    bc: tuple[torch.Tensor, torch.Tensor] | None = None) -> dict[str, torch.Tensor]:
+        """Actor step on the updated critic (as the autograd path orders it), then the temperature's. ``bc``:
+        (the batch's prior mask, its actions) for ``sac.prior_bc_weight``'s term (``genrob.rl.sac.actor_loss``)."""
         state = self.state
         mine = {k: v[b:] for k, v in drawn.items()}
         critic_in = torch.cat([obs, mine["act"]], dim=-1).to(critic_dtype)
@@ -215,16 +218,27 @@ class HandWrittenUpdate:
             _, g = mlp.backward(w, cache, g_q, weights=False, input_columns=slice(self.obs_dim, None))
             g_act = g if g_act is None else g_act + g
         g_mean = None
-        if anchor is not None:  # + w * mean|Q| * mean ||tanh(mu) - tanh(mu_base)||^2, the scale held fixed
+        if anchor is not None or bc is not None:  # their unit, held fixed (no gradient through it)
+            scale = q.abs().mean()
+            tanh_mean = torch.tanh(mine["mean"])
+        if anchor is not None:  # + w * mean|Q| * mean ||tanh(mu) - tanh(mu_base)||^2
             if self.anchor_w is None:
                 base_mean = state.anchor_actor(obs)[0]
             else:
                 base_mean = mlp.forward(self.anchor_w.cast(), obs)[0].chunk(2, dim=-1)[0]
-            scale = q.abs().mean()
-            tanh_mean, tanh_base = torch.tanh(mine["mean"]), torch.tanh(base_mean)
-            diff = tanh_mean - tanh_base
+            diff = tanh_mean - torch.tanh(base_mean)
             pi_loss = pi_loss + anchor * scale * diff.pow(2).sum(-1).mean()
             g_mean = (anchor * scale * 2.0 / b) * diff * (1 - tanh_mean * tanh_mean)
+        if bc is not None:  # + w * mean|Q| * mean over the prior rows of ||tanh(mu) - a||^2 (none without them)
+            mask, actions = bc
+            actor = state.actor
+            target = ((actions - actor.action_bias) / actor.action_scale).clamp(-1.0, 1.0)
+            err = tanh_mean - target
+            rows = mask.sum().clamp(min=1.0)  # no prior rows: the mask zeroes the term, as autograd skips it
+            weight = state.cfg.prior_bc_weight * scale
+            pi_loss = pi_loss + weight * (err.pow(2).sum(-1) * mask).sum() / rows
+            g_bc = (weight * 2.0 / rows) * err * (1 - tanh_mean * tanh_mean) * mask.unsqueeze(-1)
+            g_mean = g_bc if g_mean is None else g_mean + g_bc
         g_out = self._sample_backward(mine, g_act, (alpha / b).expand(b), g_mean)
         self._apply(state.actor_opt, self.actor_w.params(), mlp.backward(actor_w, actor_pass.rows(b), g_out)[0])
         out = {"losses/actor_loss": pi_loss, "losses/entropy": -log_prob.mean()}
