@@ -129,6 +129,13 @@ def squash_log_std(raw: torch.Tensor, low: float, high: float) -> tuple[torch.Te
     return low + 0.5 * (high - low) * (tanh_raw + 1), tanh_raw
 
 
+def squashed_target(actions: torch.Tensor, scale: torch.Tensor, bias: torch.Tensor) -> torch.Tensor:
+    """Env-range ``actions`` mapped into the squashed range, ``(actions - bias) / scale`` clamped to [-1, 1]: what
+    a ``tanh(mean)`` is compared with when the actor is pulled towards given actions (the prior rows' BC term, the
+    demonstrations' cloning)."""
+    return ((actions - bias) / scale).clamp(-1.0, 1.0)
+
+
 def squashed_sample(mean: torch.Tensor, log_std: torch.Tensor, noise: torch.Tensor, scale: torch.Tensor,
                     bias: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
     """(action, log-probability summed over action dimensions, std, tanh(u)) of the tanh-squashed Gaussian drawn

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import torch
 
+from genrob.nn.networks import squashed_target
 from genrob.rl.buffer import ReplayBuffer
 
 
@@ -36,7 +37,7 @@ class CloneResult:
 def clone_loss(actor, obs: torch.Tensor, act: torch.Tensor) -> torch.Tensor:
     """Mean over rows of ``||tanh(mu(obs)) - a||^2``, ``a = (act - bias) / scale`` clamped to [-1, 1]."""
     mean, _ = actor(obs)
-    target = ((act - actor.action_bias) / actor.action_scale).clamp(-1.0, 1.0)
+    target = squashed_target(act, actor.action_scale, actor.action_bias)
     return (torch.tanh(mean) - target).pow(2).sum(-1).mean()
 
 

@@ -28,7 +28,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from genrob import compute
-from genrob.nn.networks import Actor, TwinCritic
+from genrob.nn.networks import Actor, TwinCritic, squashed_target
 from genrob.rl import sac_backend
 from genrob.rl.optim import FastAdam
 from genrob.rl.sac_backend import SACState, UpdatePlan
@@ -249,7 +249,7 @@ def actor_loss(state: SACState, obs, anchor: float | None, bc: PriorClone | None
         drift = (torch.tanh(mean) - torch.tanh(base_mean)).pow(2).sum(-1).mean()
         loss = loss + anchor * scale * drift
     if bc is not None and bool(bc.mask.any()):
-        target = ((bc.actions - state.actor.action_bias) / state.actor.action_scale).clamp(-1.0, 1.0)
+        target = squashed_target(bc.actions, state.actor.action_scale, state.actor.action_bias)
         err = (torch.tanh(mean) - target).pow(2).sum(-1)
         loss = loss + bc.weight * scale * (err * bc.mask).sum() / bc.mask.sum()
     return loss, logp.detach()

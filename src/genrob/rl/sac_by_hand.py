@@ -29,7 +29,7 @@ from __future__ import annotations
 import torch
 
 from genrob.nn import mlp_by_hand as mlp
-from genrob.nn.networks import Actor, TwinCritic, squash_log_std, squashed_sample
+from genrob.nn.networks import Actor, TwinCritic, squash_log_std, squashed_sample, squashed_target
 from genrob.rl import sac_backend
 from genrob.rl.optim import FastAdam
 from genrob.rl.sac_backend import SACState, UpdatePlan
@@ -232,7 +232,7 @@ class HandWrittenUpdate:
         if bc is not None:  # + w * mean|Q| * mean over the prior rows of ||tanh(mu) - a||^2 (none without them)
             mask, actions = bc
             actor = state.actor
-            target = ((actions - actor.action_bias) / actor.action_scale).clamp(-1.0, 1.0)
+            target = squashed_target(actions, actor.action_scale, actor.action_bias)
             err = tanh_mean - target
             rows = mask.sum().clamp(min=1.0)  # no prior rows: the mask zeroes the term, as autograd skips it
             weight = state.cfg.prior_bc_weight * scale
